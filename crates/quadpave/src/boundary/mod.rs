@@ -1,0 +1,1 @@
+//! Step 1: discretization of the permanent boundary (curves → boundary nodes).

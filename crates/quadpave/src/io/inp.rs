@@ -1,0 +1,6 @@
+//! Abaqus `.inp` writer.
+use crate::QuadMesh;
+
+pub fn write(_mesh: &QuadMesh) -> String {
+    String::new()
+}

@@ -1,0 +1,130 @@
+//! # quadpave — all-quadrilateral 2D meshing by improved paving
+//!
+//! An implementation of the improved paving method of Zhao et al. (2013), after Blacker &
+//! Stephenson's paving (1991). The pipeline, and where each step lives:
+//!
+//! | # | step | module |
+//! |---|------|--------|
+//! | 0 | read and validate the input (geometry file, boundary nodes, `.poly`, Gmsh 1D mesh) | [`io`], [`validate`] |
+//! | 1 | discretize the permanent boundary (even node count, graded spacing) | [`boundary`] |
+//! | 2 | paving front as linked loops; node classes (end/side/corner/reversal) and edge states (1-1, 1-0, 0-1, 0-0) | [`front`], [`classify`] |
+//! | 3 | size control on the current and the other loops (eq. 1, the 1.5 rules, pausing, transition element) | [`size`] |
+//! | 3 | element generation from the chosen paving edge | [`generate`] |
+//! | 4 | local intersection detection and single-element resolution | [`intersect`] |
+//! | 5 | pre-adjustment: seam, transition seam, transplit seam | [`seam`] |
+//! | 6 | closure of small loops (2/4/6 templates, general even-loop closure) | [`closure`] |
+//! |   | the paving driver that runs steps 2–6 | [`pave`] |
+//! | 7 | topological clean-up | [`cleanup`] |
+//! | 8 | Laplacian + optimization-based smoothing | [`smooth`] |
+//! | 9 | quality report (QEAS, Table 1 histogram) and validity check | [`quality`], [`mesh::check_mesh`] |
+//! | 10 | writers (MSH 4.1/2.2, VTU, Abaqus INP, JSON, SVG) | [`io`] |
+//!
+//! The mesh model is [`mesh::Mesh`] (working, with adjacency) and [`mesh::QuadMesh`]
+//! (plain arrays). Every sidedness or crossing decision uses exact predicates ([`geom`]).
+//!
+//! ```no_run
+//! let domain = quadpave::io::read_domain("examples/three_circles.toml".as_ref())?;
+//! let mesh = quadpave::mesh(&domain, &quadpave::MeshOptions::default())?;
+//! println!("{} quads", mesh.quads.len());
+//! # Ok::<(), quadpave::Error>(())
+//! ```
+
+pub mod boundary;
+pub mod classify;
+pub mod cleanup;
+pub mod closure;
+pub mod domain;
+pub mod error;
+pub mod front;
+pub mod generate;
+pub mod geom;
+pub mod intersect;
+pub mod io;
+pub mod mesh;
+pub mod pave;
+pub mod quality;
+pub mod seam;
+pub mod size;
+pub mod smooth;
+pub mod trace;
+pub mod validate;
+
+pub use domain::{BoundaryLoop, Domain, TagId};
+pub use error::{Error, Result};
+pub use geom::Point;
+pub use mesh::{Mesh, QuadMesh};
+
+use std::time::{Duration, Instant};
+
+/// Options of the whole meshing pipeline.
+#[derive(Clone, Debug)]
+#[non_exhaustive]
+pub struct MeshOptions {
+    /// Run the topological clean-up (step 7).
+    pub cleanup: bool,
+    /// Run the final smoothing (step 8).
+    pub smooth: bool,
+    /// Write the paving front at each step as a JSON event log (debug trace).
+    pub trace: Option<std::path::PathBuf>,
+    /// Give up with [`Error::Cancelled`] after this long.
+    pub timeout: Option<Duration>,
+}
+
+impl Default for MeshOptions {
+    fn default() -> Self {
+        MeshOptions {
+            cleanup: true,
+            smooth: true,
+            trace: None,
+            timeout: None,
+        }
+    }
+}
+
+/// Wall-clock time of each pipeline stage.
+#[derive(Clone, Debug, Default)]
+pub struct Stats {
+    pub validate: Duration,
+    pub pave: Duration,
+    pub cleanup: Duration,
+    pub smooth: Duration,
+    pub check: Duration,
+    pub total: Duration,
+}
+
+/// Mesh a domain: validate, pave, clean up, smooth, check. The result has passed
+/// [`mesh::check_mesh`]; a mesh that fails it is reported as [`Error::Internal`], never returned.
+pub fn mesh(domain: &Domain, opts: &MeshOptions) -> Result<QuadMesh> {
+    mesh_with_stats(domain, opts).map(|(m, _)| m)
+}
+
+/// [`mesh`], also returning the time of each stage.
+pub fn mesh_with_stats(domain: &Domain, opts: &MeshOptions) -> Result<(QuadMesh, Stats)> {
+    let t0 = Instant::now();
+    let mut stats = Stats::default();
+    validate::validate(domain)?;
+    stats.validate = t0.elapsed();
+
+    let t = Instant::now();
+    let mut work = pave::pave(domain, opts)?;
+    stats.pave = t.elapsed();
+
+    if opts.cleanup {
+        let t = Instant::now();
+        cleanup::cleanup(&mut work);
+        stats.cleanup = t.elapsed();
+    }
+    if opts.smooth {
+        let t = Instant::now();
+        smooth::smooth(&mut work, &smooth::SmoothOptions::default());
+        stats.smooth = t.elapsed();
+    }
+
+    let t = Instant::now();
+    let out = work.compact();
+    out.sanity_check(domain)
+        .map_err(|d| Error::Internal(format!("the finished mesh of '{}' is invalid: {d}", domain.name)))?;
+    stats.check = t.elapsed();
+    stats.total = t0.elapsed();
+    Ok((out, stats))
+}

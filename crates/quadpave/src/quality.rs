@@ -1,0 +1,1 @@
+//! Element quality (QEAS, angles, scaled Jacobian, aspect ratio) and the mesh report.
