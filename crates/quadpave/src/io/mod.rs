@@ -90,6 +90,9 @@ pub fn read_domain(path: &Path) -> Result<Domain> {
 pub struct ReadMesh {
     pub points: Vec<Point>,
     pub quads: Vec<[u32; 4]>,
+    /// Number of 2D cells that are not quads (triangles, ...) found and skipped, so that a
+    /// caller can warn instead of silently reporting on part of the mesh.
+    pub other_elements: usize,
 }
 
 /// Read a quad mesh written by any mesher: Gmsh `.msh` (2.2 or 4.1, ASCII) or VTK `.vtu`.
