@@ -66,6 +66,14 @@ pub fn input_kind(path: &Path, text: &str) -> Result<InputKind> {
 
 /// Read, discretize (for geometry files) and validate a domain from any supported file.
 pub fn read_domain(path: &Path) -> Result<Domain> {
+    let domain = read_domain_unvalidated(path)?;
+    crate::validate::validate(&domain)?;
+    Ok(domain)
+}
+
+/// [`read_domain`] without the final validation (for `quadpave check`, which describes a
+/// domain even when it cannot be meshed).
+pub fn read_domain_unvalidated(path: &Path) -> Result<Domain> {
     let text = read_text(path)?;
     let label = file_label(path);
     let mut domain = match input_kind(path, &text)? {
@@ -82,7 +90,6 @@ pub fn read_domain(path: &Path) -> Result<Domain> {
             .unwrap_or("domain")
             .to_string();
     }
-    crate::validate::validate(&domain)?;
     Ok(domain)
 }
 
