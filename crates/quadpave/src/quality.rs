@@ -1,5 +1,10 @@
 //! Element quality (QEAS, angles, scaled Jacobian, aspect ratio) and the mesh report.
 
+use std::collections::HashMap;
+use std::fmt;
+
+use serde::Serialize;
+
 use crate::geom::Point;
 
 /// Quality measures of one quad.
@@ -35,7 +40,11 @@ pub fn quad_quality(p: [Point; 4]) -> QuadQuality {
         lmin = lmin.min(lu);
         lmax = lmax.max(lu);
         let cross = u.cross(v);
-        let j = if lu > 0.0 && lv > 0.0 { cross / (lu * lv) } else { -1.0 };
+        let j = if lu > 0.0 && lv > 0.0 {
+            cross / (lu * lv)
+        } else {
+            -1.0
+        };
         sj = sj.min(j);
         // Interior angle in (0, 360): reflex corners of non-convex quads count as > 180.
         let mut a = cross.atan2(u.dot(v)).to_degrees();
@@ -45,19 +54,407 @@ pub fn quad_quality(p: [Point; 4]) -> QuadQuality {
         min_a = min_a.min(a);
         max_a = max_a.max(a);
     }
-    let qeas = ((max_a - 90.0) / 90.0).max((90.0 - min_a) / 90.0).clamp(0.0, 1.0);
+    let qeas = ((max_a - 90.0) / 90.0)
+        .max((90.0 - min_a) / 90.0)
+        .clamp(0.0, 1.0);
     QuadQuality {
         qeas,
         min_angle: min_a,
         max_angle: max_a,
         scaled_jacobian: sj,
-        aspect_ratio: if lmin > 0.0 { lmax / lmin } else { f64::INFINITY },
+        aspect_ratio: if lmin > 0.0 {
+            lmax / lmin
+        } else {
+            f64::INFINITY
+        },
+    }
+}
+
+/// Upper edges of the QEAS histogram bins of the paper's Table 1: 0–0.1, 0.1–0.2, 0.2–0.3,
+/// 0.3–0.4, 0.4–0.5, 0.5–1. A value on an edge goes to the upper bin (0.1 is in 0.1–0.2).
+pub const QEAS_BIN_EDGES: [f64; 7] = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 1.0];
+
+/// Index of the Table 1 bin of a QEAS value (0..6).
+pub fn qeas_bin(qeas: f64) -> usize {
+    (1..6).take_while(|&i| qeas >= QEAS_BIN_EDGES[i]).count()
+}
+
+/// Quality of every quad of a mesh, in quad order.
+pub fn per_element(points: &[Point], quads: &[[u32; 4]]) -> Vec<QuadQuality> {
+    quads
+        .iter()
+        .map(|q| quad_quality(q.map(|n| points[n as usize])))
+        .collect()
+}
+
+/// One bin of the QEAS histogram.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct QeasBin {
+    pub from: f64,
+    pub to: f64,
+    pub count: usize,
+    /// Share of all elements, in percent.
+    pub percent: f64,
+}
+
+/// Quality of a whole quad mesh: the paper's Table 1 histogram plus the usual extremes and
+/// the node-valence structure. Works on any quad mesh (ours or one read from a file).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct QualityReport {
+    pub elements: usize,
+    /// Nodes used by at least one quad.
+    pub nodes: usize,
+    /// Table 1 bins (see [`QEAS_BIN_EDGES`]).
+    pub qeas_histogram: Vec<QeasBin>,
+    pub mean_qeas: f64,
+    pub max_qeas: f64,
+    /// Smallest / largest interior angle over all quads, degrees.
+    pub min_angle: f64,
+    pub max_angle: f64,
+    pub min_scaled_jacobian: f64,
+    pub max_aspect_ratio: f64,
+    /// Quads with a scaled Jacobian ≤ 0 (inverted or not convex).
+    pub invalid_elements: usize,
+    /// Nodes not on a boundary edge (an edge used by one quad only).
+    pub interior_nodes: usize,
+    /// Interior nodes whose valence (number of edges) is not 4.
+    pub irregular_interior_nodes: usize,
+    /// `irregular_interior_nodes` as a percentage of `interior_nodes`.
+    pub irregular_percent: f64,
+    /// `valence_histogram[v]` = number of interior nodes with v edges.
+    pub valence_histogram: Vec<usize>,
+    /// Nodes on the mesh boundary.
+    pub boundary_nodes: usize,
+}
+
+/// Compute the [`QualityReport`] of a quad mesh (quads as node indices into `points`).
+/// Indices out of range are a caller bug and panic; readers check them.
+pub fn report(points: &[Point], quads: &[[u32; 4]]) -> QualityReport {
+    let per = per_element(points, quads);
+    let n = quads.len();
+    let mut bins = [0usize; 6];
+    let (mut sum, mut max_q) = (0.0, 0.0f64);
+    let (mut min_a, mut max_a) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut min_sj, mut max_ar) = (f64::INFINITY, 0.0f64);
+    let mut invalid = 0;
+    for q in &per {
+        bins[qeas_bin(q.qeas)] += 1;
+        sum += q.qeas;
+        max_q = max_q.max(q.qeas);
+        min_a = min_a.min(q.min_angle);
+        max_a = max_a.max(q.max_angle);
+        min_sj = min_sj.min(q.scaled_jacobian);
+        max_ar = max_ar.max(q.aspect_ratio);
+        invalid += usize::from(q.scaled_jacobian <= 0.0);
+    }
+    let pct = |c: usize, of: usize| {
+        if of == 0 {
+            0.0
+        } else {
+            100.0 * c as f64 / of as f64
+        }
+    };
+    let qeas_histogram = (0..6)
+        .map(|i| QeasBin {
+            from: QEAS_BIN_EDGES[i],
+            to: QEAS_BIN_EDGES[i + 1],
+            count: bins[i],
+            percent: pct(bins[i], n),
+        })
+        .collect();
+    let topo = Topology::of(points.len(), quads);
+    let mut valence_histogram = Vec::new();
+    let (mut interior, mut irregular, mut boundary, mut used) = (0, 0, 0, 0);
+    for v in 0..points.len() {
+        if !topo.used[v] {
+            continue;
+        }
+        used += 1;
+        if topo.on_boundary[v] {
+            boundary += 1;
+            continue;
+        }
+        interior += 1;
+        let val = topo.valence[v] as usize;
+        irregular += usize::from(val != 4);
+        if valence_histogram.len() <= val {
+            valence_histogram.resize(val + 1, 0);
+        }
+        valence_histogram[val] += 1;
+    }
+    let finite_or_zero = |x: f64| if n == 0 { 0.0 } else { x };
+    QualityReport {
+        elements: n,
+        nodes: used,
+        qeas_histogram,
+        mean_qeas: if n == 0 { 0.0 } else { sum / n as f64 },
+        max_qeas: max_q,
+        min_angle: finite_or_zero(min_a),
+        max_angle: finite_or_zero(max_a),
+        min_scaled_jacobian: finite_or_zero(min_sj),
+        max_aspect_ratio: finite_or_zero(max_ar),
+        invalid_elements: invalid,
+        interior_nodes: interior,
+        irregular_interior_nodes: irregular,
+        irregular_percent: pct(irregular, interior),
+        valence_histogram,
+        boundary_nodes: boundary,
+    }
+}
+
+/// Edge-based node data of a quad mesh given as plain arrays.
+struct Topology {
+    used: Vec<bool>,
+    on_boundary: Vec<bool>,
+    valence: Vec<u32>,
+}
+
+impl Topology {
+    fn of(n_points: usize, quads: &[[u32; 4]]) -> Self {
+        let mut edges: HashMap<(u32, u32), u32> = HashMap::with_capacity(quads.len() * 2 + 4);
+        let mut used = vec![false; n_points];
+        for q in quads {
+            for i in 0..4 {
+                let (a, b) = (q[i], q[(i + 1) % 4]);
+                used[a as usize] = true;
+                *edges.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+            }
+        }
+        let mut on_boundary = vec![false; n_points];
+        let mut valence = vec![0u32; n_points];
+        for (&(a, b), &count) in &edges {
+            valence[a as usize] += 1;
+            valence[b as usize] += 1;
+            if count == 1 {
+                on_boundary[a as usize] = true;
+                on_boundary[b as usize] = true;
+            }
+        }
+        Topology {
+            used,
+            on_boundary,
+            valence,
+        }
+    }
+}
+
+impl QualityReport {
+    /// Share of elements (percent) in Table 1 bin `i` (0 = QEAS below 0.1).
+    pub fn percent_in_bin(&self, i: usize) -> f64 {
+        self.qeas_histogram[i].percent
+    }
+
+    /// One line for logs and scripts.
+    pub fn summary(&self) -> String {
+        format!(
+            "{} quads, {} nodes, QEAS<0.1 {:.2} %, mean QEAS {:.3}, max QEAS {:.3}, angles {:.1}°–{:.1}°, \
+             min scaled Jacobian {:.3}, irregular interior nodes {} ({:.2} %)",
+            self.elements,
+            self.nodes,
+            self.percent_in_bin(0),
+            self.mean_qeas,
+            self.max_qeas,
+            self.min_angle,
+            self.max_angle,
+            self.min_scaled_jacobian,
+            self.irregular_interior_nodes,
+            self.irregular_percent
+        )
+    }
+
+    /// The report as pretty-printed JSON (field names as in this struct).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a report of plain numbers always serializes")
+    }
+}
+
+impl fmt::Display for QualityReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "elements           {}", self.elements)?;
+        writeln!(
+            f,
+            "nodes              {} ({} boundary, {} interior)",
+            self.nodes, self.boundary_nodes, self.interior_nodes
+        )?;
+        if self.elements == 0 {
+            return writeln!(f, "(no elements)");
+        }
+        writeln!(f, "QEAS (equiangle skewness, 0 = square)")?;
+        writeln!(f, "  bin         count   share")?;
+        for b in &self.qeas_histogram {
+            writeln!(
+                f,
+                "  {:.1}–{:.1}   {:>7}  {:>6.2} %",
+                b.from, b.to, b.count, b.percent
+            )?;
+        }
+        writeln!(f, "  mean {:.4}   max {:.4}", self.mean_qeas, self.max_qeas)?;
+        writeln!(
+            f,
+            "angles             min {:.2}°   max {:.2}°",
+            self.min_angle, self.max_angle
+        )?;
+        writeln!(f, "scaled Jacobian    min {:.4}", self.min_scaled_jacobian)?;
+        writeln!(f, "aspect ratio       max {:.3}", self.max_aspect_ratio)?;
+        if self.invalid_elements > 0 {
+            writeln!(
+                f,
+                "INVALID elements   {} (inverted or not convex)",
+                self.invalid_elements
+            )?;
+        }
+        writeln!(
+            f,
+            "irregular interior nodes {} of {} ({:.2} %)",
+            self.irregular_interior_nodes, self.interior_nodes, self.irregular_percent
+        )?;
+        let vals: Vec<String> = self
+            .valence_histogram
+            .iter()
+            .enumerate()
+            .filter(|&(_, &c)| c > 0)
+            .map(|(v, c)| format!("{v}: {c}"))
+            .collect();
+        writeln!(f, "interior valences  {}", vals.join(", "))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn grid(nx: usize, ny: usize) -> (Vec<Point>, Vec<[u32; 4]>) {
+        let mut pts = Vec::new();
+        for j in 0..=ny {
+            for i in 0..=nx {
+                pts.push(Point::new(i as f64, j as f64));
+            }
+        }
+        let id = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
+        let mut quads = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                quads.push([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        (pts, quads)
+    }
+
+    #[test]
+    fn report_of_a_grid_with_one_sheared_column() {
+        // 3x3 grid of unit squares; shift the top row right by 1/sqrt(3) so that the top
+        // row quads become parallelograms with 60°/120° corners. Computed by hand:
+        // 6 squares (QEAS 0) + 3 parallelograms (QEAS 1/3).
+        let (mut pts, quads) = grid(3, 3);
+        let t = 1.0 / 3f64.sqrt();
+        for p in pts.iter_mut().filter(|p| p.y == 3.0) {
+            p.x += t;
+        }
+        let r = report(&pts, &quads);
+        assert_eq!(r.elements, 9);
+        assert_eq!(r.nodes, 16);
+        let counts: Vec<usize> = r.qeas_histogram.iter().map(|b| b.count).collect();
+        assert_eq!(counts, vec![6, 0, 0, 3, 0, 0]);
+        assert!((r.percent_in_bin(0) - 600.0 / 9.0).abs() < 1e-9);
+        assert!((r.max_qeas - 1.0 / 3.0).abs() < 1e-12);
+        assert!((r.mean_qeas - 1.0 / 9.0).abs() < 1e-12);
+        assert!((r.min_angle - 60.0).abs() < 1e-9 && (r.max_angle - 120.0).abs() < 1e-9);
+        assert!((r.min_scaled_jacobian - 3f64.sqrt() / 2.0).abs() < 1e-12);
+        // Parallelogram edges: 1 (horizontal) and 2/sqrt(3) (slanted).
+        assert!((r.max_aspect_ratio - 2.0 / 3f64.sqrt()).abs() < 1e-12);
+        // 4 interior nodes, all of valence 4; 12 boundary nodes.
+        assert_eq!(
+            (
+                r.interior_nodes,
+                r.boundary_nodes,
+                r.irregular_interior_nodes
+            ),
+            (4, 12, 0)
+        );
+        assert_eq!(r.valence_histogram, vec![0, 0, 0, 0, 4]);
+        assert_eq!(r.invalid_elements, 0);
+    }
+
+    #[test]
+    fn report_counts_irregular_nodes_and_ignores_unused_points() {
+        // A square split into 3 quads around a centre node c (valence 3), plus an unused point.
+        //   3-----6-----2
+        //   |     |     |
+        //   7-----c     5      c = (0.5, 0.5) is interior, valence 3
+        //   |      \    |
+        //   0-----4-----1
+        let pts = vec![
+            Point::new(0.0, 0.0),
+            Point::new(1.0, 0.0),
+            Point::new(1.0, 1.0),
+            Point::new(0.0, 1.0),
+            Point::new(0.5, 0.0),
+            Point::new(1.0, 0.5),
+            Point::new(0.5, 1.0),
+            Point::new(0.0, 0.5),
+            Point::new(0.5, 0.5),
+            Point::new(9.0, 9.0),
+        ];
+        let quads = vec![[0, 4, 8, 7], [4, 1, 5, 8], [8, 5, 2, 6]];
+        // Only 3 of the 4 quads: the fourth corner is left out so that 8 sits on the
+        // boundary; then add it back to make 8 interior with valence 4.
+        let r = report(&pts, &quads);
+        assert_eq!((r.interior_nodes, r.irregular_interior_nodes), (0, 0));
+        let mut quads4 = quads.clone();
+        quads4.push([7, 8, 6, 3]);
+        let r = report(&pts, &quads4);
+        assert_eq!(
+            (r.nodes, r.interior_nodes, r.irregular_interior_nodes),
+            (9, 1, 0)
+        );
+        // Merge the two left quads into one ([0,4,8,6], cutting corner 3): the centre keeps
+        // edges to 4, 5 and 6 only, all shared by two quads, so it is interior with valence 3.
+        let quads3 = vec![[0, 4, 8, 6], [4, 1, 5, 8], [8, 5, 2, 6]];
+        let r = report(&pts, &quads3);
+        assert_eq!((r.elements, r.nodes), (3, 7));
+        assert_eq!(
+            (r.interior_nodes, r.irregular_interior_nodes),
+            (1, 1),
+            "{r}"
+        );
+        assert_eq!(r.valence_histogram, vec![0, 0, 0, 1]);
+    }
+
+    #[test]
+    fn valence_three_interior_node_and_outputs() {
+        // Hexagon-like patch: 3 quads around an interior node of valence 3.
+        let c = Point::new(0.0, 0.0);
+        let mut pts = vec![c];
+        for k in 0..6 {
+            let a = std::f64::consts::PI / 3.0 * k as f64 - std::f64::consts::FRAC_PI_2 / 3.0;
+            pts.push(Point::new(a.cos(), a.sin()));
+        }
+        let quads = vec![[0, 1, 2, 3], [0, 3, 4, 5], [0, 5, 6, 1]];
+        let r = report(&pts, &quads);
+        assert_eq!((r.interior_nodes, r.irregular_interior_nodes), (1, 1));
+        assert_eq!(r.valence_histogram, vec![0, 0, 0, 1]);
+        assert!((r.irregular_percent - 100.0).abs() < 1e-12);
+        // Each quad: corners 120° at c and at the far vertex, 60° at the two sides...
+        // the far vertex corner is 120°, sides 60°: QEAS = 30/90.
+        assert!((r.max_qeas - 1.0 / 3.0).abs() < 1e-9, "{}", r.max_qeas);
+        let text = r.to_string();
+        assert!(
+            text.contains("0.3–0.4") && text.contains("irregular interior nodes 1 of 1"),
+            "{text}"
+        );
+        let json: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
+        assert_eq!(json["elements"], 3);
+        assert_eq!(json["qeas_histogram"][3]["count"], 3);
+        assert!(r.summary().contains("3 quads"));
+        assert_eq!(qeas_bin(0.0), 0);
+        assert_eq!(qeas_bin(0.1), 1);
+        assert_eq!(qeas_bin(0.49), 4);
+        assert_eq!(qeas_bin(1.0), 5);
+        // Empty mesh: no panic, zeros.
+        let e = report(&pts, &[]);
+        assert_eq!((e.elements, e.nodes), (0, 0));
+        assert!(e.to_string().contains("no elements"));
+    }
 
     #[test]
     fn square_rhombus_and_dart() {
