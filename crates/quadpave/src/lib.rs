@@ -68,6 +68,28 @@ pub struct MeshOptions {
     pub trace: Option<std::path::PathBuf>,
     /// Give up with [`Error::Cancelled`] after this long.
     pub timeout: Option<Duration>,
+    /// Set to `true` from another thread to stop with [`Error::Cancelled`] (Ctrl-C in the
+    /// Python bindings and the CLI). Polled with [`MeshOptions::checkpoint`].
+    pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+}
+
+impl MeshOptions {
+    /// `Err(Error::Cancelled)` once the cancel flag is set or `timeout` has passed since
+    /// `started`; long-running steps call this now and then (cheap: one atomic load).
+    pub fn checkpoint(&self, started: Instant) -> Result<()> {
+        if let Some(c) = &self.cancel {
+            if c.load(std::sync::atomic::Ordering::Relaxed) {
+                return Err(Error::Cancelled("interrupted".into()));
+            }
+        }
+        match self.timeout {
+            Some(t) if started.elapsed() > t => Err(Error::Cancelled(format!(
+                "time-out after {:.3} s",
+                t.as_secs_f64()
+            ))),
+            _ => Ok(()),
+        }
+    }
 }
 
 impl Default for MeshOptions {
@@ -77,6 +99,7 @@ impl Default for MeshOptions {
             smooth: true,
             trace: None,
             timeout: None,
+            cancel: None,
         }
     }
 }
