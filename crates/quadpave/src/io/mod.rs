@@ -10,6 +10,7 @@ pub mod nodes_json;
 pub mod poly;
 pub mod svg;
 pub mod vtu;
+pub(crate) mod write_util;
 
 use std::path::Path;
 
