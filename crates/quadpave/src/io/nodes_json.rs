@@ -1,5 +1,30 @@
 //! Pre-discretized boundary nodes in JSON: `{"name","description","loops":[[[x,y],...],...]}`.
-use crate::{Domain, Error, Result};
+//!
+//! ```json
+//! {
+//!   "name": "plate",                       // optional (default: the file name)
+//!   "description": "...",                  // optional, ignored
+//!   "region": "fluid",                     // optional name of the meshed region
+//!   "loops": [[[0, 0], [2, 0], [2, 1], [0, 1]], [[0.5, 0.5], ...]],
+//!   "tags": ["wall", ["inlet", "wall", "outlet"]]   // optional
+//! }
+//! ```
+//!
+//! Loop 0 is the outer boundary, the others are holes; the last point joins the first (do not
+//! repeat it). Orientation is fixed as needed (outer counter-clockwise, holes clockwise), with
+//! each tag staying on its geometric edge. Coordinates are kept bit for bit.
+//!
+//! `tags` is optional; entry `k` tags loop `k` and is either one name for the whole loop or a
+//! list with one name per edge (edge `i` joins point `i` to point `i + 1` as written in the
+//! file). Loops without an entry are tagged `outer`, `hole1`, `hole2`, ...
+//!
+//! Errors carry the line and column, and name the loop and point (`loops[1][4][0]` is the x
+//! coordinate of point 4 of loop 1).
+
+use serde::Deserialize;
+
+use crate::geom::Point;
+use crate::{BoundaryLoop, Domain, Error, Result, TagId};
 
 /// Whether a JSON text is a boundary-node file (loops of coordinate pairs).
 pub fn looks_like_nodes(text: &str) -> bool {
@@ -13,7 +38,482 @@ pub fn looks_like_nodes(text: &str) -> bool {
         .unwrap_or(false)
 }
 
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NodesFile {
+    #[serde(default)]
+    name: String,
+    #[serde(default)]
+    #[allow(dead_code)]
+    description: String,
+    #[serde(default)]
+    region: Option<String>,
+    loops: Vec<Vec<[f64; 2]>>,
+    #[serde(default)]
+    tags: Vec<LoopTags>,
+}
+
+/// Tags of one loop: one name, or one name per edge.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum LoopTags {
+    Loop(String),
+    Edges(Vec<String>),
+}
+
 /// Parse boundary nodes; they are kept exactly.
-pub fn parse(_text: &str, file: &str) -> Result<Domain> {
-    Err(Error::Internal(format!("{file}: not supported yet")))
+pub fn parse(text: &str, file: &str) -> Result<Domain> {
+    let parsed: NodesFile = serde_json::from_str(text).map_err(|e| serde_error(text, file, &e))?;
+    if parsed.loops.is_empty() {
+        return Err(parse_error(
+            text,
+            file,
+            &[Seg::key("loops")],
+            "'loops' is empty: give at least the outer loop".into(),
+        ));
+    }
+    if parsed.tags.len() > parsed.loops.len() {
+        let msg = format!(
+            "'tags' has {} entries but there are only {} loops",
+            parsed.tags.len(),
+            parsed.loops.len()
+        );
+        return Err(parse_error(text, file, &[Seg::key("tags")], msg));
+    }
+    let mut domain = Domain {
+        name: parsed.name,
+        region: parsed.region.unwrap_or_else(|| "domain".to_string()),
+        loops: Vec::with_capacity(parsed.loops.len()),
+        tags: Vec::new(),
+    };
+    for (l, pts) in parsed.loops.into_iter().enumerate() {
+        let n = pts.len();
+        let edge_tags = loop_tags(&mut domain, parsed.tags.get(l), l, n)
+            .map_err(|m| parse_error(text, file, &[Seg::key("tags"), Seg::Index(l)], m))?;
+        let points = pts.into_iter().map(Point::from).collect();
+        domain.loops.push(BoundaryLoop { points, edge_tags });
+    }
+    domain.orient();
+    Ok(domain)
+}
+
+/// Tag ids of the `n` edges of loop `l`.
+fn loop_tags(
+    domain: &mut Domain,
+    spec: Option<&LoopTags>,
+    l: usize,
+    n: usize,
+) -> Result<Vec<TagId>, String> {
+    match spec {
+        None => {
+            let name = if l == 0 {
+                "outer".to_string()
+            } else {
+                format!("hole{l}")
+            };
+            Ok(vec![domain.tag_id(&name); n])
+        }
+        Some(LoopTags::Loop(name)) => Ok(vec![domain.tag_id(name); n]),
+        Some(LoopTags::Edges(names)) if names.len() == n => {
+            Ok(names.iter().map(|s| domain.tag_id(s)).collect())
+        }
+        Some(LoopTags::Edges(names)) => Err(format!(
+            "tags[{l}] has {} names but loop {l} has {n} edges (one name per edge, or a single \
+             name for the whole loop)",
+            names.len()
+        )),
+    }
+}
+
+fn serde_error(text: &str, file: &str, e: &serde_json::Error) -> Error {
+    let (line, column) = (e.line(), e.column());
+    let offset = byte_offset(text, line, column);
+    let path = path_at(text, offset);
+    let mut message = strip_position(&e.to_string());
+    if !path.is_empty() {
+        message = format!("at {}{}: {message}", fmt_path(&path), describe(&path));
+    }
+    Error::Parse {
+        file: file.to_string(),
+        line,
+        column,
+        message,
+    }
+}
+
+/// serde_json appends " at line L column C"; we report those separately.
+fn strip_position(msg: &str) -> String {
+    match msg.rfind(" at line ") {
+        Some(i) => msg[..i].to_string(),
+        None => msg.to_string(),
+    }
+}
+
+fn parse_error(text: &str, file: &str, path: &[Seg], message: String) -> Error {
+    let (line, column) = value_offset(text, path)
+        .map(|o| line_column(text, o))
+        .unwrap_or((0, 0));
+    Error::Parse {
+        file: file.to_string(),
+        line,
+        column,
+        message,
+    }
+}
+
+/// " (loop 1, point 4, x)" for paths into `loops`.
+fn describe(path: &[Seg]) -> String {
+    let idx = |k: usize| match path.get(k) {
+        Some(Seg::Index(i)) => Some(*i),
+        _ => None,
+    };
+    if !matches!(path.first(), Some(Seg::Key(k)) if k == "loops") {
+        return String::new();
+    }
+    match (idx(1), idx(2), idx(3)) {
+        (Some(l), Some(p), Some(c)) => {
+            let coord = ["x", "y"].get(c).copied().unwrap_or("extra value");
+            format!(" (loop {l}, point {p}, {coord})")
+        }
+        (Some(l), Some(p), None) => format!(" (loop {l}, point {p})"),
+        (Some(l), None, _) => format!(" (loop {l})"),
+        _ => String::new(),
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Locating things in JSON text. serde_json gives line/column but not *where in the
+// structure* an error is; this small scanner recovers the path (`loops[1][4][0]`).
+
+/// One step of a JSON path.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) enum Seg {
+    Key(String),
+    Index(usize),
+}
+
+impl Seg {
+    fn key(k: &str) -> Self {
+        Seg::Key(k.to_string())
+    }
+}
+
+fn fmt_path(path: &[Seg]) -> String {
+    let mut s = String::new();
+    for seg in path {
+        match seg {
+            Seg::Key(k) if s.is_empty() => s.push_str(k),
+            Seg::Key(k) => {
+                s.push('.');
+                s.push_str(k);
+            }
+            Seg::Index(i) => s.push_str(&format!("[{i}]")),
+        }
+    }
+    s
+}
+
+struct Frame {
+    array: bool,
+    index: usize,
+    key: Option<String>,
+}
+
+/// Walk the (possibly malformed) JSON text up to `end`, calling `f(path, offset)` at the start
+/// of every value. Tolerant: it never fails, it just stops at `end` or at the end of the text.
+fn walk(text: &str, end: usize, mut f: impl FnMut(&[Seg], usize) -> bool) {
+    let bytes = text.as_bytes();
+    let mut stack: Vec<Frame> = Vec::new();
+    let path_of = |stack: &[Frame]| -> Vec<Seg> {
+        stack
+            .iter()
+            .map(|fr| {
+                if fr.array {
+                    Seg::Index(fr.index)
+                } else {
+                    Seg::Key(fr.key.clone().unwrap_or_default())
+                }
+            })
+            .collect()
+    };
+    let mut i = 0;
+    let end = end.min(bytes.len());
+    while i < end {
+        let c = bytes[i];
+        let expecting_key = matches!(stack.last(), Some(fr) if !fr.array && fr.key.is_none());
+        match c {
+            b' ' | b'\t' | b'\r' | b'\n' | b':' => i += 1,
+            b',' => {
+                if let Some(fr) = stack.last_mut() {
+                    if fr.array {
+                        fr.index += 1;
+                    } else {
+                        fr.key = None;
+                    }
+                }
+                i += 1;
+            }
+            b'}' | b']' => {
+                stack.pop();
+                i += 1;
+            }
+            b'"' => {
+                let (s, next) = scan_string(bytes, i);
+                if expecting_key {
+                    if let Some(fr) = stack.last_mut() {
+                        fr.key = Some(s);
+                    }
+                } else if f(&path_of(&stack), i) {
+                    return;
+                }
+                i = next;
+            }
+            b'{' | b'[' => {
+                if f(&path_of(&stack), i) {
+                    return;
+                }
+                stack.push(Frame {
+                    array: c == b'[',
+                    index: 0,
+                    key: None,
+                });
+                i += 1;
+            }
+            _ => {
+                if f(&path_of(&stack), i) {
+                    return;
+                }
+                while i < bytes.len() && !b" \t\r\n,:]}[{\"".contains(&bytes[i]) {
+                    i += 1;
+                }
+            }
+        }
+    }
+}
+
+/// The string starting at the quote `bytes[start]` and the index after its closing quote.
+fn scan_string(bytes: &[u8], start: usize) -> (String, usize) {
+    let mut i = start + 1;
+    while i < bytes.len() && bytes[i] != b'"' {
+        i += if bytes[i] == b'\\' { 2 } else { 1 };
+    }
+    let end = i.min(bytes.len());
+    let s = String::from_utf8_lossy(&bytes[start + 1..end]).into_owned();
+    (s, (end + 1).min(bytes.len()))
+}
+
+/// Path of the innermost value starting at or before `offset`.
+pub(crate) fn path_at(text: &str, offset: usize) -> Vec<Seg> {
+    let mut last = Vec::new();
+    walk(text, offset + 1, |p, _| {
+        last = p.to_vec();
+        false
+    });
+    last
+}
+
+/// Byte offset where the value at `path` starts.
+pub(crate) fn value_offset(text: &str, path: &[Seg]) -> Option<usize> {
+    let mut found = None;
+    walk(text, text.len(), |p, o| {
+        if p == path {
+            found = Some(o);
+            true
+        } else {
+            false
+        }
+    });
+    found
+}
+
+/// 1-based line and column (in bytes) of a byte offset.
+pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text.as_bytes()[..offset.min(text.len())];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let col = before.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
+    (line, col)
+}
+
+/// Byte offset of a 1-based line and column (column 0 = start of line).
+fn byte_offset(text: &str, line: usize, column: usize) -> usize {
+    let mut off = 0;
+    for (k, l) in text.split_inclusive('\n').enumerate() {
+        if k + 1 == line {
+            return (off + column.saturating_sub(1)).min(text.len());
+        }
+        off += l.len();
+    }
+    text.len().saturating_sub(1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse_err(text: &str) -> (usize, usize, String) {
+        match parse(text, "in.json") {
+            Err(Error::Parse {
+                file,
+                line,
+                column,
+                message,
+            }) => {
+                assert_eq!(file, "in.json");
+                (line, column, message)
+            }
+            other => panic!("expected a parse error, got {other:?}"),
+        }
+    }
+
+    const SQUARE: &str = r#"{"name": "sq", "loops": [[[0, 0], [1, 0], [1, 1], [0, 1]]]}"#;
+
+    #[test]
+    fn parses_loops_and_default_tags() {
+        let d = parse(SQUARE, "sq.json").unwrap();
+        assert_eq!(d.name, "sq");
+        assert_eq!(d.loops.len(), 1);
+        assert_eq!(d.loops[0].points[2], Point::new(1.0, 1.0));
+        assert_eq!(d.tags, vec!["outer".to_string()]);
+    }
+
+    #[test]
+    fn clockwise_outer_is_reversed_and_tags_follow_edges() {
+        // Outer given clockwise with a tag per edge: edge (0,0)->(0,1) is "left".
+        let text = r#"{"loops": [[[0,0],[0,1],[1,1],[1,0]], [[0.25,0.25],[0.75,0.25],[0.5,0.75]]],
+                       "tags": [["left","top","right","bottom"], "hole"]}"#;
+        let d = parse(text, "t.json").unwrap();
+        assert!(d.loops[0].signed_area() > 0.0);
+        assert!(d.loops[1].signed_area() < 0.0);
+        let l = &d.loops[0];
+        let n = l.len();
+        let find = |a: Point, b: Point| {
+            (0..n)
+                .find(|&i| {
+                    let (p, q) = (l.points[i], l.points[(i + 1) % n]);
+                    (p == a && q == b) || (p == b && q == a)
+                })
+                .unwrap()
+        };
+        let left = find(Point::new(0.0, 0.0), Point::new(0.0, 1.0));
+        assert_eq!(d.tags[l.edge_tags[left] as usize], "left");
+        let bottom = find(Point::new(1.0, 0.0), Point::new(0.0, 0.0));
+        assert_eq!(d.tags[l.edge_tags[bottom] as usize], "bottom");
+        assert!(d.loops[1]
+            .edge_tags
+            .iter()
+            .all(|&t| d.tags[t as usize] == "hole"));
+        assert!(
+            !d.tags.iter().any(|t| t == "outer"),
+            "unused default tag listed: {:?}",
+            d.tags
+        );
+    }
+
+    #[test]
+    fn non_numeric_coordinate_is_located() {
+        let text = "{\"loops\": [[[0, 0], [1, 0], [1, 1], [0, 1]],\n  [[0.2, 0.2], [0.4, \"a\"], [0.3, 0.5]]]}";
+        let (line, col, msg) = parse_err(text);
+        assert_eq!(line, 2);
+        assert!(col > 10, "column {col}");
+        assert!(msg.contains("loops[1][1][1] (loop 1, point 1, y)"), "{msg}");
+        assert!(msg.contains("invalid type"), "{msg}");
+    }
+
+    #[test]
+    fn out_of_range_coordinate_is_located() {
+        let text = "{\"loops\": [[[0, 0], [1e999, 0], [1, 1]]]}";
+        let (line, _, msg) = parse_err(text);
+        assert_eq!(line, 1);
+        assert!(msg.contains("loop 0, point 1, x"), "{msg}");
+    }
+
+    #[test]
+    fn syntax_errors_and_shape_errors() {
+        let (line, _, msg) = parse_err("{\"loops\": [[[0, 0], [1, 0]\n [1, 1]]]}");
+        assert_eq!(line, 2);
+        assert!(msg.contains("expected"), "{msg}");
+        let (_, _, msg) = parse_err("{\"loops\": [[[0, 0, 3], [1, 0], [1, 1]]]}");
+        assert!(msg.contains("loop 0, point 0"), "{msg}");
+        let (_, _, msg) = parse_err("{\"loop\": []}");
+        assert!(msg.contains("unknown field `loop`"), "{msg}");
+        let (line, _, msg) = parse_err("{\n\"loops\": []}");
+        assert_eq!(line, 2);
+        assert!(msg.contains("'loops' is empty"), "{msg}");
+    }
+
+    #[test]
+    fn tag_count_mismatch_is_located() {
+        let text = "{\"loops\": [[[0,0],[1,0],[1,1]]],\n \"tags\": [[\"a\", \"b\"]]}";
+        let (line, _, msg) = parse_err(text);
+        assert_eq!(line, 2);
+        assert!(
+            msg.contains("tags[0] has 2 names but loop 0 has 3 edges"),
+            "{msg}"
+        );
+        let (_, _, msg) = parse_err("{\"loops\": [[[0,0],[1,0],[1,1]]], \"tags\": [\"a\", \"b\"]}");
+        assert!(
+            msg.contains("2 entries but there are only 1 loops"),
+            "{msg}"
+        );
+    }
+
+    /// Every number in the file, parsed independently with the (correctly rounded) standard
+    /// library parser, must equal the coordinate we read, bit for bit.
+    #[test]
+    fn shared_domains_parse_bit_exact() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/domains");
+        let mut n_files = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().and_then(|e| e.to_str()) != Some("json") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert!(looks_like_nodes(&text));
+            let d = parse(&text, "x").unwrap();
+            let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+            let loops_text = &text[text.find("\"loops\"").unwrap()..];
+            let numbers: Vec<f64> = loops_text
+                .split(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c)))
+                .filter(|s| !s.is_empty() && s.chars().any(|c| c.is_ascii_digit()))
+                .map(|s| s.parse::<f64>().unwrap())
+                .collect();
+            let n_loops = v["loops"].as_array().unwrap().len();
+            assert_eq!(d.loops.len(), n_loops);
+            // Our points (orientation may differ) as a multiset of bit patterns.
+            let mut ours: Vec<(u64, u64)> = d
+                .boundary_points()
+                .map(|p| (p.x.to_bits(), p.y.to_bits()))
+                .collect();
+            let mut theirs: Vec<(u64, u64)> = numbers
+                .chunks(2)
+                .map(|c| (c[0].to_bits(), c[1].to_bits()))
+                .collect();
+            ours.sort_unstable();
+            theirs.sort_unstable();
+            assert_eq!(ours, theirs, "{}", path.display());
+            n_files += 1;
+        }
+        assert!(n_files >= 11);
+    }
+
+    #[test]
+    fn path_scanner() {
+        let t = r#"{"a": 1, "loops": [[[0, 1], [2, "x"]]]}"#;
+        let off = t.find("\"x\"").unwrap();
+        assert_eq!(
+            path_at(t, off),
+            vec![
+                Seg::key("loops"),
+                Seg::Index(0),
+                Seg::Index(1),
+                Seg::Index(1)
+            ]
+        );
+        assert_eq!(
+            value_offset(t, &[Seg::key("a")]),
+            Some(t.find('1').unwrap())
+        );
+        assert_eq!(line_column("ab\ncd", 4), (2, 2));
+    }
 }
