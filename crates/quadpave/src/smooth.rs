@@ -1,10 +1,831 @@
-//! Step 8: smoothing.
-use crate::Mesh;
+//! Step 8: smoothing, after Canann, Tristano & Staten (1998), "An approach to combined
+//! Laplacian and optimization-based smoothing":
+//!
+//! 1. **untangle**: nodes of quads that are inverted or not convex on entry are moved to
+//!    minimise (number of invalid corners, worst corner) of the quads around them;
+//! 2. **constrained Laplacian** sweeps (Gauss–Seidel): a node goes to the average of its
+//!    neighbours (plain, length-weighted or isoparametric) only if no quad around it becomes
+//!    invalid and the worst corner around it does not get worse (or stays below
+//!    [`SmoothOptions::free_qeas`]); otherwise a half and a quarter step are tried;
+//! 3. **optimization**: the nodes of the quads still worse than
+//!    [`SmoothOptions::optimize_above_qeas`] are moved by a derivative-free pattern search that
+//!    minimises the worst corner around the node (a min–max of the paper's QEAS).
+//!
+//! The quality of a corner is its *badness*: `|cos θ|` for a convex corner, which orders
+//! corners exactly like QEAS and the scaled Jacobian do, and `2 + cos θ` for a reflex or
+//! inverted one (continuous at 180°, growing to 3 at a full fold), so one objective serves both
+//! untangling and improvement. Validity decisions use the exact [`orient`] predicate. Fixed
+//! (boundary) nodes never move. Cost is linear in the mesh size; the inner loops work on
+//! flat arrays and a fixed-size ring buffer, without allocation.
+
+use crate::geom::{orient, Point};
+use crate::mesh::{Mesh, NodeId};
+
+/// Nodes with more quads than this are left where they are (none occur in sane meshes).
+const MAX_RING: usize = 24;
+/// Comparison slack for badness values.
+const EPS: f64 = 1e-12;
+
+/// Which average the Laplacian step moves a node to.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum LaplaceKind {
+    /// Mean of the edge neighbours.
+    Plain,
+    /// Edge neighbours weighted by edge length (evens out edge lengths faster).
+    LengthWeighted,
+    /// Mean over the quads of `a + c − b` (edge neighbours a, c; opposite corner b): exact
+    /// on bilinear grids, keeps graded rows straight.
+    Isoparametric,
+}
 
 /// Options of the smoother.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 #[non_exhaustive]
-pub struct SmoothOptions {}
+pub struct SmoothOptions {
+    pub laplace: LaplaceKind,
+    /// Most constrained Laplacian sweeps over the mesh.
+    pub max_sweeps: usize,
+    /// Stop sweeping when no node moved more than this fraction of its mean edge length.
+    pub tolerance: f64,
+    /// A Laplacian move is accepted even if the worst corner around the node gets worse, as
+    /// long as every quad around it stays below this QEAS (0 = strict Canann criterion).
+    pub free_qeas: f64,
+    /// Nodes of quads with a QEAS above this get optimization-based smoothing.
+    pub optimize_above_qeas: f64,
+    /// Passes of optimization-based smoothing.
+    pub optimize_passes: usize,
+    /// Passes of untangling (only when the mesh has invalid quads on entry).
+    pub untangle_passes: usize,
+}
 
-/// Smooth all interior nodes.
-pub fn smooth(_mesh: &mut Mesh, _opts: &SmoothOptions) {}
+impl Default for SmoothOptions {
+    fn default() -> Self {
+        SmoothOptions {
+            laplace: LaplaceKind::Plain,
+            max_sweeps: 40,
+            tolerance: 0.002,
+            free_qeas: 0.1,
+            optimize_above_qeas: 0.15,
+            optimize_passes: 3,
+            untangle_passes: 12,
+        }
+    }
+}
+
+/// What the smoother did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SmoothStats {
+    pub sweeps: usize,
+    pub laplace_moves: usize,
+    pub optimized_moves: usize,
+    /// Quads inverted or not convex on entry and on exit.
+    pub invalid_before: usize,
+    pub invalid_after: usize,
+}
+
+/// Badness of the corner at `cur` of a counter-clockwise polygon `prev → cur → next`:
+/// `|cos θ|` in `[0, 1)` when convex, `2 + cos θ` in `[1, 3]` when reflex or inverted.
+#[inline]
+pub(crate) fn corner_badness(prev: Point, cur: Point, next: Point) -> f64 {
+    let u = next - cur;
+    let v = prev - cur;
+    let l2 = u.dot(u) * v.dot(v);
+    if !(l2 > 0.0) || !l2.is_finite() {
+        return 3.0;
+    }
+    let c = u.dot(v) / l2.sqrt();
+    if u.cross(v) > 0.0 {
+        c.abs()
+    } else {
+        2.0 + c
+    }
+}
+
+/// Badness of a corner whose QEAS is `qeas` (convex corners: `sin(qeas · 90°)`).
+#[inline]
+pub(crate) fn badness_of_qeas(qeas: f64) -> f64 {
+    (qeas.clamp(0.0, 1.0) * std::f64::consts::FRAC_PI_2).sin()
+}
+
+/// Worst corner badness of a quad and whether it is valid (strictly convex, exact test).
+#[inline]
+pub(crate) fn quad_badness(p: [Point; 4]) -> (f64, bool) {
+    let mut worst: f64 = 0.0;
+    let mut valid = true;
+    for i in 0..4 {
+        let (a, b, c) = (p[(i + 3) % 4], p[i], p[(i + 1) % 4]);
+        worst = worst.max(corner_badness(a, b, c));
+        valid &= orient(a, b, c) > 0.0;
+    }
+    (worst, valid)
+}
+
+/// The quads around a free node `p`, each as its other three corners `[a, b, c]` so that
+/// `p, a, b, c` is counter-clockwise.
+pub(crate) struct Ring {
+    len: usize,
+    q: [[Point; 3]; MAX_RING],
+}
+
+/// Quality of a node's surroundings: number of quads invalid at a corner that depends on the
+/// node, then the worst such corner. Smaller is better (lexicographic).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub(crate) struct Score {
+    pub invalid: u32,
+    pub worst: f64,
+    /// Sum of squared badness: tie-break on plateaus of the min–max objective.
+    pub sum: f64,
+}
+
+impl Score {
+    #[inline]
+    fn better_than(&self, o: &Score) -> bool {
+        if self.invalid != o.invalid {
+            return self.invalid < o.invalid;
+        }
+        if self.worst < o.worst - EPS {
+            return true;
+        }
+        self.worst <= o.worst + EPS && self.sum < o.sum * (1.0 - 1e-9) - EPS
+    }
+}
+
+impl Ring {
+    pub(crate) fn new() -> Self {
+        Ring {
+            len: 0,
+            q: [[Point::default(); 3]; MAX_RING],
+        }
+    }
+    #[inline]
+    fn clear(&mut self) {
+        self.len = 0;
+    }
+    /// Add a quad; false when the ring is full.
+    #[inline]
+    pub(crate) fn push(&mut self, a: Point, b: Point, c: Point) -> bool {
+        if self.len == MAX_RING {
+            return false;
+        }
+        self.q[self.len] = [a, b, c];
+        self.len += 1;
+        true
+    }
+    #[inline]
+    fn quads(&self) -> &[[Point; 3]] {
+        &self.q[..self.len]
+    }
+
+    /// Score of the ring with the node at `p` (only corners that depend on `p`).
+    #[inline]
+    pub(crate) fn score(&self, p: Point) -> Score {
+        let mut s = Score {
+            invalid: 0,
+            worst: 0.0,
+            sum: 0.0,
+        };
+        for &[a, b, c] in self.quads() {
+            let ok = orient(c, p, a) > 0.0 && orient(p, a, b) > 0.0 && orient(b, c, p) > 0.0;
+            s.invalid += u32::from(!ok);
+            for bad in [
+                corner_badness(c, p, a),
+                corner_badness(p, a, b),
+                corner_badness(b, c, p),
+            ] {
+                s.worst = s.worst.max(bad);
+                s.sum += bad * bad;
+            }
+        }
+        s
+    }
+
+    /// Mean length of the edges at the node.
+    #[inline]
+    fn mean_edge(&self, p: Point) -> f64 {
+        let n = self.len.max(1) as f64;
+        self.quads().iter().map(|q| q[0].dist(p)).sum::<f64>() / n
+    }
+
+    /// Where the Laplacian step would put the node.
+    fn laplace_target(&self, p: Point, kind: LaplaceKind) -> Point {
+        let n = self.len as f64;
+        let mut acc = Point::new(0.0, 0.0);
+        match kind {
+            LaplaceKind::Plain => {
+                for q in self.quads() {
+                    acc = acc + q[0];
+                }
+                acc * (1.0 / n)
+            }
+            LaplaceKind::LengthWeighted => {
+                let mut w = 0.0;
+                for q in self.quads() {
+                    let l = q[0].dist(p);
+                    acc = acc + q[0] * l;
+                    w += l;
+                }
+                if w > 0.0 {
+                    acc * (1.0 / w)
+                } else {
+                    p
+                }
+            }
+            LaplaceKind::Isoparametric => {
+                for q in self.quads() {
+                    acc = acc + q[0] + q[2] - q[1];
+                }
+                acc * (1.0 / n)
+            }
+        }
+    }
+}
+
+/// Constrained Laplacian step of one node: the new position, if a full, half or quarter step
+/// is acceptable. Returns the move length relative to the mean edge length too.
+fn laplace_step(
+    ring: &Ring,
+    p: Point,
+    opts: &SmoothOptions,
+    free_bad: f64,
+) -> Option<(Point, f64)> {
+    if ring.len < 2 {
+        return None;
+    }
+    let target = ring.laplace_target(p, opts.laplace);
+    if !target.is_finite() {
+        return None;
+    }
+    let old = ring.score(p);
+    let len = ring.mean_edge(p);
+    for frac in [1.0, 0.5, 0.25] {
+        let q = p + (target - p) * frac;
+        if q == p {
+            return None;
+        }
+        let new = ring.score(q);
+        let acceptable = new.invalid < old.invalid
+            || (new.invalid == old.invalid
+                && (new.worst <= old.worst + EPS || (new.invalid == 0 && new.worst <= free_bad)));
+        if acceptable {
+            let rel = if len > 0.0 { q.dist(p) / len } else { 0.0 };
+            return Some((q, rel));
+        }
+    }
+    None
+}
+
+/// Pattern search (compass directions and diagonals, halving step) for the position of the
+/// node that minimises its [`Score`]; starts by trying the Laplacian target. `None` when no
+/// strictly better position was found.
+fn optimize_node(ring: &Ring, p: Point, kind: LaplaceKind, iterations: usize) -> Option<Point> {
+    if ring.len < 2 {
+        return None;
+    }
+    let mut best = ring.score(p);
+    let mut x = p;
+    let target = ring.laplace_target(p, kind);
+    if target.is_finite() {
+        let s = ring.score(target);
+        if s.better_than(&best) {
+            best = s;
+            x = target;
+        }
+    }
+    let h0 = 0.25 * ring.mean_edge(p);
+    if !(h0 > 0.0) {
+        return (x != p).then_some(x);
+    }
+    const D: f64 = std::f64::consts::FRAC_1_SQRT_2;
+    const DIRS: [(f64, f64); 8] = [
+        (1.0, 0.0),
+        (0.0, 1.0),
+        (-1.0, 0.0),
+        (0.0, -1.0),
+        (D, D),
+        (-D, D),
+        (-D, -D),
+        (D, -D),
+    ];
+    let mut h = h0;
+    for _ in 0..iterations {
+        let mut improved = false;
+        for (dx, dy) in DIRS {
+            let y = Point::new(x.x + dx * h, x.y + dy * h);
+            let s = ring.score(y);
+            if s.better_than(&best) {
+                best = s;
+                x = y;
+                improved = true;
+            }
+        }
+        if !improved {
+            h *= 0.5;
+            if h < h0 * 1e-3 {
+                break;
+            }
+        }
+    }
+    (x != p).then_some(x)
+}
+
+/// Flat copy of the mesh for the global smoother.
+struct Work {
+    pos: Vec<Point>,
+    quads: Vec<[u32; 4]>,
+    /// CSR: incidences of node v are `inc[start[v]..start[v+1]]`, each `quad << 2 | corner`.
+    start: Vec<u32>,
+    inc: Vec<u32>,
+    movable: Vec<bool>,
+}
+
+impl Work {
+    fn new(mesh: &Mesh) -> Self {
+        let ns = mesh.node_slots();
+        let pos: Vec<Point> = (0..ns as u32).map(|i| mesh.pos(NodeId(i))).collect();
+        let quads: Vec<[u32; 4]> = mesh
+            .live_quads()
+            .map(|q| mesh.quad(q).map(|n| n.0))
+            .collect();
+        let mut start = vec![0u32; ns + 1];
+        for q in &quads {
+            for &n in q {
+                start[n as usize + 1] += 1;
+            }
+        }
+        for i in 0..ns {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut inc = vec![0u32; quads.len() * 4];
+        for (qi, q) in quads.iter().enumerate() {
+            for (k, &n) in q.iter().enumerate() {
+                inc[fill[n as usize] as usize] = (qi as u32) << 2 | k as u32;
+                fill[n as usize] += 1;
+            }
+        }
+        let movable = (0..ns as u32)
+            .map(|i| {
+                let n = NodeId(i);
+                mesh.node_alive(n) && !mesh.is_fixed(n) && start[i as usize + 1] > start[i as usize]
+            })
+            .collect();
+        Work {
+            pos,
+            quads,
+            start,
+            inc,
+            movable,
+        }
+    }
+
+    /// Fill `ring` with the quads around `v`; false if it does not fit.
+    #[inline]
+    fn gather(&self, v: usize, ring: &mut Ring) -> bool {
+        ring.clear();
+        for &e in &self.inc[self.start[v] as usize..self.start[v + 1] as usize] {
+            let q = &self.quads[(e >> 2) as usize];
+            let k = (e & 3) as usize;
+            let p = |i: usize| self.pos[q[(k + i) & 3] as usize];
+            if !ring.push(p(1), p(2), p(3)) {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn quad_points(&self, q: usize) -> [Point; 4] {
+        self.quads[q].map(|n| self.pos[n as usize])
+    }
+
+    fn invalid_quads(&self) -> Vec<usize> {
+        (0..self.quads.len())
+            .filter(|&q| !quad_badness(self.quad_points(q)).1)
+            .collect()
+    }
+
+    /// Movable nodes of the given quads, each once, with (for `grow`) their edge neighbours.
+    fn nodes_of(&self, quads: &[usize], grow: bool, mark: &mut [bool]) -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut add = |n: usize, out: &mut Vec<usize>| {
+            if self.movable[n] && !mark[n] {
+                mark[n] = true;
+                out.push(n);
+            }
+        };
+        for &q in quads {
+            for &n in &self.quads[q] {
+                add(n as usize, &mut out);
+                if grow {
+                    for &e in &self.inc
+                        [self.start[n as usize] as usize..self.start[n as usize + 1] as usize]
+                    {
+                        let qq = &self.quads[(e >> 2) as usize];
+                        let k = (e & 3) as usize;
+                        add(qq[(k + 1) & 3] as usize, &mut out);
+                        add(qq[(k + 3) & 3] as usize, &mut out);
+                    }
+                }
+            }
+        }
+        for &n in &out {
+            mark[n] = false;
+        }
+        out
+    }
+
+    fn untangle(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
+        let mut mark = vec![false; self.pos.len()];
+        for pass in 0..opts.untangle_passes {
+            let bad = self.invalid_quads();
+            if bad.is_empty() {
+                return;
+            }
+            let nodes = self.nodes_of(&bad, pass > 0, &mut mark);
+            for v in nodes {
+                if self.gather(v, ring) {
+                    if let Some(p) = optimize_node(ring, self.pos[v], LaplaceKind::Plain, 40) {
+                        self.pos[v] = p;
+                        stats.optimized_moves += 1;
+                    }
+                }
+            }
+        }
+    }
+
+    fn laplace(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
+        let free_bad = badness_of_qeas(opts.free_qeas);
+        for _ in 0..opts.max_sweeps {
+            stats.sweeps += 1;
+            let mut max_rel: f64 = 0.0;
+            for v in 0..self.movable.len() {
+                if !self.movable[v] || !self.gather(v, ring) {
+                    continue;
+                }
+                if let Some((p, rel)) = laplace_step(ring, self.pos[v], opts, free_bad) {
+                    self.pos[v] = p;
+                    stats.laplace_moves += 1;
+                    max_rel = max_rel.max(rel);
+                }
+            }
+            if max_rel < opts.tolerance {
+                break;
+            }
+        }
+    }
+
+    fn optimize(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
+        let thr = badness_of_qeas(opts.optimize_above_qeas);
+        let mut mark = vec![false; self.pos.len()];
+        for _ in 0..opts.optimize_passes {
+            let mut worst: Vec<(f64, usize)> = (0..self.quads.len())
+                .filter_map(|q| {
+                    let b = quad_badness(self.quad_points(q)).0;
+                    (b > thr).then_some((b, q))
+                })
+                .collect();
+            if worst.is_empty() {
+                return;
+            }
+            // Worst first: later nodes see the improved neighbourhood.
+            worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+            let quads: Vec<usize> = worst.into_iter().map(|(_, q)| q).collect();
+            let mut moved = 0;
+            for v in self.nodes_of(&quads, false, &mut mark) {
+                if self.gather(v, ring) {
+                    if let Some(p) = optimize_node(ring, self.pos[v], opts.laplace, 30) {
+                        self.pos[v] = p;
+                        moved += 1;
+                    }
+                }
+            }
+            stats.optimized_moves += moved;
+            if moved == 0 {
+                return;
+            }
+        }
+    }
+
+    fn write_back(&self, mesh: &mut Mesh) {
+        for (v, &m) in self.movable.iter().enumerate() {
+            let n = NodeId(v as u32);
+            if m && mesh.pos(n) != self.pos[v] {
+                mesh.set_pos(n, self.pos[v]);
+            }
+        }
+    }
+}
+
+/// Smooth all interior nodes: untangle, constrained Laplacian, then optimization around the
+/// worst quads. Never moves fixed nodes; never makes a valid quad invalid.
+pub fn smooth(mesh: &mut Mesh, opts: &SmoothOptions) -> SmoothStats {
+    let mut w = Work::new(mesh);
+    let mut ring = Ring::new();
+    let mut stats = SmoothStats {
+        invalid_before: w.invalid_quads().len(),
+        ..SmoothStats::default()
+    };
+    if stats.invalid_before > 0 {
+        w.untangle(opts, &mut ring, &mut stats);
+    }
+    w.laplace(opts, &mut ring, &mut stats);
+    w.optimize(opts, &mut ring, &mut stats);
+    if w.invalid_quads().len() > 0 {
+        // A last chance for tangles that only became fixable after the Laplacian moved
+        // their neighbours.
+        w.untangle(opts, &mut ring, &mut stats);
+    }
+    stats.invalid_after = w.invalid_quads().len();
+    w.write_back(mesh);
+    stats
+}
+
+/// Fill `ring` with the quads around `n` straight from the mesh; false if it does not fit.
+fn gather_mesh(mesh: &Mesh, n: NodeId, ring: &mut Ring) -> bool {
+    ring.clear();
+    for &q in mesh.quads_of(n) {
+        let qn = mesh.quad(q);
+        let Some(k) = qn.iter().position(|&x| x == n) else {
+            return false;
+        };
+        let p = |i: usize| mesh.pos(qn[(k + i) & 3]);
+        if !ring.push(p(1), p(2), p(3)) {
+            return false;
+        }
+    }
+    true
+}
+
+/// Local smoothing of some nodes (for the paver after it closes a loop, and for the
+/// clean-up after a topological change): `iterations` constrained Laplacian sweeps over the
+/// nodes, then one optimization step for those still next to a poor quad. Works directly on
+/// the mesh adjacency, so its cost is proportional to `nodes.len()`, not to the mesh size.
+/// Fixed and dead nodes are skipped. Returns the number of moves made.
+pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usize {
+    let opts = SmoothOptions::default();
+    let free_bad = badness_of_qeas(opts.free_qeas);
+    let thr = badness_of_qeas(opts.optimize_above_qeas);
+    let mut ring = Ring::new();
+    let mut moves = 0;
+    let movable = |mesh: &Mesh, n: NodeId| {
+        mesh.node_alive(n) && !mesh.is_fixed(n) && !mesh.quads_of(n).is_empty()
+    };
+    for _ in 0..iterations {
+        let mut max_rel: f64 = 0.0;
+        for &n in nodes {
+            if !movable(mesh, n) || !gather_mesh(mesh, n, &mut ring) {
+                continue;
+            }
+            if let Some((p, rel)) = laplace_step(&ring, mesh.pos(n), &opts, free_bad) {
+                mesh.set_pos(n, p);
+                moves += 1;
+                max_rel = max_rel.max(rel);
+            }
+        }
+        if max_rel < opts.tolerance {
+            break;
+        }
+    }
+    for &n in nodes {
+        if !movable(mesh, n) || !gather_mesh(mesh, n, &mut ring) {
+            continue;
+        }
+        let s = ring.score(mesh.pos(n));
+        if s.invalid > 0 || s.worst > thr {
+            if let Some(p) = optimize_node(&ring, mesh.pos(n), opts.laplace, 30) {
+                mesh.set_pos(n, p);
+                moves += 1;
+            }
+        }
+    }
+    moves
+}
+
+#[cfg(test)]
+pub(crate) mod test_meshes {
+    //! Small hand-built meshes shared by the smoothing and clean-up tests.
+    use crate::domain::Domain;
+    use crate::geom::Point;
+    use crate::mesh::{Mesh, NodeId};
+
+    /// Structured `nx × ny` grid of unit squares: boundary nodes first (counter-clockwise
+    /// from the origin), then interior nodes row by row. Returns the mesh, the domain and
+    /// the node id of grid point (i, j).
+    pub fn grid(nx: usize, ny: usize) -> (Mesh, Domain, Vec<Vec<NodeId>>) {
+        let mut ring = Vec::new();
+        for i in 0..nx {
+            ring.push((i, 0));
+        }
+        for j in 0..ny {
+            ring.push((nx, j));
+        }
+        for i in (1..=nx).rev() {
+            ring.push((i, ny));
+        }
+        for j in (1..=ny).rev() {
+            ring.push((0, j));
+        }
+        let pts: Vec<Point> = ring
+            .iter()
+            .map(|&(i, j)| Point::new(i as f64, j as f64))
+            .collect();
+        let domain = Domain::from_loops("grid", vec![pts]);
+        let mut mesh = Mesh::from_domain(&domain);
+        let mut id = vec![vec![NodeId(u32::MAX); ny + 1]; nx + 1];
+        for (k, &(i, j)) in ring.iter().enumerate() {
+            id[i][j] = NodeId(k as u32);
+        }
+        for j in 1..ny {
+            for i in 1..nx {
+                id[i][j] = mesh.add_node(Point::new(i as f64, j as f64));
+            }
+        }
+        for j in 0..ny {
+            for i in 0..nx {
+                mesh.add_quad([id[i][j], id[i + 1][j], id[i + 1][j + 1], id[i][j + 1]]);
+            }
+        }
+        (mesh, domain, id)
+    }
+
+    /// Deterministic pseudo-random numbers in [-1, 1) (no dev-dependency needed).
+    pub struct Lcg(pub u64);
+    impl Lcg {
+        pub fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+    }
+
+    pub fn report(mesh: &Mesh) -> crate::quality::QualityReport {
+        let qm = mesh.compact();
+        crate::quality::report(&qm.points, &qm.quads)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_meshes::*;
+    use super::*;
+    use crate::mesh::check_mesh;
+
+    #[test]
+    fn badness_orders_corners_like_qeas() {
+        let o = Point::new(0.0, 0.0);
+        let at = |deg: f64| {
+            let r = deg.to_radians();
+            corner_badness(Point::new(r.cos(), r.sin()), o, Point::new(1.0, 0.0))
+        };
+        assert!(at(90.0).abs() < 1e-12);
+        assert!((at(60.0) - 0.5).abs() < 1e-12 && (at(120.0) - 0.5).abs() < 1e-12);
+        assert!((at(60.0) - badness_of_qeas(1.0 / 3.0)).abs() < 1e-12);
+        // Reflex corners are worse than any convex one and get worse up to a full fold.
+        assert!(
+            at(179.0) < 1.0 && at(181.0) > 1.0 && at(181.0) < at(270.0) && at(270.0) < at(350.0)
+        );
+    }
+
+    #[test]
+    fn perturbed_grid_smooths_back_to_squares() {
+        let (mut mesh, domain, _) = grid(10, 10);
+        let mut rng = Lcg(7);
+        let interior: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
+        for &n in &interior {
+            let p = mesh.pos(n);
+            // ±0.3: stays valid (no fold) but very skewed.
+            mesh.set_pos(
+                n,
+                Point::new(p.x + 0.3 * rng.next(), p.y + 0.3 * rng.next()),
+            );
+        }
+        let before = report(&mesh);
+        assert_eq!(before.invalid_elements, 0);
+        assert!(before.max_qeas > 0.3, "{before}");
+        let boundary: Vec<Point> = (0..mesh.n_fixed() as u32)
+            .map(|i| mesh.pos(NodeId(i)))
+            .collect();
+        let stats = smooth(&mut mesh, &SmoothOptions::default());
+        let after = report(&mesh);
+        assert!(after.max_qeas < 0.02, "{after}\n{stats:?}");
+        assert_eq!(after.percent_in_bin(0), 100.0);
+        let qm = mesh.compact();
+        assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
+        // Boundary nodes untouched, bit for bit.
+        for (i, p) in boundary.iter().enumerate() {
+            assert_eq!(mesh.pos(NodeId(i as u32)), *p);
+        }
+        // Nodes are back near their grid positions.
+        for &n in &interior {
+            let p = mesh.pos(n);
+            assert!(
+                (p.x - p.x.round()).abs() < 0.02 && (p.y - p.y.round()).abs() < 0.02,
+                "{p:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn folded_node_is_untangled() {
+        let (mut mesh, domain, id) = grid(6, 6);
+        // Fold node (3,3) over its neighbour (4,3): the two quads on its right invert.
+        mesh.set_pos(id[3][3], Point::new(4.6, 3.3));
+        let before = report(&mesh);
+        assert_eq!(before.invalid_elements, 2, "{before}");
+        let stats = smooth(&mut mesh, &SmoothOptions::default());
+        assert_eq!(
+            (stats.invalid_before, stats.invalid_after),
+            (before.invalid_elements, 0)
+        );
+        let qm = mesh.compact();
+        assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
+        assert!(report(&mesh).max_qeas < 0.05);
+    }
+
+    #[test]
+    fn several_folds_and_a_crumpled_patch_are_untangled() {
+        let (mut mesh, domain, id) = grid(12, 12);
+        // A crumpled 3x3 block of nodes: each moved by up to 1.2 cells.
+        let mut rng = Lcg(99);
+        for i in 4..7 {
+            for j in 4..7 {
+                let p = mesh.pos(id[i][j]);
+                mesh.set_pos(
+                    id[i][j],
+                    Point::new(p.x + 1.2 * rng.next(), p.y + 1.2 * rng.next()),
+                );
+            }
+        }
+        mesh.set_pos(id[9][2], Point::new(10.5, 1.2));
+        assert!(report(&mesh).invalid_elements > 3);
+        smooth(&mut mesh, &SmoothOptions::default());
+        let qm = mesh.compact();
+        assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
+    }
+
+    #[test]
+    fn smoothing_never_inverts_and_is_idempotent() {
+        // A trapezoidal domain with a strongly graded grid: Laplacian alone would pull the
+        // thin first row inside out; the constrained smoother must keep every quad valid.
+        let (mut mesh, _, _) = grid(8, 8);
+        // Rows get thinner towards the bottom (first row 1/64 of the last), the domain widens
+        // fourfold towards the top.
+        let map = |p: Point| {
+            let t = p.y / 8.0;
+            Point::new((p.x - 4.0) * (1.0 + 3.0 * t) + 4.0, 8.0 * t.powi(3))
+        };
+        // Rebuild with mapped coordinates: boundary loop from the mapped grid.
+        let mut pts = Vec::new();
+        for k in 0..mesh.n_fixed() as u32 {
+            pts.push(map(mesh.pos(NodeId(k))));
+        }
+        let domain = crate::domain::Domain::from_loops("graded", vec![pts]);
+        let mut m2 = Mesh::from_domain(&domain);
+        let mut map_id = vec![NodeId(0); mesh.node_slots()];
+        for n in mesh.live_nodes() {
+            map_id[n.idx()] = if mesh.is_fixed(n) {
+                n
+            } else {
+                m2.add_node(map(mesh.pos(n)))
+            };
+        }
+        for q in mesh.live_quads() {
+            m2.add_quad(mesh.quad(q).map(|n| map_id[n.idx()]));
+        }
+        mesh = m2;
+        let qm = mesh.compact();
+        assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
+        smooth(&mut mesh, &SmoothOptions::default());
+        let qm = mesh.compact();
+        assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
+        let first = report(&mesh);
+        assert_eq!(first.invalid_elements, 0);
+        // Again: the worst quad can only get worse up to the free threshold.
+        let stats = smooth(&mut mesh, &SmoothOptions::default());
+        let second = report(&mesh);
+        assert!(
+            second.max_qeas <= first.max_qeas.max(0.1) + 1e-9,
+            "{first}\n{second}"
+        );
+        assert!(stats.sweeps <= SmoothOptions::default().max_sweeps);
+        let qm = mesh.compact();
+        assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
+    }
+
+    #[test]
+    fn smooth_nodes_moves_only_the_given_nodes() {
+        let (mut mesh, domain, id) = grid(6, 6);
+        mesh.set_pos(id[2][2], Point::new(2.4, 2.35));
+        mesh.set_pos(id[4][4], Point::new(4.3, 3.8));
+        let before = mesh.pos(id[4][4]);
+        let moves = smooth_nodes(&mut mesh, &[id[2][2], NodeId(0)], 10);
+        assert!(moves > 0);
+        assert!(mesh.pos(id[2][2]).dist(Point::new(2.0, 2.0)) < 0.01);
+        assert_eq!(mesh.pos(id[4][4]), before);
+        assert_eq!(mesh.pos(NodeId(0)), Point::new(0.0, 0.0));
+        let qm = mesh.compact();
+        assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
+    }
+}
