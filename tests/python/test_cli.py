@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 from pathlib import Path
 
@@ -89,21 +90,22 @@ def quad_measures(points: np.ndarray, quads: np.ndarray) -> dict[str, np.ndarray
     }
 
 
-def node_counts(quads: np.ndarray) -> dict[str, int]:
-    """Used, boundary and irregular interior nodes from the quads' edges."""
+def node_counts(quads: np.ndarray) -> dict:
+    """Used, boundary and interior nodes and interior valences from the quads' edges."""
     e = np.stack([quads, np.roll(quads, -1, axis=1)], axis=2).reshape(-1, 2)
     e = np.sort(e, axis=1)
     edges, uses = np.unique(e, axis=0, return_counts=True)
     used = np.unique(quads)
     boundary = np.unique(edges[uses == 1])
     nodes, valence = np.unique(edges, return_counts=True)
-    interior = ~np.isin(nodes, boundary)
+    interior_valence = valence[~np.isin(nodes, boundary)]
     return {
-        "quads": len(quads),
+        "elements": len(quads),
         "nodes": len(used),
         "boundary_nodes": len(boundary),
         "interior_nodes": len(used) - len(boundary),
-        "irregular_interior_nodes": int((interior & (valence != 4)).sum()),
+        "irregular_interior_nodes": int((interior_valence != 4).sum()),
+        "valence_histogram": np.bincount(interior_valence).tolist(),
     }
 
 
@@ -116,18 +118,30 @@ def histogram(qeas: np.ndarray) -> list[int]:
 
 
 def assert_report_matches(report: dict, points: np.ndarray, quads: np.ndarray) -> None:
-    for key, want in node_counts(quads).items():
-        assert report[key] == want, f"{key}: {report[key]} != {want}"
-    assert report["inverted_quads"] == 0
-    for key, values in quad_measures(points, quads).items():
-        got = report[key]
-        for stat, want in (("min", values.min()), ("max", values.max()), ("mean", values.mean())):
-            assert got[stat] == pytest.approx(want, rel=1e-9, abs=1e-9), f"{key}.{stat}"
-    qeas = quad_measures(points, quads)["qeas"]
-    got_hist = [b["count"] for b in report["qeas_histogram"]]
-    assert got_hist == histogram(qeas)
-    assert [b["lo"] for b in report["qeas_histogram"]] == QEAS_BINS[:-1]
-    assert sum(b["percent"] for b in report["qeas_histogram"]) == pytest.approx(100.0)
+    """The CLI's JSON report against numpy on the same points and quads."""
+    want = node_counts(quads)
+    for key, value in want.items():
+        assert report[key] == value, f"{key}: {report[key]} != {value}"
+    assert report["irregular_percent"] == pytest.approx(
+        100.0 * want["irregular_interior_nodes"] / want["interior_nodes"]
+    )
+    assert report["invalid_elements"] == 0
+    m = quad_measures(points, quads)
+
+    def close(got: float, value: float, key: str) -> None:
+        assert got == pytest.approx(value, rel=1e-9, abs=1e-9), f"{key}: {got} != {value}"
+
+    close(report["mean_qeas"], m["qeas"].mean(), "mean_qeas")
+    close(report["max_qeas"], m["qeas"].max(), "max_qeas")
+    close(report["min_angle"], m["min_angle"].min(), "min_angle")
+    close(report["max_angle"], m["max_angle"].max(), "max_angle")
+    close(report["min_scaled_jacobian"], m["scaled_jacobian"].min(), "min_scaled_jacobian")
+    close(report["max_aspect_ratio"], m["aspect_ratio"].max(), "max_aspect_ratio")
+    bins = report["qeas_histogram"]
+    assert [b["count"] for b in bins] == histogram(m["qeas"])
+    assert [b["from"] for b in bins] == QEAS_BINS[:-1]
+    assert [b["to"] for b in bins] == QEAS_BINS[1:]
+    assert sum(b["percent"] for b in bins) == pytest.approx(100.0)
 
 
 # ---- a real Gmsh quad mesh ----------------------------------------------------------------
@@ -218,8 +232,8 @@ def test_quality_of_gmsh_quad_mesh_matches_numpy(quadpave_bin, plate, version):
 def test_quality_text_report(quadpave_bin, plate):
     r = run(quadpave_bin, "quality", plate.files["4.1"])
     assert r.returncode == 0, r.stderr
-    assert f"{len(plate.quads)} quads" in r.stdout
-    assert "QEAS" in r.stdout and "0.0-0.1" in r.stdout
+    assert re.search(rf"elements\s+{len(plate.quads)}\n", r.stdout), r.stdout
+    assert "QEAS" in r.stdout and str(plate.files["4.1"]) in r.stdout
 
 
 def test_both_msh_versions_give_the_same_report(quadpave_bin, plate):
@@ -234,7 +248,7 @@ def test_quality_of_meshio_vtu(quadpave_bin, plate, tmp_path, binary):
     report = quality_json(quadpave_bin, vtu)
     back = meshio.read(vtu)
     assert_report_matches(report, back.points, back.get_cells_type("quad"))
-    assert report["quads"] == len(plate.quads)
+    assert report["elements"] == len(plate.quads)
 
 
 def test_triangles_are_reported_not_silently_dropped(quadpave_bin, tmp_path):

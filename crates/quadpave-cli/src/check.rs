@@ -8,8 +8,6 @@ use std::path::Path;
 use quadpave::{BoundaryLoop, Domain, Result};
 use serde::Serialize;
 
-use crate::summary::{to_json, Range};
-
 /// Parity of the boundary node count: an all-quad mesh that keeps every boundary edge
 /// exists only for an even total.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize)]
@@ -33,6 +31,31 @@ pub enum Orientation {
 pub enum Role {
     Outer,
     Hole,
+}
+
+/// min / max / mean of the edge lengths of a loop.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Range {
+    pub min: f64,
+    pub max: f64,
+    pub mean: f64,
+}
+
+impl Range {
+    fn of(values: impl Iterator<Item = f64>) -> Option<Range> {
+        let (mut min, mut max, mut sum, mut n) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
+        for v in values {
+            min = min.min(v);
+            max = max.max(v);
+            sum += v;
+            n += 1;
+        }
+        (n > 0).then(|| Range {
+            min,
+            max,
+            mean: sum / n as f64,
+        })
+    }
 }
 
 /// One loop of the domain.
@@ -74,6 +97,18 @@ fn orientation(a: f64) -> Orientation {
     } else {
         Orientation::Degenerate
     }
+}
+
+/// A length with 6 significant digits, whatever the units' scale.
+fn significant(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    let magnitude = x.abs().log10().floor() as i32;
+    if !(-4..=9).contains(&magnitude) {
+        return format!("{x:.5e}");
+    }
+    format!("{x:.*}", (5 - magnitude).max(0) as usize)
 }
 
 fn loop_info(index: usize, l: &BoundaryLoop, tag_names: &[String]) -> LoopInfo {
@@ -154,7 +189,7 @@ impl fmt::Display for DomainInfo {
             let tags: Vec<String> = l.tags.iter().map(|(k, v)| format!("{k} ({v})")).collect();
             writeln!(
                 f,
-                "  {:>4}  {:<5}  {:>7}  {:<6} {:>11.5}  {:>11.5}  {:>11.5}  {}",
+                "  {:>4}  {:<5}  {:>7}  {:<6} {:>11}  {:>11}  {:>11}  {}",
                 l.index,
                 match l.role {
                     Role::Outer => "outer",
@@ -166,9 +201,9 @@ impl fmt::Display for DomainInfo {
                     Orientation::Cw => "cw",
                     Orientation::Degenerate => "flat",
                 },
-                lo,
-                hi,
-                mean,
+                significant(lo),
+                significant(hi),
+                significant(mean),
                 tags.join(", ")
             )?;
         }
@@ -186,7 +221,10 @@ pub fn run(path: &Path, json: bool) -> Result<()> {
     let validation = quadpave::validate::validate(&d);
     let info = DomainInfo::new(path, &d, &validation);
     if json {
-        println!("{}", to_json(&info)?);
+        let text = serde_json::to_string_pretty(&info).map_err(|e| {
+            quadpave::Error::Internal(format!("JSON of the domain description: {e}"))
+        })?;
+        println!("{text}");
     } else {
         print!("{info}");
     }
@@ -230,6 +268,14 @@ mod tests {
             text.contains("8 boundary nodes (even)") && text.contains("OK"),
             "{text}"
         );
+    }
+
+    #[test]
+    fn lengths_keep_six_significant_digits() {
+        assert_eq!(significant(0.238095238), "0.238095");
+        assert_eq!(significant(1234.5678), "1234.57");
+        assert_eq!(significant(2.5e-7), "2.50000e-7");
+        assert_eq!(significant(0.0), "0");
     }
 
     #[test]

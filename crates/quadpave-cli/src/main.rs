@@ -6,7 +6,7 @@
 mod check;
 mod mesh_cmd;
 mod progress;
-mod summary;
+mod quality_cmd;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -76,7 +76,7 @@ struct MeshArgs {
     #[arg(long, value_name = "TRACE.json")]
     trace: Option<PathBuf>,
     /// Give up after this many seconds (exit code 3).
-    #[arg(long, value_name = "SECS", value_parser = parse_seconds)]
+    #[arg(long, value_name = "SECS", value_parser = parse_seconds, allow_hyphen_values = true)]
     timeout: Option<Duration>,
     /// Print nothing but errors (and the report if asked for); no progress indicator.
     #[arg(short, long)]
@@ -153,7 +153,7 @@ fn run(cli: Cli) -> quadpave::Result<()> {
             json_report: a.json_report,
         }),
         Command::Check(a) => check::run(&a.input, a.json),
-        Command::Quality(a) => summary::run_quality(&a.mesh, a.json),
+        Command::Quality(a) => quality_cmd::run(&a.mesh, a.json),
     }
 }
 

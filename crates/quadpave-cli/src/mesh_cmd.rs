@@ -2,6 +2,8 @@
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Duration;
 
 use quadpave::io::{mesh_to_string, write_atomically, OutputFormat};
@@ -9,7 +11,7 @@ use quadpave::{Error, MeshOptions, QuadMesh, Result, Stats};
 use serde::Serialize;
 
 use crate::progress::Spinner;
-use crate::summary::{to_json, Summary};
+use quadpave::quality::{report, QualityReport};
 
 /// Everything `quadpave mesh` was asked to do.
 #[derive(Debug)]
@@ -65,7 +67,7 @@ struct JsonReport<'a> {
     cleanup: bool,
     smooth: bool,
     timings_s: Timings,
-    quality: &'a Summary,
+    quality: &'a QualityReport,
 }
 
 /// Resolve and check every output path before any work, so that a typo fails fast.
@@ -145,33 +147,51 @@ fn timings_line(s: &Stats) -> String {
     )
 }
 
+/// Serialize every planned output (before writing any, so a failure leaves no file).
 fn render(
     job: &MeshJob,
     mesh: &QuadMesh,
     stats: &Stats,
     domain: &str,
+    quality: Option<&QualityReport>,
     plan: &[(PathBuf, Content)],
-) -> Result<(Vec<(PathBuf, String)>, Option<Summary>)> {
-    let wants_summary = job.report || job.json_report.is_some();
-    let summary = wants_summary.then(|| Summary::new(&mesh.points, &mesh.quads));
+) -> Result<Vec<(PathBuf, String)>> {
     let mut files = Vec::with_capacity(plan.len());
     for (path, content) in plan {
-        let text = match content {
-            Content::Mesh(format) => mesh_to_string(mesh, *format),
-            Content::JsonReport => to_json(&JsonReport {
+        let text = match (content, quality) {
+            (Content::Mesh(format), _) => mesh_to_string(mesh, *format),
+            (Content::JsonReport, Some(quality)) => serde_json::to_string_pretty(&JsonReport {
                 input: job.input.display().to_string(),
                 domain,
                 cleanup: job.cleanup,
                 smooth: job.smooth,
                 timings_s: Timings::from(stats),
-                quality: summary
-                    .as_ref()
-                    .expect("summary is computed for --json-report"),
-            })?,
+                quality,
+            })
+            .map_err(|e| Error::Internal(format!("JSON report: {e}")))?,
+            (Content::JsonReport, None) => {
+                return Err(Error::Internal(
+                    "JSON report without a quality report".into(),
+                ))
+            }
         };
         files.push((path.clone(), text));
     }
-    Ok((files, summary))
+    Ok(files)
+}
+
+/// A flag that Ctrl-C sets, so that the mesher stops at its next checkpoint and nothing
+/// is written; a second Ctrl-C ends the process at once.
+fn cancel_on_ctrl_c() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    // Failing to install the handler only loses the clean Ctrl-C exit: not worth an error.
+    let _ = ctrlc::set_handler(move || {
+        if f.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+    });
+    flag
 }
 
 /// Run `quadpave mesh`.
@@ -184,6 +204,7 @@ pub fn run(job: &MeshJob) -> Result<()> {
     opts.smooth = job.smooth;
     opts.trace = job.trace.clone();
     opts.timeout = job.timeout;
+    opts.cancel = Some(cancel_on_ctrl_c());
     let spinner = Spinner::start(
         format!(
             "meshing '{}' ({} boundary nodes)",
@@ -196,7 +217,9 @@ pub fn run(job: &MeshJob) -> Result<()> {
     drop(spinner);
     let (mesh, stats) = result?;
 
-    let (files, summary) = render(job, &mesh, &stats, &domain.name, &plan)?;
+    let wants_quality = job.report || job.json_report.is_some();
+    let quality = wants_quality.then(|| report(&mesh.points, &mesh.quads));
+    let files = render(job, &mesh, &stats, &domain.name, quality.as_ref(), &plan)?;
     write_all(&files)?;
 
     if !job.quiet {
@@ -212,8 +235,8 @@ pub fn run(job: &MeshJob) -> Result<()> {
         }
     }
     if job.report {
-        if let Some(s) = &summary {
-            print!("{s}");
+        if let Some(q) = &quality {
+            print!("{q}");
         }
         println!("{}", timings_line(&stats));
     }
