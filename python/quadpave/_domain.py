@@ -167,7 +167,8 @@ class Domain:
         self._edge_tags = [_readonly(a) for a in d["edge_tags"]]
         self._tags = list(d["tags"])
         self._region = d["region"]
-        self._name = d["name"]
+        # Messages name the domain; a nameless one would read "paving of ''".
+        self._name = d["name"] or "domain"
 
     @classmethod
     def _from_dict(cls, d: Dict[str, Any]) -> "Domain":

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import copy as _copy
 import json
-import math
+import os
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from . import _quadpave
@@ -52,6 +52,28 @@ def _curve(kind: str, tag: Optional[str], sizing: Dict[str, Any], **fields: Any)
         if v is not None:
             c[k] = int(v) if k == "n" else float(v)
     return c
+
+
+#: Geometry-file keys of each curve kind (the rest of a builder curve is sizing and tag).
+_FILE_FIELDS = {
+    "line": ("from", "to"),
+    "arc": ("from", "to", "center", "through", "direction"),
+    "circle": ("center", "radius"),
+    "polyline": ("points",),
+    "spline": ("points", "periodic"),
+}
+
+
+def _file_curve(c: Dict[str, Any]) -> Dict[str, Any]:
+    kind = c["kind"]
+    body = {k: c[k] for k in _FILE_FIELDS[kind] if c.get(k) is not None}
+    if kind == "arc" and "through" in body:
+        body.pop("direction", None)  # an arc through a point has its direction already
+    out: Dict[str, Any] = {kind: body}
+    for k in ("tag",) + _SIZING_KEYS:
+        if c.get(k) is not None:
+            out[k] = c[k]
+    return out
 
 
 class Loop:
@@ -143,6 +165,18 @@ class Loop:
     def _as_dict(self) -> Dict[str, Any]:
         return {"curves": self.curves, "tag": self.tag, "size": self.size, "outer": self.outer}
 
+    def _file_dict(self) -> Dict[str, Any]:
+        """This loop in the geometry-file schema."""
+        out: Dict[str, Any] = {}
+        if self.tag is not None:
+            out["tag"] = self.tag
+        if self.size is not None:
+            out["size"] = float(self.size)
+        if self.outer:
+            out["outer"] = True
+        out["curves"] = [_file_curve(c) for c in self.curves]
+        return out
+
     def __repr__(self) -> str:
         kinds = ", ".join(c["kind"] for c in self.curves)
         return f"Loop(tag={self.tag!r}, curves=[{kinds}])"
@@ -216,6 +250,27 @@ class Geometry:
             "max_ratio": None if self.max_ratio is None else float(self.max_ratio),
             "loops": [l._as_dict() for l in self.loops],
         }
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The geometry in the geometry-file schema (docs/geometry-format.md): save it with
+        ``json.dump`` and the CLI or :meth:`Domain.from_file` read the same domain."""
+        out: Dict[str, Any] = {}
+        if self.name:
+            out["name"] = self.name
+        if self.region != "domain":
+            out["region"] = self.region
+        if self.size is not None:
+            out["size"] = float(self.size)
+        if self.max_ratio is not None:
+            out["max_ratio"] = float(self.max_ratio)
+        out["loops"] = [l._file_dict() for l in self.loops]
+        return out
+
+    def save(self, path: "os.PathLike[str] | str") -> None:
+        """Write the geometry as a JSON geometry file."""
+        with open(os.fspath(path), "w", encoding="utf-8") as f:
+            json.dump(self.to_dict(), f, indent=2)
+            f.write("\n")
 
     def _discretize(self) -> Dict[str, Any]:
         if not self.loops:
