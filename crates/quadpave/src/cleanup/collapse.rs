@@ -1,0 +1,165 @@
+//! Merge specific nodes: the diamond (3-3) collapse. A quad `a,b,c,d` whose opposite
+//! interior nodes `a` and `c` have few quads is removed by merging `a` and `c` into one node;
+//! `b` and `d` lose a quad each. Done only when it lowers the valence deviation, e.g. a
+//! 3-5-3-5 diamond becomes one regular node with two regular neighbours.
+
+use super::{has_edge, Ctx, Txn};
+use crate::mesh::{Mesh, NodeId, QuadId};
+
+/// Collapse every diamond that lowers the valence deviation; returns how many were.
+pub fn collapse_diamonds(mesh: &mut Mesh) -> usize {
+    let mut ctx = Ctx::new(mesh, &super::CleanupOptions::default());
+    run(mesh, &mut ctx)
+}
+
+pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
+    let mut done = 0;
+    // Quads next to a 3-valent interior node, the only ones that can qualify.
+    let cands: Vec<QuadId> = mesh
+        .live_quads()
+        .filter(|&q| {
+            mesh.quad(q)
+                .iter()
+                .any(|&n| !mesh.is_fixed(n) && mesh.quads_of(n).len() == 3)
+        })
+        .collect();
+    for q in cands {
+        if mesh.quad_alive(q) && try_quad(mesh, ctx, q) {
+            done += 1;
+        }
+    }
+    ctx.stats.collapses += done;
+    done
+}
+
+/// Change of the valence deviation if quad `q` is collapsed along its diagonal `k`–`k+2`.
+fn gain(mesh: &Mesh, ctx: &Ctx, q: QuadId, k: usize) -> Option<i64> {
+    let v = mesh.quad(q);
+    let (a, b, c, d) = (v[k], v[(k + 1) % 4], v[(k + 2) % 4], v[(k + 3) % 4]);
+    if mesh.is_fixed(a) || mesh.is_fixed(c) {
+        return None;
+    }
+    let (qa, qc) = (mesh.quads_of(a).len(), mesh.quads_of(c).len());
+    // The merged node keeps the other quads of both.
+    let merged = qa + qc - 2;
+    let before = ctx.dev(mesh, a, qa) + ctx.dev(mesh, c, qc);
+    let after = ctx.dev(mesh, a, merged);
+    let change = after - before + ctx.dev_change(mesh, b, -1) + ctx.dev_change(mesh, d, -1);
+    // b and d must keep at least two quads (interior) or one (boundary), otherwise the
+    // collapse creates a doublet or an empty corner.
+    let keeps = |n: NodeId| mesh.quads_of(n).len() > if mesh.is_fixed(n) { 1 } else { 3 };
+    (keeps(b) && keeps(d)).then_some(change)
+}
+
+/// Whether merging `a` and `c` keeps the mesh a manifold: their only common neighbours are
+/// `b` and `d`, and no other quad holds both.
+fn topologically_ok(mesh: &Mesh, a: NodeId, b: NodeId, c: NodeId, d: NodeId) -> bool {
+    if has_edge(mesh, a, c) {
+        return false;
+    }
+    let na = mesh.neighbors(a);
+    let nc = mesh.neighbors(c);
+    if na.iter().any(|x| *x != b && *x != d && nc.contains(x)) {
+        return false;
+    }
+    let shared = mesh
+        .quads_of(a)
+        .iter()
+        .filter(|q| mesh.quads_of(c).contains(q))
+        .count();
+    shared == 1
+}
+
+/// Collapse quad `q` along the better diagonal if that lowers the valence deviation.
+pub(crate) fn try_quad(mesh: &mut Mesh, ctx: &mut Ctx, q: QuadId) -> bool {
+    let best = (0..2)
+        .filter_map(|k| gain(mesh, ctx, q, k).map(|g| (g, k)))
+        .min();
+    let Some((g, k)) = best else { return false };
+    if g >= 0 {
+        return false;
+    }
+    let v = mesh.quad(q);
+    let (a, b, c, d) = (v[k], v[(k + 1) % 4], v[(k + 2) % 4], v[(k + 3) % 4]);
+    if !topologically_ok(mesh, a, b, c, d) {
+        return false;
+    }
+    let mut txn = Txn::begin(mesh, &[a, b, c, d]);
+    let m = txn.add_node(mesh, mesh.pos(a).lerp(mesh.pos(c), 0.5));
+    txn.remove_quad(mesh, q);
+    for old in [a, c] {
+        let qs: Vec<QuadId> = mesh.quads_of(old).to_vec();
+        for oq in qs {
+            let nodes = mesh.quad(oq).map(|x| if x == old { m } else { x });
+            txn.replace_quad(mesh, oq, nodes);
+        }
+        txn.doom(old);
+    }
+    txn.finish(mesh, ctx, &[m, b, d])
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::super::tests::{assert_valid, interior_valences};
+    use super::*;
+    use crate::geom::Point;
+    use crate::smooth::test_meshes::grid;
+
+    /// 4x4 grid whose centre node (2,2) is split into two 3-valent nodes n1 (north) and n2
+    /// (south) with a diamond quad between (1,2), n2, (3,2), n1:
+    ///
+    /// ```text
+    ///   (1,3)--(2,3)--(3,3)
+    ///     |      |      |
+    ///   (1,2)   n1    (3,2)       (1,2) and (3,2) get 5 quads
+    ///     |  \  /  \  / |
+    ///     |   n2        |
+    ///   (1,1)--(2,1)--(3,1)
+    /// ```
+    pub(crate) fn diamond_mesh() -> (Mesh, crate::Domain, NodeId, NodeId) {
+        let (mut mesh, domain, id) = grid(4, 4);
+        let c = id[2][2];
+        let n1 = mesh.add_node(Point::new(2.0, 2.3));
+        let n2 = mesh.add_node(Point::new(2.0, 1.7));
+        let qs: Vec<QuadId> = mesh.quads_of(c).to_vec();
+        for q in qs {
+            let v = mesh.quad(q);
+            // Quads above the centre go to n1, below to n2.
+            let above = v.iter().any(|&x| mesh.pos(x).y > 2.5);
+            let r = if above { n1 } else { n2 };
+            mesh.replace_quad(q, v.map(|x| if x == c { r } else { x }));
+        }
+        mesh.add_quad([id[1][2], n2, id[3][2], n1]);
+        mesh.remove_node(c);
+        (mesh, domain, n1, n2)
+    }
+
+    #[test]
+    fn three_three_diamond_collapses_to_a_regular_grid() {
+        let (mut mesh, domain, n1, n2) = diamond_mesh();
+        assert_valid(&mesh, &domain);
+        assert_eq!(mesh.quad_count(), 17);
+        assert_eq!(interior_valences(&mesh), vec![3, 3, 4, 4, 4, 4, 4, 4, 5, 5]);
+        assert_eq!(collapse_diamonds(&mut mesh), 1);
+        assert!(!mesh.node_alive(n1) && !mesh.node_alive(n2));
+        assert_eq!(mesh.quad_count(), 16);
+        assert_eq!(interior_valences(&mesh), vec![4; 9]);
+        assert_valid(&mesh, &domain);
+        assert_eq!(collapse_diamonds(&mut mesh), 0);
+    }
+
+    #[test]
+    fn a_collapse_that_does_not_lower_the_deviation_is_not_done() {
+        // A regular grid has no candidate.
+        let (mut mesh, _, _) = grid(4, 4);
+        assert_eq!(collapse_diamonds(&mut mesh), 0);
+        // The diamond's other diagonal joins its two 5-valent nodes: merging them would
+        // leave n1 and n2 as doublets, so it is not even a candidate.
+        let (mesh, _, n1, _) = diamond_mesh();
+        let q = mesh.live_quads().last().unwrap();
+        let ctx = Ctx::new(&mesh, &super::super::CleanupOptions::default());
+        let k = mesh.quad(q).iter().position(|&x| x == n1).unwrap();
+        assert!(gain(&mesh, &ctx, q, (k + 1) % 4).is_none());
+        assert!(gain(&mesh, &ctx, q, k).unwrap() < 0);
+    }
+}

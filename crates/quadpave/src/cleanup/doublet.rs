@@ -1,0 +1,98 @@
+//! Delete doublets (the paper's "isolated node"): an interior node used by exactly two quads
+//! `n,a,b,c` and `n,c,d,a` is removed and the two quads become `a,b,c,d`. A doublet can
+//! never be valid (its two angles at `n` add up to 360°), so this is always wanted.
+
+use super::{fan, Ctx, Txn};
+use crate::mesh::{Mesh, NodeId};
+
+/// Delete every doublet that can be removed validly; returns how many were.
+pub fn delete_doublets(mesh: &mut Mesh) -> usize {
+    let mut ctx = Ctx::new(mesh, &super::CleanupOptions::default());
+    run(mesh, &mut ctx)
+}
+
+pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
+    let mut done = 0;
+    // Removing one doublet can create another next to it: repeat (each removal deletes a
+    // quad, so this ends).
+    loop {
+        let cands: Vec<NodeId> = mesh
+            .live_nodes()
+            .filter(|&n| !mesh.is_fixed(n) && mesh.quads_of(n).len() == 2)
+            .collect();
+        let before = done;
+        for n in cands {
+            if try_at(mesh, ctx, n) {
+                done += 1;
+            }
+        }
+        if done == before {
+            break;
+        }
+    }
+    ctx.stats.doublets += done;
+    done
+}
+
+/// Remove the doublet at `n` if `n` is one and the merged quad can be made valid.
+pub(crate) fn try_at(mesh: &mut Mesh, ctx: &mut Ctx, n: NodeId) -> bool {
+    if !mesh.node_alive(n) || mesh.is_fixed(n) || mesh.quads_of(n).len() != 2 {
+        return false;
+    }
+    let Some(f) = fan(mesh, n) else { return false };
+    let (q1, [a, b, c]) = f[0];
+    let (q2, [c2, d, a2]) = f[1];
+    if c2 != c || a2 != a || b == d {
+        return false;
+    }
+    let mut txn = Txn::begin(mesh, &[n, a, b, c, d]);
+    txn.remove_quad(mesh, q1);
+    txn.remove_quad(mesh, q2);
+    txn.add_quad(mesh, [a, b, c, d]);
+    txn.doom(n);
+    txn.finish(mesh, ctx, &[a, b, c, d])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::{assert_valid, interior_valences};
+    use super::*;
+    use crate::geom::Point;
+    use crate::smooth::test_meshes::grid;
+
+    #[test]
+    fn doublet_inside_a_grid_is_removed() {
+        // 3x3 grid; the centre quad (1,1)-(2,1)-(2,2)-(1,2) is cut into two quads through a
+        // new node n just off its diagonal (1,1)-(2,2):
+        //   (1,2)----(2,2)
+        //     |   n ' |       n has two quads: a doublet; one of them is not convex.
+        //     | '     |
+        //   (1,1)----(2,1)
+        let (mut mesh, domain, id) = grid(3, 3);
+        let centre = mesh
+            .live_quads()
+            .find(|&q| mesh.quad(q)[0] == id[1][1])
+            .unwrap();
+        let n = mesh.add_node(Point::new(1.45, 1.55));
+        mesh.remove_quad(centre);
+        mesh.add_quad([id[1][1], id[2][1], id[2][2], n]);
+        mesh.add_quad([id[1][1], n, id[2][2], id[1][2]]);
+        assert_eq!(mesh.quad_count(), 10);
+        assert_eq!(interior_valences(&mesh), vec![2, 4, 4, 5, 5]);
+        assert_eq!(delete_doublets(&mut mesh), 1);
+        assert!(!mesh.node_alive(n));
+        assert_eq!(mesh.quad_count(), 9);
+        assert_eq!(interior_valences(&mesh), vec![4, 4, 4, 4]);
+        assert_valid(&mesh, &domain);
+        // Nothing left to do.
+        assert_eq!(delete_doublets(&mut mesh), 0);
+    }
+
+    #[test]
+    fn regular_nodes_are_left_alone() {
+        let (mut mesh, domain, _) = grid(3, 3);
+        assert_eq!(delete_doublets(&mut mesh), 0);
+        assert_eq!(mesh.quad_count(), 9);
+        assert_valid(&mesh, &domain);
+    }
+}

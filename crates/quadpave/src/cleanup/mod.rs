@@ -1,0 +1,526 @@
+//! Step 7: topological clean-up (§3.3 of the paper).
+//!
+//! Operations, each in its own module and each refused when it would leave its neighbourhood
+//! with more invalid quads or a worse worst element:
+//!
+//! | operation | what it does | module |
+//! |---|---|---|
+//! | delete doublets ("isolated node") | an interior node with two quads: merge them | [`doublet`] |
+//! | merge specific nodes (diamond, 3-3) | a quad whose opposite interior nodes are 3-valent: collapse its diagonal | [`collapse`] |
+//! | 4-2 transform / edge swap | re-split the hexagon of two quads along another diagonal | [`swap`] |
+//! | insert an element at a 6-valent node | split the node in two, with a new quad between | [`split`] |
+//!
+//! They all reduce the *valence deviation*: `(quads − 4)²` summed over interior nodes plus
+//! `(quads − ideal)²` over boundary nodes (squared, so that one 6-valent node counts worse
+//! than two 5-valent ones: its quads cannot get better than 60° corners), where `ideal` is the boundary angle in right angles
+//! (1 at a 90° corner, 2 on a straight boundary, 3 at a 270° re-entrant corner). After each
+//! change the nodes around it get local smoothing ([`crate::smooth::smooth_nodes`]); the
+//! change is then checked with exact predicates and rolled back if it failed. Boundary nodes
+//! are never moved or removed and boundary edges never change. [`cleanup`] repeats the
+//! operations until none applies (the deviation never grows and every operation lowers it or
+//! the quad count, so this ends; a pass limit guards it anyway).
+
+pub mod collapse;
+pub mod doublet;
+pub mod split;
+pub mod swap;
+
+use crate::geom::{interior_angle, orient, Point};
+use crate::mesh::{Mesh, NodeId, QuadId};
+use crate::quality::quad_quality;
+use crate::smooth::smooth_nodes;
+
+/// Options of the clean-up.
+#[derive(Clone, Debug)]
+#[non_exhaustive]
+pub struct CleanupOptions {
+    /// Most passes over the mesh.
+    pub max_passes: usize,
+    /// Constrained Laplacian sweeps of the local smoothing after each operation.
+    pub local_smoothing: usize,
+    /// An operation may leave its neighbourhood's worst QEAS higher than before only up to
+    /// this value (the final smoothing improves it further).
+    pub max_qeas: f64,
+}
+
+impl Default for CleanupOptions {
+    fn default() -> Self {
+        CleanupOptions {
+            max_passes: 8,
+            local_smoothing: 4,
+            max_qeas: 0.6,
+        }
+    }
+}
+
+/// What the clean-up did.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct CleanupStats {
+    pub passes: usize,
+    pub doublets: usize,
+    pub collapses: usize,
+    pub swaps: usize,
+    pub splits: usize,
+    /// Operations tried and rolled back because the result was invalid or worse.
+    pub refused: usize,
+    /// Valence deviation before and after.
+    pub deviation_before: usize,
+    pub deviation_after: usize,
+}
+
+impl CleanupStats {
+    pub fn operations(&self) -> usize {
+        self.doublets + self.collapses + self.swaps + self.splits
+    }
+}
+
+/// Improve the topology of a finished mesh with the default options.
+pub fn cleanup(mesh: &mut Mesh) -> CleanupStats {
+    cleanup_with(mesh, &CleanupOptions::default())
+}
+
+/// Improve the topology of a finished mesh.
+pub fn cleanup_with(mesh: &mut Mesh, opts: &CleanupOptions) -> CleanupStats {
+    let mut ctx = Ctx::new(mesh, opts);
+    ctx.stats.deviation_before = ctx.total_deviation(mesh);
+    for _ in 0..opts.max_passes {
+        ctx.stats.passes += 1;
+        let before = ctx.stats.operations();
+        doublet::run(mesh, &mut ctx);
+        collapse::run(mesh, &mut ctx);
+        split::run(mesh, &mut ctx);
+        swap::run(mesh, &mut ctx);
+        doublet::run(mesh, &mut ctx);
+        if ctx.stats.operations() == before {
+            break;
+        }
+    }
+    ctx.stats.deviation_after = ctx.total_deviation(mesh);
+    ctx.stats.clone()
+}
+
+/// Shared state of the clean-up: the ideal quad count of each boundary node and the stats.
+pub(crate) struct Ctx {
+    ideal: Vec<u8>,
+    opts: CleanupOptions,
+    pub(crate) stats: CleanupStats,
+}
+
+impl Ctx {
+    pub(crate) fn new(mesh: &Mesh, opts: &CleanupOptions) -> Self {
+        let nf = mesh.n_fixed();
+        let mut prev = vec![NodeId(0); nf];
+        for i in 0..nf as u32 {
+            let nx = mesh.boundary_next(NodeId(i));
+            prev[nx.idx()] = NodeId(i);
+        }
+        let ideal = (0..nf as u32)
+            .map(|i| {
+                let n = NodeId(i);
+                let a = interior_angle(
+                    mesh.pos(prev[i as usize]),
+                    mesh.pos(n),
+                    mesh.pos(mesh.boundary_next(n)),
+                );
+                (a / std::f64::consts::FRAC_PI_2).round().clamp(1.0, 4.0) as u8
+            })
+            .collect();
+        Ctx {
+            ideal,
+            opts: opts.clone(),
+            stats: CleanupStats::default(),
+        }
+    }
+
+    /// Valence deviation of node `n` if it had `quads` quads.
+    #[inline]
+    pub(crate) fn dev(&self, mesh: &Mesh, n: NodeId, quads: usize) -> i64 {
+        let want = if mesh.is_fixed(n) {
+            self.ideal[n.idx()] as i64
+        } else {
+            4
+        };
+        (quads as i64 - want).pow(2)
+    }
+
+    /// Change of node `n`'s deviation when its quad count changes by `delta`.
+    #[inline]
+    pub(crate) fn dev_change(&self, mesh: &Mesh, n: NodeId, delta: i64) -> i64 {
+        let q = mesh.quads_of(n).len() as i64;
+        self.dev(mesh, n, (q + delta).max(0) as usize) - self.dev(mesh, n, q as usize)
+    }
+
+    pub(crate) fn total_deviation(&self, mesh: &Mesh) -> usize {
+        mesh.live_nodes()
+            .filter(|&n| mesh.is_fixed(n) || !mesh.quads_of(n).is_empty())
+            .map(|n| self.dev(mesh, n, mesh.quads_of(n).len()) as usize)
+            .sum()
+    }
+}
+
+/// The quads around an interior node in counter-clockwise order, each as
+/// `(quad, [a, b, c])` with the quad being `n, a, b, c`; consecutive entries share the edge
+/// `n-c` = `n-a'`. `None` when the quads do not close into one fan (boundary node,
+/// non-manifold, or too many quads).
+pub(crate) fn fan(mesh: &Mesh, n: NodeId) -> Option<Vec<(QuadId, [NodeId; 3])>> {
+    let qs = mesh.quads_of(n);
+    if qs.len() < 2 || qs.len() > 16 {
+        return None;
+    }
+    let rel: Vec<(QuadId, [NodeId; 3])> = qs
+        .iter()
+        .map(|&q| {
+            let v = mesh.quad(q);
+            let k = v.iter().position(|&x| x == n).unwrap_or(0);
+            (q, [v[(k + 1) % 4], v[(k + 2) % 4], v[(k + 3) % 4]])
+        })
+        .collect();
+    let mut out = Vec::with_capacity(rel.len());
+    out.push(rel[0]);
+    while out.len() < rel.len() {
+        let c = out.last().unwrap().1[2];
+        let next = rel.iter().find(|r| r.1[0] == c)?;
+        if out.iter().any(|o| o.0 == next.0) {
+            return None;
+        }
+        out.push(*next);
+    }
+    (out.last().unwrap().1[2] == out[0].1[0]).then_some(out)
+}
+
+/// Whether `a-b` is an edge of the mesh.
+pub(crate) fn has_edge(mesh: &Mesh, a: NodeId, b: NodeId) -> bool {
+    mesh.edge_quads(a, b).next().is_some()
+}
+
+/// (invalid quads, worst QEAS of the valid ones) of a set of quads.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub(crate) struct RegionScore {
+    invalid: usize,
+    worst: f64,
+}
+
+pub(crate) fn quad_is_valid(p: [Point; 4]) -> bool {
+    (0..4).all(|i| orient(p[(i + 3) % 4], p[i], p[(i + 1) % 4]) > 0.0)
+}
+
+/// The quads within one edge of the seed nodes.
+pub(crate) fn region_quads(mesh: &Mesh, seeds: &[NodeId]) -> Vec<QuadId> {
+    let mut out = Vec::new();
+    for &s in seeds {
+        if !mesh.node_alive(s) {
+            continue;
+        }
+        out.extend_from_slice(mesh.quads_of(s));
+        for t in mesh.neighbors(s) {
+            out.extend_from_slice(mesh.quads_of(t));
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+pub(crate) fn region_score(mesh: &Mesh, quads: &[QuadId]) -> RegionScore {
+    let mut s = RegionScore {
+        invalid: 0,
+        worst: 0.0,
+    };
+    for &q in quads {
+        if !mesh.quad_alive(q) {
+            continue;
+        }
+        let p = mesh.quad_points(q);
+        if quad_is_valid(p) {
+            s.worst = s.worst.max(quad_quality(p).qeas);
+        } else {
+            s.invalid += 1;
+        }
+    }
+    s
+}
+
+/// A reversible batch of mesh edits.
+#[derive(Default)]
+pub(crate) struct Txn {
+    removed: Vec<[NodeId; 4]>,
+    added: Vec<QuadId>,
+    replaced: Vec<(QuadId, [NodeId; 4])>,
+    moved: Vec<(NodeId, Point)>,
+    new_nodes: Vec<NodeId>,
+    doomed: Vec<NodeId>,
+    before: Option<RegionScore>,
+}
+
+impl Txn {
+    /// Start a change around `seeds` (the nodes whose quads it edits).
+    pub(crate) fn begin(mesh: &Mesh, seeds: &[NodeId]) -> Self {
+        let quads = region_quads(mesh, seeds);
+        Txn {
+            before: Some(region_score(mesh, &quads)),
+            ..Txn::default()
+        }
+    }
+    pub(crate) fn remove_quad(&mut self, mesh: &mut Mesh, q: QuadId) {
+        self.removed.push(mesh.quad(q));
+        mesh.remove_quad(q);
+    }
+    pub(crate) fn add_quad(&mut self, mesh: &mut Mesh, nodes: [NodeId; 4]) -> QuadId {
+        let q = mesh.add_quad(nodes);
+        self.added.push(q);
+        q
+    }
+    pub(crate) fn replace_quad(&mut self, mesh: &mut Mesh, q: QuadId, nodes: [NodeId; 4]) {
+        self.replaced.push((q, mesh.quad(q)));
+        mesh.replace_quad(q, nodes);
+    }
+    pub(crate) fn add_node(&mut self, mesh: &mut Mesh, p: Point) -> NodeId {
+        let n = mesh.add_node(p);
+        self.new_nodes.push(n);
+        n
+    }
+    /// Delete `n` on commit (it must have lost all its quads by then).
+    pub(crate) fn doom(&mut self, n: NodeId) {
+        self.doomed.push(n);
+    }
+
+    /// Smooth around the changed nodes, then keep the change if the neighbourhood has no more
+    /// invalid quads than before and its worst QEAS did not grow past `max(before, max_qeas)`;
+    /// otherwise undo everything. Returns whether it was kept.
+    pub(crate) fn finish(mut self, mesh: &mut Mesh, ctx: &mut Ctx, seeds: &[NodeId]) -> bool {
+        let mut nodes: Vec<NodeId> = Vec::new();
+        for &s in seeds {
+            if mesh.node_alive(s) && !mesh.quads_of(s).is_empty() {
+                nodes.push(s);
+                nodes.extend(mesh.neighbors(s));
+            }
+        }
+        nodes.sort_unstable();
+        nodes.dedup();
+        nodes.retain(|&n| !mesh.is_fixed(n));
+        // The changed nodes first, so that their neighbours adapt to them.
+        nodes.sort_by_key(|n| !seeds.contains(n));
+        for &n in &nodes {
+            self.moved.push((n, mesh.pos(n)));
+        }
+        smooth_nodes(mesh, &nodes, ctx.opts.local_smoothing);
+        let before = self.before.expect("Txn::begin sets it");
+        let after = region_score(mesh, &region_quads(mesh, seeds));
+        let ok = after.invalid < before.invalid
+            || (after.invalid == before.invalid
+                && after.worst <= before.worst.max(ctx.opts.max_qeas));
+        if ok {
+            for &n in &self.doomed {
+                if mesh.quads_of(n).is_empty() {
+                    mesh.remove_node(n);
+                }
+            }
+        } else {
+            ctx.stats.refused += 1;
+            self.rollback(mesh);
+        }
+        ok
+    }
+
+    fn rollback(self, mesh: &mut Mesh) {
+        for &(n, p) in self.moved.iter().rev() {
+            mesh.set_pos(n, p);
+        }
+        for &q in self.added.iter().rev() {
+            mesh.remove_quad(q);
+        }
+        for &(q, old) in self.replaced.iter().rev() {
+            mesh.replace_quad(q, old);
+        }
+        for &nodes in &self.removed {
+            mesh.add_quad(nodes);
+        }
+        for &n in &self.new_nodes {
+            mesh.remove_node(n);
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::domain::Domain;
+    use crate::mesh::check_mesh;
+
+    /// A mesh from explicit points: `boundary` is the outer loop (counter-clockwise), then
+    /// the `interior` points; quads index boundary points first, then interior ones.
+    pub fn build(
+        boundary: &[(f64, f64)],
+        interior: &[(f64, f64)],
+        quads: &[[usize; 4]],
+    ) -> (Mesh, Domain) {
+        let pts = boundary.iter().map(|&(x, y)| Point::new(x, y)).collect();
+        let domain = Domain::from_loops("test", vec![pts]);
+        let mut mesh = Mesh::from_domain(&domain);
+        for &(x, y) in interior {
+            mesh.add_node(Point::new(x, y));
+        }
+        for q in quads {
+            mesh.add_quad(q.map(|i| NodeId(i as u32)));
+        }
+        (mesh, domain)
+    }
+
+    pub fn assert_valid(mesh: &Mesh, domain: &Domain) {
+        let qm = mesh.compact();
+        if let Err(e) = check_mesh(&qm.points, &qm.quads, Some(domain)) {
+            panic!("invalid mesh: {e}");
+        }
+    }
+
+    /// Interior valences (quad counts), sorted.
+    pub fn interior_valences(mesh: &Mesh) -> Vec<usize> {
+        let mut v: Vec<usize> = mesh
+            .live_nodes()
+            .filter(|&n| !mesh.is_fixed(n) && !mesh.quads_of(n).is_empty())
+            .map(|n| mesh.quads_of(n).len())
+            .collect();
+        v.sort_unstable();
+        v
+    }
+
+    #[test]
+    fn fan_orders_quads_counter_clockwise() {
+        let (mesh, _, id) = crate::smooth::test_meshes::grid(2, 2);
+        let f = fan(&mesh, id[1][1]).unwrap();
+        assert_eq!(f.len(), 4);
+        for w in 0..4 {
+            assert_eq!(f[w].1[2], f[(w + 1) % 4].1[0]);
+        }
+        assert!(
+            fan(&mesh, id[0][1]).is_none(),
+            "boundary node has an open fan"
+        );
+    }
+
+    #[test]
+    fn boundary_ideal_counts_follow_the_angles() {
+        // L-shaped domain: the re-entrant corner wants 3 quads, convex corners 1, sides 2.
+        let b = [
+            (0., 0.),
+            (2., 0.),
+            (2., 1.),
+            (1., 1.),
+            (1., 2.),
+            (0., 2.),
+            (0., 1.),
+            (1., 0.),
+        ];
+        // Reorder to a proper CCW L: (0,0) (1,0) (2,0) (2,1) (1,1) (1,2) (0,2) (0,1)
+        let b = [b[0], b[7], b[1], b[2], b[3], b[4], b[5], b[6]];
+        let (mesh, _) = build(&b, &[], &[]);
+        let ctx = Ctx::new(&mesh, &CleanupOptions::default());
+        assert_eq!(ctx.ideal, vec![1, 2, 1, 1, 3, 1, 1, 2]);
+    }
+
+    /// The triangle-split mesh: a structured triangulation of a square with every triangle cut
+    /// into three quads (valences 3 and 6 everywhere) — a worst case for clean-up.
+    pub fn tri_split_mesh(n: usize) -> (Mesh, Domain) {
+        use std::collections::HashMap;
+        let h = 1.0 / n as f64;
+        // Vertices of the triangulation and their edge midpoints, triangles alternate
+        // diagonals.
+        let mut tris = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let v = |a: usize, b: usize| (a, b);
+                if (i + j) % 2 == 0 {
+                    tris.push([v(i, j), v(i + 1, j), v(i + 1, j + 1)]);
+                    tris.push([v(i, j), v(i + 1, j + 1), v(i, j + 1)]);
+                } else {
+                    tris.push([v(i, j), v(i + 1, j), v(i, j + 1)]);
+                    tris.push([v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)]);
+                }
+            }
+        }
+        // Points in doubled integer coordinates so that midpoints are exact keys;
+        // centroids in sextupled coordinates get their own keys.
+        let mut boundary = Vec::new();
+        for i in 0..2 * n {
+            boundary.push((i, 0));
+        }
+        for j in 0..2 * n {
+            boundary.push((2 * n, j));
+        }
+        for i in (1..=2 * n).rev() {
+            boundary.push((i, 2 * n));
+        }
+        for j in (1..=2 * n).rev() {
+            boundary.push((0, j));
+        }
+        let mut ids: HashMap<(usize, usize, bool), usize> = HashMap::new();
+        let mut pts: Vec<(f64, f64)> = Vec::new();
+        for &(i, j) in &boundary {
+            ids.insert((3 * i, 3 * j, false), pts.len());
+            pts.push((i as f64 * h / 2.0, j as f64 * h / 2.0));
+        }
+        let nb = pts.len();
+        let mut get =
+            |key: (usize, usize, bool), p: (f64, f64), pts: &mut Vec<(f64, f64)>| -> usize {
+                *ids.entry(key).or_insert_with(|| {
+                    pts.push(p);
+                    pts.len() - 1
+                })
+            };
+        let mut quads = Vec::new();
+        for t in &tris {
+            let c6 = (
+                2 * (t[0].0 + t[1].0 + t[2].0),
+                2 * (t[0].1 + t[1].1 + t[2].1),
+            );
+            let cp = (c6.0 as f64 * h / 6.0, c6.1 as f64 * h / 6.0);
+            let c = get((c6.0, c6.1, true), cp, &mut pts);
+            let vid: Vec<usize> = t
+                .iter()
+                .map(|&(a, b)| {
+                    get(
+                        (6 * a, 6 * b, false),
+                        (a as f64 * h, b as f64 * h),
+                        &mut pts,
+                    )
+                })
+                .collect();
+            let mid: Vec<usize> = (0..3)
+                .map(|k| {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    let key = (3 * (a.0 + b.0), 3 * (a.1 + b.1), false);
+                    let p = ((a.0 + b.0) as f64 * h / 2.0, (a.1 + b.1) as f64 * h / 2.0);
+                    get(key, p, &mut pts)
+                })
+                .collect();
+            for k in 0..3 {
+                quads.push([vid[k], mid[k], c, mid[(k + 2) % 3]]);
+            }
+        }
+        build(&pts[..nb], &pts[nb..], &quads)
+    }
+
+    #[test]
+    fn cleanup_of_the_triangle_split_mesh_reduces_irregularity_and_stays_valid() {
+        let (mut mesh, domain) = tri_split_mesh(6);
+        assert_valid(&mesh, &domain);
+        let before = crate::smooth::test_meshes::report(&mesh);
+        let stats = cleanup(&mut mesh);
+        assert_valid(&mesh, &domain);
+        let after = crate::smooth::test_meshes::report(&mesh);
+        eprintln!(
+            "{stats:?}\nbefore: {}\nafter:  {}",
+            before.summary(),
+            after.summary()
+        );
+        assert!(stats.deviation_after < stats.deviation_before, "{stats:?}");
+        assert!(
+            after.irregular_interior_nodes < before.irregular_interior_nodes,
+            "{stats:?}\n{before}\n{after}"
+        );
+        // Idempotent: a second run finds nothing to do.
+        let again = cleanup(&mut mesh);
+        assert_eq!(again.operations(), 0, "{again:?}");
+        assert_valid(&mesh, &domain);
+    }
+}

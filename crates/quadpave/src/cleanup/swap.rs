@@ -1,0 +1,153 @@
+//! Edge swap (our reading of the paper's "4-2 transform"): the two quads `u,v,p1,p2` and
+//! `v,u,p3,p4` on an interior edge `u-v` form a hexagon; it is re-split along `p1-p3` or
+//! `p2-p4`. `u` and `v` lose a quad, the new diagonal's ends gain one. Done only when it
+//! lowers the valence deviation (e.g. a 5-5 edge between two 3-valent corners).
+
+use super::{has_edge, Ctx, Txn};
+use crate::mesh::{Mesh, NodeId, QuadId};
+
+/// Do every edge swap that lowers the valence deviation; returns how many were done.
+pub fn swap_edges(mesh: &mut Mesh) -> usize {
+    let mut ctx = Ctx::new(mesh, &super::CleanupOptions::default());
+    run(mesh, &mut ctx)
+}
+
+pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
+    let mut done = 0;
+    let cands: Vec<QuadId> = mesh.live_quads().collect();
+    for q in cands {
+        for k in 0..4 {
+            if !mesh.quad_alive(q) {
+                break;
+            }
+            let v = mesh.quad(q);
+            let (u, w) = (v[k], v[(k + 1) % 4]);
+            // Each interior edge is seen from both of its quads; take it once.
+            if u < w && try_edge(mesh, ctx, u, w) {
+                done += 1;
+                break;
+            }
+        }
+    }
+    ctx.stats.swaps += done;
+    done
+}
+
+/// The hexagon around edge `u-v`: quads `u,v,p1,p2` and `v,u,p3,p4`.
+fn hexagon(mesh: &Mesh, u: NodeId, v: NodeId) -> Option<(QuadId, QuadId, [NodeId; 4])> {
+    let qs: Vec<QuadId> = mesh.edge_quads(u, v).collect();
+    if qs.len() != 2 {
+        return None;
+    }
+    let rot = |q: QuadId, first: NodeId| {
+        let n = mesh.quad(q);
+        let k = n.iter().position(|&x| x == first)?;
+        Some([n[k], n[(k + 1) % 4], n[(k + 2) % 4], n[(k + 3) % 4]])
+    };
+    let (mut q1, mut q2) = (qs[0], qs[1]);
+    if rot(q1, u)?[1] != v {
+        std::mem::swap(&mut q1, &mut q2);
+    }
+    let a = rot(q1, u)?;
+    let b = rot(q2, v)?;
+    if a[1] != v || b[1] != u {
+        return None;
+    }
+    let p = [a[2], a[3], b[2], b[3]];
+    let mut all = [u, v, p[0], p[1], p[2], p[3]];
+    all.sort_unstable();
+    if all.windows(2).any(|w| w[0] == w[1]) {
+        return None;
+    }
+    Some((q1, q2, p))
+}
+
+/// Whether a node keeps enough quads after losing one.
+fn can_lose(mesh: &Mesh, n: NodeId) -> bool {
+    mesh.quads_of(n).len() > if mesh.is_fixed(n) { 1 } else { 3 }
+}
+
+/// Swap edge `u-v` to the better of its two other diagonals if that lowers the deviation.
+pub(crate) fn try_edge(mesh: &mut Mesh, ctx: &mut Ctx, u: NodeId, v: NodeId) -> bool {
+    if mesh.is_boundary_edge(u, v) || !can_lose(mesh, u) || !can_lose(mesh, v) {
+        return false;
+    }
+    let Some((q1, q2, [p1, p2, p3, p4])) = hexagon(mesh, u, v) else {
+        return false;
+    };
+    let base = ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1);
+    // Option A: diagonal p1-p3; option B: diagonal p2-p4.
+    let options = [
+        (p1, p3, [[p1, p2, u, p3], [p3, p4, v, p1]]),
+        (p2, p4, [[p2, u, p3, p4], [p4, v, p1, p2]]),
+    ];
+    let mut scored: Vec<(i64, usize)> = options
+        .iter()
+        .enumerate()
+        .filter(|(_, (a, b, _))| !has_edge(mesh, *a, *b))
+        .map(|(i, (a, b, _))| {
+            (
+                base + ctx.dev_change(mesh, *a, 1) + ctx.dev_change(mesh, *b, 1),
+                i,
+            )
+        })
+        .filter(|&(g, _)| g < 0)
+        .collect();
+    scored.sort_unstable();
+    for (_, i) in scored {
+        let quads = options[i].2;
+        let mut txn = Txn::begin(mesh, &[u, v, p1, p2, p3, p4]);
+        txn.remove_quad(mesh, q1);
+        txn.remove_quad(mesh, q2);
+        txn.add_quad(mesh, quads[0]);
+        txn.add_quad(mesh, quads[1]);
+        if txn.finish(mesh, ctx, &[u, v, p1, p2, p3, p4]) {
+            return true;
+        }
+    }
+    false
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::{assert_valid, interior_valences};
+    use super::*;
+    use crate::smooth::{smooth, test_meshes::grid, SmoothOptions};
+
+    #[test]
+    fn a_bad_swap_on_a_grid_is_undone() {
+        // 4x4 grid; re-split the two quads on the vertical edge (2,1)-(2,2) along the
+        // diagonal (1,2)-(3,1): the edge ends drop to 3 quads, the diagonal's ends rise to 5.
+        //
+        //   (1,2)--(2,2)--(3,2)          (1,2)--(2,2)--(3,2)
+        //     |      |      |              |  \          |
+        //     |      |      |     ==>      |     \       |
+        //   (1,1)--(2,1)--(3,1)          (1,1)--(2,1)--(3,1)
+        let (mut mesh, domain, id) = grid(4, 4);
+        let (u, v) = (id[2][1], id[2][2]);
+        let qs: Vec<QuadId> = mesh.edge_quads(u, v).collect();
+        for q in qs {
+            mesh.remove_quad(q);
+        }
+        mesh.add_quad([id[1][2], id[1][1], u, id[3][1]]);
+        mesh.add_quad([id[3][1], id[3][2], v, id[1][2]]);
+        // Make it valid first, as a paver's output would be.
+        smooth(&mut mesh, &SmoothOptions::default());
+        assert_valid(&mesh, &domain);
+        assert_eq!(interior_valences(&mesh), vec![3, 3, 4, 4, 4, 4, 4, 5, 5]);
+        assert_eq!(swap_edges(&mut mesh), 1);
+        assert_eq!(interior_valences(&mesh), vec![4; 9]);
+        assert_eq!(mesh.quad_count(), 16);
+        assert_valid(&mesh, &domain);
+        assert_eq!(swap_edges(&mut mesh), 0);
+    }
+
+    #[test]
+    fn boundary_edges_and_regular_grids_are_not_swapped() {
+        let (mut mesh, domain, id) = grid(3, 3);
+        assert_eq!(swap_edges(&mut mesh), 0);
+        let mut ctx = Ctx::new(&mesh, &super::super::CleanupOptions::default());
+        assert!(!try_edge(&mut mesh, &mut ctx, id[0][0], id[1][0]));
+        assert_valid(&mesh, &domain);
+    }
+}
