@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Any, Dict, Iterable, List, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -162,7 +162,7 @@ class Domain:
 
     # -- construction ---------------------------------------------------------------------
 
-    def _set(self, d: Dict[str, Any]) -> None:
+    def _set(self, d: Mapping[str, Any]) -> None:
         self._loops = [_readonly(a) for a in d["loops"]]
         self._edge_tags = [_readonly(a) for a in d["edge_tags"]]
         self._tags = list(d["tags"])
@@ -171,7 +171,7 @@ class Domain:
         self._name = d["name"] or "domain"
 
     @classmethod
-    def _from_dict(cls, d: Dict[str, Any]) -> "Domain":
+    def _from_dict(cls, d: Mapping[str, Any]) -> "Domain":
         self = cls.__new__(cls)
         self._set(d)
         return self

@@ -19,7 +19,7 @@ from __future__ import annotations
 import copy as _copy
 import json
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from . import _quadpave
 from ._errors import InvalidDomainError
@@ -272,7 +272,7 @@ class Geometry:
             json.dump(self.to_dict(), f, indent=2)
             f.write("\n")
 
-    def _discretize(self) -> Dict[str, Any]:
+    def _discretize(self) -> Mapping[str, Any]:
         if not self.loops:
             raise InvalidDomainError("the geometry has no loops")
         return _quadpave.discretize_geometry(self._as_dict())
@@ -287,7 +287,7 @@ class Geometry:
         return f"Geometry(size={self.size!r}, loops={self.loops!r})"
 
 
-def parse_geometry(obj: Any) -> Dict[str, Any]:
+def parse_geometry(obj: Any) -> Mapping[str, Any]:
     """A geometry in the geometry-file schema — a dict, or the text of a JSON or TOML
     geometry file — discretized by the Rust reader (same code as for files)."""
     if isinstance(obj, dict):

@@ -7,7 +7,7 @@ import json
 import math
 import os
 from concurrent.futures import ThreadPoolExecutor
-from typing import Any, Dict, List, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -48,7 +48,7 @@ class Quality:
 
     __slots__ = MEASURES + ("summary", "_text", "_line")
 
-    def __init__(self, raw: Dict[str, Any]):
+    def __init__(self, raw: Mapping[str, Any]):
         for k in MEASURES:
             setattr(self, k, _readonly(raw[k]))
         self.summary: Dict[str, Any] = json.loads(raw["report_json"])
@@ -195,7 +195,7 @@ class QuadMesh:
         self._quality: Optional[Quality] = None
 
     @classmethod
-    def _from_raw(cls, raw: Dict[str, Any], domain: Optional[Domain]) -> "QuadMesh":
+    def _from_raw(cls, raw: Mapping[str, Any], domain: Optional[Domain]) -> "QuadMesh":
         return cls(
             raw["points"],
             raw["quads"],
@@ -364,9 +364,27 @@ def _merge(meshes: List[QuadMesh], domain_parts: List[Domain]) -> QuadMesh:
     )
 
 
-def _mesh_one(d: Domain, cleanup: bool, smooth: bool, timeout: Optional[float]) -> QuadMesh:
-    raw = _quadpave.mesh(d._as_dict(), cleanup, smooth, timeout)
+def _mesh_one(
+    d: Domain, cleanup: bool, smooth: bool, timeout: Optional[float], cancel: Optional[Any] = None
+) -> QuadMesh:
+    raw = _quadpave.mesh(d._as_dict(), cleanup, smooth, timeout, cancel)
     return QuadMesh._from_raw(raw, d)
+
+
+def _mesh_parts(parts: List[Domain], cleanup: bool, smooth: bool, timeout: Optional[float]) -> List[QuadMesh]:
+    """Mesh independent parts on a thread pool (the core releases the GIL). A failure or
+    Ctrl-C in one stops the others at once through the shared cancel token."""
+    token = _quadpave.CancelToken()
+    workers = max(1, min(len(parts), os.cpu_count() or 1))
+    pool = ThreadPoolExecutor(workers, thread_name_prefix="quadpave")
+    try:
+        futures = [pool.submit(_mesh_one, d, cleanup, smooth, timeout, token) for d in parts]
+        return [f.result() for f in futures]
+    except BaseException:
+        token.cancel()
+        raise
+    finally:
+        pool.shutdown(wait=True)
 
 
 def mesh(
@@ -401,11 +419,7 @@ def mesh(
     parts = as_domains(domain, size)
     if len(parts) == 1:
         return _mesh_one(parts[0], cleanup, smooth, timeout)
-    # Parts are independent: mesh them in parallel (the core releases the GIL).
-    workers = max(1, min(len(parts), os.cpu_count() or 1))
-    with ThreadPoolExecutor(workers) as pool:
-        meshes = list(pool.map(lambda d: _mesh_one(d, cleanup, smooth, timeout), parts))
-    return _merge(meshes, parts)
+    return _merge(_mesh_parts(parts, cleanup, smooth, timeout), parts)
 
 
 def quality(points: Any, quads: Any = None) -> Quality:

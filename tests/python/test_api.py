@@ -778,6 +778,33 @@ except KeyboardInterrupt:
     assert float(secs) < 2.0, r.stdout
 
 
+def test_cancel_token_stops_meshing_from_another_thread():
+    from quadpave._mesh import _mesh_one
+
+    big = qp.Domain.from_file(shared("scale_1e5"))
+    token = qp._quadpave.CancelToken()
+    assert not token.cancelled
+    out = {}
+
+    def work():
+        t = time.perf_counter()
+        try:
+            _mesh_one(big, True, True, None, token)
+            out["finished"] = time.perf_counter() - t
+        except KeyboardInterrupt:
+            out["interrupted"] = time.perf_counter() - t
+
+    th = threading.Thread(target=work)
+    th.start()
+    time.sleep(0.3)
+    token.cancel()
+    th.join(60)
+    assert token.cancelled and not th.is_alive()
+    if "finished" in out:
+        pytest.skip(f"meshing took only {out['finished']:.2f} s, too fast to cancel")
+    assert out["interrupted"] < 2.0, out
+
+
 def test_timeout_raises_quickly():
     big = qp.Domain.from_file(shared("scale_1e5"))
     t = time.perf_counter()
@@ -880,7 +907,8 @@ def test_arrays_are_read_only(tagged_mesh):
 def test_stub_lists_every_core_function():
     stub = Path(qp.__file__).with_name("_quadpave.pyi")
     tree = ast.parse(stub.read_text())
-    declared = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
+    declared = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    declared -= {"DomainDict", "MeshDict", "QualityDict"}  # typing helpers only
     actual = {k for k in dir(qp._quadpave) if not k.startswith("_") and callable(getattr(qp._quadpave, k))}
     assert declared == actual
     assert (Path(qp.__file__).with_name("py.typed")).is_file()

@@ -161,12 +161,13 @@ fn duration(py: Python<'_>, what: &str, secs: Option<f64>) -> PyResult<Option<Du
 /// Mesh a domain dict. The GIL is released while meshing; Ctrl-C interrupts.
 /// Returns the mesh dict plus `stats` (seconds per pipeline stage).
 #[pyfunction]
-#[pyo3(signature = (domain, cleanup = true, smooth = true, timeout = None))]
+#[pyo3(signature = (domain, cleanup = true, smooth = true, timeout = None, cancel = None))]
 fn mesh<'py>(
     domain: &Bound<'py, PyDict>,
     cleanup: bool,
     smooth: bool,
     timeout: Option<f64>,
+    cancel: Option<&Bound<'py, run::CancelToken>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let py = domain.py();
     let d = guard(py, || domain_from_dict(domain))?;
@@ -175,7 +176,8 @@ fn mesh<'py>(
     opts.smooth = smooth;
     opts.timeout = duration(py, "timeout", timeout)?;
     let limit = opts.timeout;
-    let (m, stats) = run::interruptible(py, limit, move |cancel| {
+    let token = cancel.map(|t| t.get().0.clone());
+    let (m, stats) = run::interruptible(py, limit, token, move |cancel| {
         opts.cancel = Some(cancel);
         quadpave::mesh_with_stats(&d, &opts)
     })?;
@@ -316,6 +318,7 @@ fn read_quad_mesh(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> 
 #[pymodule]
 fn _quadpave(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<run::CancelToken>()?;
     m.add_function(wrap_pyfunction!(normalize_domain, m)?)?;
     m.add_function(wrap_pyfunction!(read_domain, m)?)?;
     m.add_function(wrap_pyfunction!(parse_geometry, m)?)?;

@@ -11,6 +11,7 @@ use std::sync::{mpsc, Arc};
 use std::thread;
 use std::time::{Duration, Instant};
 
+use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 
 use crate::errors;
@@ -28,12 +29,19 @@ type Outcome<T> = thread::Result<quadpave::Result<T>>;
 
 /// Run `work(cancel)` on a worker thread and wait for it as described in the module docs.
 /// `timeout` is also enforced here, in case the work does not poll the flag.
-pub fn interruptible<T, F>(py: Python<'_>, timeout: Option<Duration>, work: F) -> PyResult<T>
+/// `cancel` may be shared with other calls (a [`CancelToken`]): setting it from any thread
+/// stops them all.
+pub fn interruptible<T, F>(
+    py: Python<'_>,
+    timeout: Option<Duration>,
+    cancel: Option<Arc<AtomicBool>>,
+    work: F,
+) -> PyResult<T>
 where
     T: Send + 'static,
     F: FnOnce(Arc<AtomicBool>) -> quadpave::Result<T> + Send + 'static,
 {
-    let cancel = Arc::new(AtomicBool::new(false));
+    let cancel = cancel.unwrap_or_default();
     let (tx, rx) = mpsc::channel::<Outcome<T>>();
     let flag = cancel.clone();
     let spawned = thread::Builder::new()
@@ -72,6 +80,11 @@ where
                 };
             }
             Err(mpsc::RecvTimeoutError::Timeout) => {
+                if cancel.load(Ordering::Relaxed) {
+                    // Cancelled from elsewhere (another thread's Ctrl-C): do not wait for
+                    // the worker to reach a checkpoint.
+                    return Err(PyKeyboardInterrupt::new_err("meshing cancelled"));
+                }
                 if let Err(e) = py.check_signals() {
                     cancel.store(true, Ordering::Relaxed);
                     return Err(e);
@@ -96,5 +109,27 @@ where
                 ));
             }
         }
+    }
+}
+
+/// A cancel flag Python code can share between several meshing calls (e.g. the parts of a
+/// MultiPolygon meshed on a thread pool) and set from any thread.
+#[pyclass(module = "quadpave._quadpave", frozen)]
+#[derive(Default)]
+pub struct CancelToken(pub Arc<AtomicBool>);
+
+#[pymethods]
+impl CancelToken {
+    #[new]
+    fn new() -> Self {
+        Self::default()
+    }
+    /// Ask every call using this token to stop.
+    fn cancel(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+    #[getter]
+    fn cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
     }
 }
