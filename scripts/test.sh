@@ -10,12 +10,15 @@
 #
 # Environment: PYTHON (interpreter for the venv, default python3.11 or python3),
 # QUADPAVE_PROFILE (cargo profile, default dev: the workspace's dev profile is optimized, and
-# sharing it with everyday builds keeps the suite fast on 2 cores).
+# sharing it with everyday builds keeps the suite fast on 2 cores), QUADPAVE_STEP_TIMEOUT
+# (seconds each of cargo test and pytest may take, default 2400: a hanging test fails the run
+# with a message instead of running into CI's time limit).
 set -uo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT" || exit 1
 PROFILE=${QUADPAVE_PROFILE:-dev}
+STEP_TIMEOUT=${QUADPAVE_STEP_TIMEOUT:-2400}
 VENV="$ROOT/.venv"
 LOGDIR="$ROOT/target/test-logs"
 mkdir -p "$LOGDIR"
@@ -93,9 +96,9 @@ install_python_package() {
     local dir
     for dir in "$ROOT" "$ROOT/crates/quadpave-py"; do
         if [ -f "$dir/pyproject.toml" ]; then
-            step "building and installing the Python package from ${dir#"$ROOT"/} (maturin develop, profile $PROFILE)"
+            step "building and installing the Python package in .${dir#"$ROOT"} (maturin develop, profile $PROFILE)"
             (cd "$dir" && VIRTUAL_ENV="$VENV" PATH="$VENV/bin:$PATH" \
-                "$VENV/bin/maturin" develop --quiet "${CARGO_PROFILE_FLAGS[@]}")
+                "$VENV/bin/maturin" develop --quiet --profile "$PROFILE")
             return $?
         fi
     done
@@ -103,18 +106,29 @@ install_python_package() {
 }
 
 # ---- 3. Rust --------------------------------------------------------------------------------
-# Add up the "test result:" lines of cargo test.
+# Add up cargo test's results per test binary: its "test result:" line, or, for a binary that
+# crashed or was killed before printing one, its per-test lines plus one failure for the crash.
 count_cargo() {
     local log=$1 p f i
     read -r p f i < <(awk '
+        function flush() {
+            if (!open) return
+            if (have) { P += rp; F += rf; I += ri } else { P += sp; F += sf + 1; I += si }
+            open = 0
+        }
+        /^ *(Running|Doc-tests) / { flush(); open = 1; have = sp = sf = si = 0; next }
+        /^test .* \.\.\. ok$/ { sp++ }
+        /^test .* \.\.\. FAILED$/ { sf++ }
+        /^test .* \.\.\. ignored/ { si++ }
         /^test result:/ {
+            have = 1; rp = rf = ri = 0
             for (k = 1; k <= NF; k++) {
-                if ($k ~ /^passed;?$/) p += $(k-1)
-                if ($k ~ /^failed;?$/) f += $(k-1)
-                if ($k ~ /^ignored;?$/) i += $(k-1)
+                if ($k ~ /^passed;?$/) rp = $(k-1)
+                if ($k ~ /^failed;?$/) rf = $(k-1)
+                if ($k ~ /^ignored;?$/) ri = $(k-1)
             }
         }
-        END { print p+0, f+0, i+0 }' "$log")
+        END { flush(); print P+0, F+0, I+0 }' "$log")
     passed=$((passed + p))
     failed=$((failed + f))
     skipped=$((skipped + i))
@@ -124,8 +138,10 @@ count_cargo() {
 run_cargo_tests() {
     step "cargo test --workspace --exclude quadpave-py (profile $PROFILE)"
     local log="$LOGDIR/cargo-test.log"
-    cargo test --workspace --exclude quadpave-py "${CARGO_PROFILE_FLAGS[@]}" --no-fail-fast 2>&1 | tee "$log"
+    timeout --kill-after=30 "$STEP_TIMEOUT" \
+        cargo test --workspace --exclude quadpave-py "${CARGO_PROFILE_FLAGS[@]}" --no-fail-fast 2>&1 | tee "$log"
     local rc=${PIPESTATUS[0]}
+    [ "$rc" = 124 ] && problem "cargo test did not finish within $STEP_TIMEOUT s (a hanging test?)"
     count_cargo "$log"
     if [ "$rc" != 0 ]; then
         grep -q '^test result:' "$log" || failed=$((failed + 1)) # did not even build
@@ -139,9 +155,10 @@ run_pytest() {
     local xml="$LOGDIR/pytest.xml"
     rm -f "$xml"
     # The CLI tests run the binary cargo built above.
-    QUADPAVE_BIN="$ROOT/target/$TARGET_SUBDIR/quadpave" \
+    QUADPAVE_BIN="$ROOT/target/$TARGET_SUBDIR/quadpave" timeout --kill-after=30 "$STEP_TIMEOUT" \
         "$VENV/bin/python" -m pytest tests/python -q -ra --junitxml="$xml"
     local rc=$?
+    [ "$rc" = 124 ] && problem "pytest did not finish within $STEP_TIMEOUT s (a hanging test?)"
     if [ -f "$xml" ]; then
         local p f s
         read -r p f s < <("$VENV/bin/python" - "$xml" <<'EOF'
