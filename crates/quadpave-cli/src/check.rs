@@ -178,7 +178,7 @@ impl fmt::Display for DomainInfo {
         )?;
         writeln!(
             f,
-            "  {:>4}  {:<5}  {:>7}  {:<5}  {:>11}  {:>11}  {:>11}  tags (edges)",
+            "  {:>4}  {:<5}  {:>7}  {:<6} {:>11}  {:>11}  {:>11}  tags (edges)",
             "loop", "role", "nodes", "orient", "min edge", "max edge", "mean edge"
         )?;
         for l in &self.loops {
