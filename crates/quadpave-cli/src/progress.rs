@@ -56,3 +56,28 @@ impl Drop for Spinner {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Instant;
+
+    #[test]
+    fn a_short_run_neither_waits_nor_shows() {
+        let t = Instant::now();
+        drop(Spinner::start("short".into(), true));
+        assert!(
+            t.elapsed() < SHOW_AFTER / 2,
+            "dropping must not wait for the delay"
+        );
+    }
+
+    #[test]
+    fn a_long_run_stops_the_spinner_on_drop() {
+        let s = Spinner::start("long".into(), true);
+        std::thread::sleep(SHOW_AFTER + Duration::from_millis(300));
+        let t = Instant::now();
+        drop(s);
+        assert!(t.elapsed() < Duration::from_millis(500));
+    }
+}
