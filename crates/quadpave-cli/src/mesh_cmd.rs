@@ -7,11 +7,11 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use quadpave::io::{mesh_to_string, write_atomically, OutputFormat};
+use quadpave::quality::{report, QualityReport};
 use quadpave::{Error, MeshOptions, QuadMesh, Result, Stats};
 use serde::Serialize;
 
 use crate::progress::Spinner;
-use quadpave::quality::{report, QualityReport};
 
 /// Everything `quadpave mesh` was asked to do.
 #[derive(Debug)]
