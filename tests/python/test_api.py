@@ -575,6 +575,15 @@ def test_error_hierarchy():
     assert issubclass(qp.MissingFileError, qp.InvalidDomainError)
 
 
+@pytest.mark.parametrize("in_worker", [False, True])
+def test_a_panic_in_the_core_is_a_meshing_error(in_worker):
+    with pytest.raises(qp.MeshingError, match="panic") as e:
+        qp._quadpave._test_panic(in_worker)
+    assert "please report" in str(e.value)
+    # The interpreter is fine afterwards.
+    assert qp.quality(np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]]), [[0, 1, 2, 3]]).elements == 1
+
+
 @pytest.mark.parametrize(
     "bad, match",
     [
@@ -912,3 +921,16 @@ def test_stub_lists_every_core_function():
     actual = {k for k in dir(qp._quadpave) if not k.startswith("_") and callable(getattr(qp._quadpave, k))}
     assert declared == actual
     assert (Path(qp.__file__).with_name("py.typed")).is_file()
+
+
+def test_readme_quick_start_runs(tmp_path, monkeypatch):
+    """The code of python/README.md's quick start, run as written."""
+    pytest.importorskip("matplotlib").use("Agg")
+    text = (ROOT / "python" / "README.md").read_text()
+    blocks = text.split("```python\n")[1:]
+    assert blocks, "no python block in python/README.md"
+    code = blocks[0].split("```")[0]
+    (tmp_path / "three_circles.json").write_bytes(shared("three_circles").read_bytes())
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "python/README.md", "exec"), {})
+    assert (tmp_path / "plate.msh").is_file() and (tmp_path / "plate.vtk").is_file()

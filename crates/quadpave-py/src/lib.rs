@@ -315,6 +315,21 @@ fn read_quad_mesh(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> 
     })
 }
 
+/// Panic on purpose, on the calling thread or on the meshing worker thread: lets the tests
+/// check that a bug in the core surfaces as `MeshingError`, never as a crash.
+#[pyfunction]
+fn _test_panic(py: Python<'_>, in_worker: bool) -> PyResult<()> {
+    if in_worker {
+        run::interruptible(py, None, None, |_| -> quadpave::Result<()> {
+            panic!("test panic in the worker")
+        })
+    } else {
+        guard(py, || -> PyResult<()> {
+            panic!("test panic on the calling thread")
+        })
+    }
+}
+
 #[pymodule]
 fn _quadpave(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
@@ -329,5 +344,6 @@ fn _quadpave(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(write_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(mesh_to_string, m)?)?;
     m.add_function(wrap_pyfunction!(read_quad_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(_test_panic, m)?)?;
     Ok(())
 }
