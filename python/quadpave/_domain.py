@@ -390,12 +390,11 @@ def as_domains(obj: DomainLike, size: Optional[float] = None) -> List[Domain]:
 
     if isinstance(obj, Domain):
         return [refine(obj)]
+    # For curves, `size` is the default edge length (an explicit argument wins).
     if isinstance(obj, Geometry):
-        if size is not None and obj.size is None:
-            obj = obj.copy(size=size)
-        return [Domain.from_geometry(obj)]
+        return [Domain.from_geometry(obj if size is None else obj.copy(size=size))]
     if isinstance(obj, dict):
-        return [Domain.from_geometry(obj)]
+        return [Domain.from_geometry(obj if size is None else {**obj, "size": float(size)})]
     if _is_pathlike(obj):
         return [refine(Domain.from_file(obj, validate=check))]
     if is_shapely(obj):

@@ -6,6 +6,7 @@ import html
 import json
 import math
 import os
+import re
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
 
@@ -128,6 +129,17 @@ def _points_2d(points: Any) -> np.ndarray:
     return np.ascontiguousarray(p)
 
 
+def _as_is(a: np.ndarray, src: Any) -> np.ndarray:
+    return a
+
+
+def _private_copy(a: np.ndarray, src: Any) -> np.ndarray:
+    """`a`, copied if it shares memory with the caller's `src`."""
+    if isinstance(src, np.ndarray) and np.may_share_memory(a, src):
+        return a.copy()
+    return a
+
+
 def _index_array(a: Any, k: int, what: str) -> np.ndarray:
     a = np.asarray(a)
     if a.size == 0:
@@ -180,13 +192,21 @@ class QuadMesh:
         *,
         stats: Optional[Dict[str, float]] = None,
         domain: Optional[Domain] = None,
+        _owned: bool = False,
     ) -> None:
-        self.points = _readonly(_points_2d(points))
-        self.quads = _readonly(_index_array(quads, 4, "quads"))
+        # The arrays are made read-only; never do that to the caller's own arrays.
+        own = _as_is if _owned else _private_copy
+        self.points = _readonly(own(_points_2d(points), points))
+        self.quads = _readonly(own(_index_array(quads, 4, "quads"), quads))
         be = np.empty((0, 2), np.int64) if boundary_edges is None else boundary_edges
-        self.boundary_edges = _readonly(_index_array(be, 2, "boundary_edges"))
+        self.boundary_edges = _readonly(own(_index_array(be, 2, "boundary_edges"), be))
         bt = np.zeros(len(self.boundary_edges), np.int64) if boundary_tags is None else boundary_tags
-        self.boundary_tags = _readonly(np.ascontiguousarray(bt, dtype=np.int64))
+        self.boundary_tags = _readonly(own(np.ascontiguousarray(bt, dtype=np.int64), bt))
+        if self.boundary_tags.shape != (len(self.boundary_edges),):
+            raise InvalidDomainError(
+                f"boundary_tags: expected one tag per boundary edge ({len(self.boundary_edges)}), "
+                f"got shape {self.boundary_tags.shape}"
+            )
         self.tag_names = list(tag_names) or (["boundary"] if len(self.boundary_edges) else [])
         self.region = str(region)
         self.n_boundary_nodes = int(n_boundary_nodes)
@@ -206,6 +226,7 @@ class QuadMesh:
             raw["n_boundary_nodes"],
             stats=raw.get("stats"),
             domain=domain,
+            _owned=True,
         )
 
     def _as_dict(self) -> Dict[str, Any]:
@@ -310,9 +331,7 @@ class QuadMesh:
                 svg = self.to_string("svg")
             except Exception:  # a display helper must never raise
                 svg = ""
-            if svg.lstrip().startswith("<?xml"):
-                svg = svg[svg.index("?>") + 2 :]
-            svg = f"<div style='max-width:480px'>{svg}</div>" if "<svg" in svg else ""
+            svg = _inline_svg(svg)
         return f"<div><p><b>{head}</b></p>{svg}{body}</div>"
 
     def __getstate__(self):
@@ -322,6 +341,16 @@ class QuadMesh:
         for k, v in state.items():
             setattr(self, k, v)
         self._quality = None
+
+
+def _inline_svg(svg: str) -> str:
+    """The SVG writer's document, scaled to fit a notebook cell (or "" if not an SVG)."""
+    start = svg.find("<svg")
+    if start < 0:
+        return ""
+    end = svg.index(">", start)
+    tag = re.sub(r'\s(width|height)="[^"]*"', "", svg[start:end])
+    return f"<div style='max-width:480px'>{tag} style='width:100%;height:auto'{svg[end:]}</div>"
 
 
 def _merge(meshes: List[QuadMesh], domain_parts: List[Domain]) -> QuadMesh:

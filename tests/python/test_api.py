@@ -911,6 +911,13 @@ def test_arrays_are_read_only(tagged_mesh):
         tagged_mesh.points[0, 0] = 1.0
     with pytest.raises(ValueError):
         tagged_mesh.domain.loops[0][0, 0] = 1.0
+    # The caller's own arrays stay writable.
+    pts = np.array(tagged_mesh.points)
+    quads = np.array(tagged_mesh.quads)
+    m = qp.QuadMesh(pts, quads, tagged_mesh.boundary_edges, tagged_mesh.boundary_tags, tagged_mesh.tag_names)
+    assert pts.flags.writeable and quads.flags.writeable and not m.points.flags.writeable
+    pts[0, 0] = 123.0
+    assert m.points[0, 0] != 123.0
 
 
 def test_stub_lists_every_core_function():
