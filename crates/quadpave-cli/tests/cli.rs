@@ -106,7 +106,7 @@ fn check_describes_every_benchmark_domain() {
         if is_odd {
             assert_eq!(info["parity"], "odd");
             assert_eq!(info["valid"], false);
-            assert_input_error(&o, &["odd"]);
+            assert_input_error(&o, &["odd number of boundary nodes: 81"]);
         } else {
             assert_eq!(info["parity"], "even", "{}", f.display());
             assert_eq!(o.status.code(), Some(0), "{}: {}", f.display(), stderr(&o));
@@ -136,6 +136,24 @@ fn check_prints_a_readable_table() {
         stdout(&o)
     );
     assert_input_error(&o, &["odd"]);
+}
+
+#[test]
+fn every_example_geometry_checks_out() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let examples: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    assert!(!examples.is_empty(), "no examples/*.toml");
+    for f in examples {
+        let o = run(&["check", "--json", s(&f)]);
+        assert_eq!(o.status.code(), Some(0), "{}: {}", f.display(), stderr(&o));
+        let info: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(info["parity"], "even", "{}", f.display());
+        assert!(info["nodes"].as_u64().unwrap() >= 4);
+    }
 }
 
 #[test]
@@ -302,7 +320,16 @@ fn mesh_writes_every_output_and_the_report() {
 fn msh22_flag_writes_the_legacy_format() {
     let dir = scratch("msh22");
     let msh = dir.join("sliver.msh");
-    let o = run(&["mesh", s(&domain("sliver")), "-o", s(&msh), "--msh22", "-q"]);
+    let o = run(&[
+        "mesh",
+        s(&domain("sliver")),
+        "-o",
+        s(&msh),
+        "--msh22",
+        "--no-cleanup",
+        "--no-smooth",
+        "-q",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let text = std::fs::read_to_string(&msh).unwrap();
     assert!(
