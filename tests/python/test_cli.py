@@ -323,3 +323,41 @@ def test_mesh_outputs_round_trip_through_meshio(quadpave_bin, tmp_path):
     # The region is a 2D physical group holding every quad.
     surf = [k for k, v in a.field_data.items() if v[1] == 2]
     assert len(surf) == 1
+
+
+def test_geometry_tags_reach_the_msh_physical_groups(quadpave_bin, tmp_path):
+    """examples/three_circles.toml: curve tags become named 1D physical groups on the right
+    edges, the region a named 2D group."""
+    msh = tmp_path / "tc.msh"
+    r = run(quadpave_bin, "mesh", ROOT / "examples" / "three_circles.toml", "-o", msh, "--quiet")
+    assert r.returncode == 0, r.stderr
+    m = meshio.read(msh)
+    dims = {name: int(v[1]) for name, v in m.field_data.items()}
+    assert dims == {
+        "wall": 1, "inlet": 1, "outlet": 1, "cylinder1": 1, "cylinder2": 1, "cylinder3": 1, "fluid": 2,
+    }
+    by_tag = {int(v[0]): name for name, v in m.field_data.items()}
+    lines = m.get_cells_type("line")
+    phys = np.concatenate([d for blk, d in zip(m.cells, m.cell_data["gmsh:physical"]) if blk.type == "line"])
+    xy = m.points[:, :2]
+    on = {
+        "inlet": lambda p: np.isclose(p[:, 0], 0.0, atol=1e-12),
+        "outlet": lambda p: np.isclose(p[:, 0], 30.0, atol=1e-12),
+        "wall": lambda p: np.isclose(p[:, 1], 0.0, atol=1e-12) | np.isclose(p[:, 1], 12.0, atol=1e-12),
+    }
+    for k, cx in enumerate([7.5, 15.0, 22.5], start=1):
+        on[f"cylinder{k}"] = lambda p, cx=cx: np.isclose(np.hypot(p[:, 0] - cx, p[:, 1] - 6.0), 1.5, rtol=1e-9)
+    for tag in np.unique(phys):
+        name = by_tag[int(tag)]
+        ends = xy[lines[phys == tag].ravel()]
+        assert on[name](ends).all(), f"an edge tagged {name} is not on its curve"
+    # Every boundary edge of the quads is a tagged line, and the quads fill the domain.
+    quads = m.get_cells_type("quad")
+    e = np.sort(np.stack([quads, np.roll(quads, -1, axis=1)], axis=2).reshape(-1, 2), axis=1)
+    edges, uses = np.unique(e, axis=0, return_counts=True)
+    assert {tuple(x) for x in edges[uses == 1]} == {tuple(x) for x in np.sort(lines, axis=1)}
+    p = xy[quads]
+    area = 0.5 * np.sum(p[:, :, 0] * np.roll(p[:, :, 1], -1, axis=1) - np.roll(p[:, :, 0], -1, axis=1) * p[:, :, 1])
+    assert area == pytest.approx(30 * 12 - 3 * np.pi * 1.5**2, rel=2e-3)
+    c = run(quadpave_bin, "check", "--json", ROOT / "examples" / "three_circles.toml")
+    assert area == pytest.approx(json.loads(c.stdout)["area"], rel=1e-9)
