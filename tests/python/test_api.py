@@ -369,6 +369,38 @@ def test_geometry_builder_discretizes_on_the_curves():
     assert d.node_count % 2 == 0
 
 
+def test_geometry_every_curve_kind():
+    g = qp.Geometry(size=0.2)
+    (
+        g.loop(tag="o")
+        .line((0, 0), (4, 0), tag="bottom")
+        .arc((4, 2), center=(4, 1), tag="arc")  # ccw: bulges out through (5, 1)
+        .polyline([(4, 2), (2, 3), (0, 2)], tag="poly")
+        .spline([(0, 2), (-0.5, 1), (0, 0)], tag="spline")
+    )
+    g.loop(tag="hole").spline([(1.5, 1), (2, 0.6), (2.5, 1), (2, 1.4)], periodic=True, size=0.1)
+    d = g.discretize()
+    outer, tags = d.loops[0], d.edge_tags[0]
+
+    def nodes(name):
+        return outer[[d.tags[t] == name for t in tags]]
+
+    arc = nodes("arc")
+    assert np.allclose(np.hypot(arc[:, 0] - 4, arc[:, 1] - 1), 1.0, atol=1e-12)
+    assert (arc[:, 0] >= 4 - 1e-12).all() and arc[:, 0].max() > 4.9
+    poly = nodes("poly")
+    assert [2.0, 3.0] in poly.tolist()  # polyline vertices stay nodes
+    assert [4.0, 2.0] in poly.tolist()
+    spline = nodes("spline")
+    assert (spline[:, 0] <= 1e-12).all() and spline[:, 0].min() < -0.4
+    assert len(d.loops[1]) >= 8
+    e = np.linalg.norm(np.roll(outer, -1, axis=0) - outer, axis=1)
+    assert e.max() < 0.25
+    assert d.node_count % 2 == 0
+    # Same domain through the file schema.
+    assert qp.Domain.from_geometry(g.to_dict()) == d
+
+
 def test_geometry_builder_and_file_schema_agree(tmp_path):
     g = plate_with_cylinder()
     d1 = qp.Domain.from_geometry(g)
@@ -592,7 +624,9 @@ def test_a_panic_in_the_core_is_a_meshing_error(in_worker):
         (np.array([[0, 0], [1, 0], [np.nan, 1], [0, 1.0]]), "not finite"),
         (np.array([[0, 0, 0], [1, 0, 1], [1, 1, 0], [0, 1, 0.0]]), "z"),
         (np.zeros((4, 5)), r"\(n, 2\)"),
-        ([[0, 0], [1, 0]], ""),  # too few nodes
+        ([[0, 0], [1, 0]], "at least 3"),
+        ([[0, 0], [1, 0], [1, 0], [0, 1]], "zero length"),
+        ([[0, 0], [1, 0], [2, 0], [3, 0]], "zero area"),
     ],
 )
 def test_bad_arrays(bad, match):
