@@ -37,6 +37,12 @@ pub enum LaplaceKind {
     /// Mean over the quads of `a + c − b` (edge neighbours a, c; opposite corner b): exact
     /// on bilinear grids, keeps graded rows straight.
     Isoparametric,
+    /// Angle-based (after Zhou & Shimada 2000): each edge `p-a` is turned onto the bisector
+    /// of the ring's angle at `a`, keeping its length; the node goes to the mean of those
+    /// positions. Gives better angles than the plain average next to irregular nodes.
+    AngleBased,
+    /// Mean of the plain and the angle-based positions.
+    Blend,
 }
 
 /// Options of the smoother.
@@ -242,6 +248,47 @@ impl Ring {
                 }
                 acc * (1.0 / n)
             }
+            LaplaceKind::AngleBased => self.angle_target(p),
+            LaplaceKind::Blend => {
+                (self.laplace_target(p, LaplaceKind::Plain) + self.angle_target(p)) * 0.5
+            }
+        }
+    }
+
+    /// The angle-based position (see [`LaplaceKind::AngleBased`]).
+    fn angle_target(&self, p: Point) -> Point {
+        let mut acc = Point::new(0.0, 0.0);
+        let mut count = 0.0;
+        for (j, q) in self.quads().iter().enumerate() {
+            let a = q[0];
+            let next = q[1];
+            // The ring vertex before `a`: the far corner of the quad whose last corner is `a`.
+            let Some(prev) = self
+                .quads()
+                .iter()
+                .enumerate()
+                .find(|&(i, r)| i != j && r[2] == a)
+                .map(|(_, r)| r[1])
+            else {
+                continue;
+            };
+            let w = (next - a).normalized();
+            let u = (prev - a).normalized();
+            let s = u + w;
+            let dir = if s.norm() < 1e-9 {
+                w.perp()
+            } else if w.cross(u) > 0.0 {
+                s.normalized()
+            } else {
+                (s * -1.0).normalized()
+            };
+            acc = acc + a + dir * a.dist(p);
+            count += 1.0;
+        }
+        if count > 0.0 {
+            acc * (1.0 / count)
+        } else {
+            self.laplace_target(p, LaplaceKind::Plain)
         }
     }
 }
@@ -749,6 +796,42 @@ mod tests {
                 (p.x - p.x.round()).abs() < 0.05 && (p.y - p.y.round()).abs() < 0.05,
                 "{p:?}"
             );
+        }
+    }
+
+    #[test]
+    fn every_laplace_kind_restores_a_perturbed_grid() {
+        for kind in [
+            LaplaceKind::Plain,
+            LaplaceKind::LengthWeighted,
+            LaplaceKind::Isoparametric,
+            LaplaceKind::AngleBased,
+            LaplaceKind::Blend,
+        ] {
+            let (mut mesh, domain, _) = grid(8, 8);
+            let mut rng = Lcg(11);
+            let interior: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
+            for &n in &interior {
+                let p = mesh.pos(n);
+                mesh.set_pos(
+                    n,
+                    Point::new(p.x + 0.25 * rng.next(), p.y + 0.25 * rng.next()),
+                );
+            }
+            let mut opts = SmoothOptions::default();
+            opts.laplace = kind;
+            smooth(&mut mesh, &opts);
+            let r = report(&mesh);
+            // The angle-based position ignores sizes, so it settles slower; the free
+            // threshold (QEAS 0.1) bounds what it may leave.
+            let limit = if kind == LaplaceKind::AngleBased {
+                0.1 + 1e-9
+            } else {
+                0.05
+            };
+            assert!(r.max_qeas < limit, "{kind:?}: {r}");
+            let qm = mesh.compact();
+            assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
         }
     }
 

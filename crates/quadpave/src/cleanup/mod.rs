@@ -524,3 +524,48 @@ pub(crate) mod tests {
         assert_valid(&mesh, &domain);
     }
 }
+
+/// Table 1 of the paper on its four domains, with and without clean-up and smoothing:
+/// `cargo test -p quadpave --release paper_domains -- --ignored --nocapture`.
+#[cfg(test)]
+mod paper_domains {
+    use crate::quality::report;
+    use crate::MeshOptions;
+
+    fn domain(name: &str) -> crate::Domain {
+        let path = format!("{}/../../../shared/domains/{name}.json", env!("CARGO_MANIFEST_DIR"));
+        crate::io::read_domain(path.as_ref()).unwrap_or_else(|e| panic!("{name}: {e}"))
+    }
+
+    #[test]
+    #[ignore = "meshes the four paper domains; run in release with --nocapture"]
+    fn paper_domains() {
+        for name in ["pit", "transition", "three_circles", "complex"] {
+            let d = domain(name);
+            for (cleanup, smooth) in [(false, false), (false, true), (true, true)] {
+                let mut o = MeshOptions::default();
+                o.cleanup = cleanup;
+                o.smooth = smooth;
+                let t = std::time::Instant::now();
+                match crate::mesh_with_stats(&d, &o) {
+                    Ok((m, st)) => {
+                        let r = report(&m.points, &m.quads);
+                        let bins: Vec<String> = r.qeas_histogram.iter().map(|b| format!("{:.1}", b.percent)).collect();
+                        println!(
+                            "{name:14} cleanup={cleanup:5} smooth={smooth:5} {:5} quads  bins% [{}]  max {:.3}  irregular {:.2}% ({})  cleanup {:?} smooth {:?} total {:?}",
+                            r.elements,
+                            bins.join(" "),
+                            r.max_qeas,
+                            r.irregular_percent,
+                            r.irregular_interior_nodes,
+                            st.cleanup,
+                            st.smooth,
+                            t.elapsed()
+                        );
+                    }
+                    Err(e) => println!("{name:14} cleanup={cleanup} smooth={smooth}: {e}"),
+                }
+            }
+        }
+    }
+}
