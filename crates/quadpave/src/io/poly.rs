@@ -109,7 +109,7 @@ impl<'a> Reader<'a> {
 
     /// The line last moved to.
     fn cur(&self) -> &Line<'a> {
-        self.cur()
+        &self.lines[self.pos - 1]
     }
 
     fn int(&self, line: &Line, k: usize, what: &str) -> Result<i64> {
