@@ -497,6 +497,12 @@ def test_msh22_and_meshio_formats(tagged_mesh, tmp_path):
     assert f.read_text().startswith("$MeshFormat\n2.2")
     back = meshio.read(f)
     assert np.array_equal(back.cells_dict["quad"], m.quads)
+    # meshio's own Gmsh writer gets the same physical groups from to_meshio().
+    h = tmp_path / "via_meshio.msh"
+    m.write(h, file_format="gmsh22")
+    back = meshio.read(h)
+    assert np.array_equal(back.cells_dict["quad"], m.quads)
+    assert np.array_equal(back.cell_data_dict["gmsh:physical"]["line"], m.boundary_tags + 1)
     # Through meshio: any other extension.
     g = tmp_path / "m.vtk"
     m.write(g)
