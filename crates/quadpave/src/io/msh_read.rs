@@ -1124,6 +1124,61 @@ mod tests {
         assert_eq!(m.points[3], Point::new(0.0, 1.0));
     }
 
+    /// Our own writer's output reads back exactly: points bit for bit, quads, and the
+    /// boundary with its tags.
+    #[test]
+    fn round_trip_with_our_writer() {
+        use crate::io::msh_write::{write, Version as W};
+        use crate::io::write_util::fixtures::{grid, ring};
+        for mesh in [grid(3, 2), ring(8, 2)] {
+            for v in [W::V41, W::V22] {
+                let text = write(&mesh, v);
+                let m = read_quads(&text, "ours.msh").unwrap_or_else(|e| panic!("{v:?}: {e}"));
+                assert_eq!(m.other_elements, 0);
+                assert_eq!(m.points.len(), mesh.points.len(), "{v:?}");
+                for (a, b) in m.points.iter().zip(&mesh.points) {
+                    assert_eq!(
+                        (a.x.to_bits(), a.y.to_bits()),
+                        (b.x.to_bits(), b.y.to_bits()),
+                        "{v:?}"
+                    );
+                }
+                assert_eq!(m.quads, mesh.quads, "{v:?}");
+
+                let d = read_boundary(&text, "ours.msh").unwrap_or_else(|e| panic!("{v:?}: {e}"));
+                assert_eq!(d.node_count(), mesh.n_boundary_nodes, "{v:?}");
+                assert_eq!(d.region, mesh.region, "{v:?}");
+                // Each written boundary edge comes back with its tag name.
+                let mut tag_of_edge = HashMap::new();
+                for l in &d.loops {
+                    let n = l.len();
+                    for i in 0..n {
+                        let (p, q) = (l.points[i], l.points[(i + 1) % n]);
+                        tag_of_edge.insert(
+                            (
+                                (p.x.to_bits(), p.y.to_bits()),
+                                (q.x.to_bits(), q.y.to_bits()),
+                            ),
+                            d.tags[l.edge_tags[i] as usize].clone(),
+                        );
+                    }
+                }
+                for (e, &t) in mesh.boundary_edges.iter().zip(&mesh.boundary_tags) {
+                    let (p, q) = (mesh.points[e[0] as usize], mesh.points[e[1] as usize]);
+                    let key = (
+                        (p.x.to_bits(), p.y.to_bits()),
+                        (q.x.to_bits(), q.y.to_bits()),
+                    );
+                    assert_eq!(
+                        tag_of_edge.get(&key),
+                        Some(&mesh.tag_names[t as usize]),
+                        "{v:?}: edge {e:?}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn errors_are_located() {
         let bin = HAND_V22.replace("2.2 0 8", "2.2 1 8");
