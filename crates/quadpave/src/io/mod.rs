@@ -105,6 +105,11 @@ pub struct ReadMesh {
 
 /// Read a quad mesh written by any mesher: Gmsh `.msh` (2.2 or 4.1, ASCII) or VTK `.vtu`.
 pub fn read_quad_mesh(path: &Path) -> Result<ReadMesh> {
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("vtu")) {
+        // Raw appended VTU data (ParaView's default) is binary, not UTF-8 text.
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        return vtu::read_quads_bytes(&bytes, &file_label(path));
+    }
     let text = read_text(path)?;
     let label = file_label(path);
     let ext = path

@@ -51,8 +51,6 @@ struct Curve {
 /// How the mesh is split into Gmsh entities.
 struct Layout {
     curves: Vec<Curve>,
-    /// Entity of each node: `0` for the surface, `c + 1` for curve `c`.
-    node_entity: Vec<usize>,
     /// Nodes of each entity (index 0: surface), in ascending id order within an entity.
     entity_nodes: Vec<Vec<usize>>,
 }
@@ -102,7 +100,6 @@ impl Layout {
         }
         Layout {
             curves,
-            node_entity,
             entity_nodes,
         }
     }

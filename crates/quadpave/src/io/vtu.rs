@@ -490,8 +490,15 @@ struct Encoding<'a> {
     big_endian: bool,
     header: Scalar,
     zlib: bool,
-    /// Appended data (after the leading `_`) and whether it is base64.
-    appended: Option<(&'a str, bool, usize)>,
+    /// Appended data (after the leading `_`) and the position of `<AppendedData>`.
+    appended: Option<(Appended<'a>, usize)>,
+}
+
+/// The data of `<AppendedData>`.
+#[derive(Copy, Clone)]
+enum Appended<'a> {
+    Base64(&'a str),
+    Raw(&'a [u8]),
 }
 
 /// Base64 decoder that also reads several independently encoded pieces written one after
@@ -651,23 +658,25 @@ fn read_array(ctx: &Ctx, da: &Element, enc: &Encoding) -> Result<Vec<f64>> {
             read_block(&mut ByteSource::Base64(Base64Stream::new(da.text)), enc).map_err(located)?
         }
         "appended" => {
-            let (data, base64, data_pos) = enc.appended.ok_or_else(|| {
+            let (data, data_pos) = enc.appended.ok_or_else(|| {
                 located("format=\"appended\" but the file has no <AppendedData>".into())
             })?;
             let off: usize = da
                 .attr("offset")
                 .and_then(|o| o.trim().parse().ok())
                 .ok_or_else(|| located("appended data without a valid offset".into()))?;
-            if off > data.len() {
-                return Err(ctx.err(
+            let past = || {
+                ctx.err(
                     data_pos,
                     format!("DataArray '{name}': offset {off} is past the appended data"),
-                ));
-            }
-            let mut src = if base64 {
-                ByteSource::Base64(Base64Stream::new(data.get(off..).unwrap_or("")))
-            } else {
-                ByteSource::Raw(data.as_bytes(), off)
+                )
+            };
+            let mut src = match data {
+                Appended::Base64(d) => {
+                    ByteSource::Base64(Base64Stream::new(d.get(off..).ok_or_else(past)?))
+                }
+                Appended::Raw(d) if off <= d.len() => ByteSource::Raw(d, off),
+                Appended::Raw(_) => return Err(past()),
             };
             read_block(&mut src, enc).map_err(located)?
         }
@@ -712,8 +721,9 @@ fn read_ascii(ctx: &Ctx, da: &Element, name: &str, ty: Scalar) -> Result<Vec<f64
 // Reader
 // ---------------------------------------------------------------------------------------
 
-/// The file-wide encoding settings from `<VTKFile>`.
-fn encoding<'a>(ctx: &Ctx<'a>, root: &Element<'a>) -> Result<Encoding<'a>> {
+/// The file-wide encoding settings from `<VTKFile>`; `raw` is the appended data when the
+/// caller took it out of a file that is not UTF-8 text.
+fn encoding<'a>(ctx: &Ctx<'a>, root: &Element<'a>, raw: Option<&'a [u8]>) -> Result<Encoding<'a>> {
     let big_endian = match root.attr("byte_order").unwrap_or("LittleEndian") {
         "LittleEndian" => false,
         "BigEndian" => true,
@@ -748,7 +758,15 @@ fn encoding<'a>(ctx: &Ctx<'a>, root: &Element<'a>) -> Result<Encoding<'a>> {
                 .text
                 .find('_')
                 .ok_or_else(|| ctx.err(a.pos, "<AppendedData> must start with '_'"))?;
-            Some((&a.text[start + 1..], base64, a.pos))
+            let data = &a.text[start + 1..];
+            match (base64, raw) {
+                (true, None) => Some((Appended::Base64(data), a.pos)),
+                (false, None) => Some((Appended::Raw(data.as_bytes()), a.pos)),
+                (false, Some(r)) => Some((Appended::Raw(r), a.pos)),
+                (true, Some(_)) => {
+                    return Err(ctx.err(a.pos, "base64 appended data is not valid UTF-8 text"))
+                }
+            }
         }
     };
     Ok(Encoding {
@@ -934,6 +952,43 @@ fn check_flat(ctx: &Ctx, root: &Element, points: &[Point], z: &[f64]) -> Result<
 
 /// Read the quads of a `.vtu` file (see the module doc for the encodings supported).
 pub fn read_quads(text: &str, file: &str) -> Result<ReadMesh> {
+    read_document(text, file, None)
+}
+
+/// [`read_quads`] from the bytes of a file: also reads raw (unencoded) appended binary data,
+/// ParaView's default, which makes the file not valid UTF-8.
+pub fn read_quads_bytes(bytes: &[u8], file: &str) -> Result<ReadMesh> {
+    let utf8_err = match std::str::from_utf8(bytes) {
+        Ok(text) => return read_quads(text, file),
+        Err(e) => e,
+    };
+    let find = |hay: &[u8], needle: &[u8]| hay.windows(needle.len()).position(|w| w == needle);
+    let not_text = |at: usize| {
+        // Locate the first bad byte in the valid text before it.
+        let text = std::str::from_utf8(&bytes[..at]).unwrap_or("");
+        Ctx { file, text }.err(at, "not UTF-8 text (and not inside raw <AppendedData>)")
+    };
+    let Some(tag) = find(bytes, b"<AppendedData") else {
+        return Err(not_text(utf8_err.valid_up_to()));
+    };
+    let head = std::str::from_utf8(&bytes[..tag]).map_err(|e| not_text(e.valid_up_to()))?;
+    let close = find(&bytes[tag..], b">").map(|i| tag + i);
+    let underscore = close.and_then(|c| find(&bytes[c..], b"_").map(|i| c + i));
+    let end = bytes.windows(15).rposition(|w| w == b"</AppendedData>");
+    let (Some(close), Some(underscore), Some(end)) = (close, underscore, end) else {
+        return Err(not_text(tag));
+    };
+    if end < underscore {
+        return Err(not_text(tag));
+    }
+    let start_tag = std::str::from_utf8(&bytes[tag..=close]).map_err(|_| not_text(tag))?;
+    let tail = std::str::from_utf8(&bytes[end..]).map_err(|e| not_text(end + e.valid_up_to()))?;
+    // Same text with the raw data left out, so positions before it stay right.
+    let text = format!("{head}{start_tag}_{tail}");
+    read_document(&text, file, Some(&bytes[underscore + 1..end]))
+}
+
+fn read_document(text: &str, file: &str, raw: Option<&[u8]>) -> Result<ReadMesh> {
     let ctx = Ctx { file, text };
     let root = parse_xml(&ctx)?;
     if root.name != "VTKFile" {
@@ -954,7 +1009,7 @@ pub fn read_quads(text: &str, file: &str) -> Result<ReadMesh> {
             ))
         }
     }
-    let enc = encoding(&ctx, &root)?;
+    let enc = encoding(&ctx, &root, raw)?;
     let grid = root
         .child("UnstructuredGrid")
         .ok_or_else(|| ctx.err(root.pos, "<VTKFile> has no <UnstructuredGrid>"))?;
@@ -1017,7 +1072,7 @@ mod tests {
             text: &text,
         };
         let root = parse_xml(&ctx).unwrap();
-        let enc = encoding(&ctx, &root).unwrap();
+        let enc = encoding(&ctx, &root, None).unwrap();
         let piece = root
             .child("UnstructuredGrid")
             .unwrap()
@@ -1105,6 +1160,192 @@ mod tests {
             assert_eq!(back.quads, m.quads, "{name}");
             assert_eq!(back.other_elements, 1, "{name}");
         }
+    }
+
+    fn b64(data: &[u8]) -> String {
+        const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        let mut out = String::new();
+        for c in data.chunks(3) {
+            let v = (c[0] as u32) << 16
+                | (*c.get(1).unwrap_or(&0) as u32) << 8
+                | *c.get(2).unwrap_or(&0) as u32;
+            for k in 0..4 {
+                out.push(if k <= c.len() {
+                    A[(v >> (18 - 6 * k) & 63) as usize] as char
+                } else {
+                    '='
+                });
+            }
+        }
+        out
+    }
+
+    #[derive(Copy, Clone, Debug)]
+    enum Mode {
+        Inline,
+        AppendedBase64,
+        AppendedRaw,
+    }
+
+    /// A VTU of `m` with binary arrays encoded the way VTK and meshio do.
+    fn synth(m: &QuadMesh, mode: Mode, zlib: bool, header64: bool, big: bool) -> Vec<u8> {
+        use std::io::Write;
+        let order = |mut b: Vec<u8>| {
+            if big {
+                b.reverse();
+            }
+            b
+        };
+        let hdr = |v: usize| {
+            if header64 {
+                order((v as u64).to_le_bytes().to_vec())
+            } else {
+                order((v as u32).to_le_bytes().to_vec())
+            }
+        };
+        // (header, payload) of one array.
+        let block = |data: Vec<u8>| -> (Vec<u8>, Vec<u8>) {
+            if !zlib {
+                return (hdr(data.len()), data);
+            }
+            let bs = 64;
+            let chunks: Vec<Vec<u8>> = data
+                .chunks(bs)
+                .map(|c| {
+                    let mut e =
+                        flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+                    e.write_all(c).unwrap();
+                    e.finish().unwrap()
+                })
+                .collect();
+            let last = if data.len() % bs == 0 {
+                bs
+            } else {
+                data.len() % bs
+            };
+            let mut h = [hdr(chunks.len()), hdr(bs), hdr(last)].concat();
+            for c in &chunks {
+                h.extend(hdr(c.len()));
+            }
+            (h, chunks.concat())
+        };
+        let f64s = |v: Vec<f64>| {
+            v.into_iter()
+                .flat_map(|x| order(x.to_le_bytes().to_vec()))
+                .collect::<Vec<u8>>()
+        };
+        let points = f64s(m.points.iter().flat_map(|p| [p.x, p.y, 0.0]).collect());
+        let conn: Vec<u8> = m
+            .quads
+            .iter()
+            .flatten()
+            .flat_map(|&n| order((n as i32).to_le_bytes().to_vec()))
+            .collect();
+        let offs: Vec<u8> = (1..=m.quads.len())
+            .flat_map(|k| order((4 * k as i64).to_le_bytes().to_vec()))
+            .collect();
+        let types = vec![9u8; m.quads.len()];
+        let arrays = [
+            ("Float64", "Points\" NumberOfComponents=\"3", points),
+            ("Int32", "connectivity", conn),
+            ("Int64", "offsets", offs),
+            ("UInt8", "types", types),
+        ];
+        let mut appended: Vec<u8> = Vec::new();
+        let mut elems = Vec::new();
+        for (ty, name, data) in arrays {
+            let (h, payload) = block(data);
+            // Compressed: header and data encoded apart (VTK); plain: together (meshio).
+            let text = if zlib {
+                b64(&h) + &b64(&payload)
+            } else {
+                b64(&[h.clone(), payload.clone()].concat())
+            };
+            let head = format!("<DataArray type=\"{ty}\" Name=\"{name}\"");
+            elems.push(match mode {
+                Mode::Inline => format!("{head} format=\"binary\">\n{text}\n</DataArray>"),
+                Mode::AppendedBase64 => {
+                    let e = format!("{head} format=\"appended\" offset=\"{}\"/>", appended.len());
+                    appended.extend(text.bytes());
+                    e
+                }
+                Mode::AppendedRaw => {
+                    let e = format!("{head} format=\"appended\" offset=\"{}\"/>", appended.len());
+                    appended.extend(h);
+                    appended.extend(payload);
+                    e
+                }
+            });
+        }
+        let mut out = format!(
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"{}\" header_type=\"{}\"{}>\n\
+             <UnstructuredGrid>\n<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n<Points>\n{}\n</Points>\n<Cells>\n{}\n{}\n{}\n</Cells>\n\
+             </Piece>\n</UnstructuredGrid>\n",
+            if big { "BigEndian" } else { "LittleEndian" },
+            if header64 { "UInt64" } else { "UInt32" },
+            if zlib { " compressor=\"vtkZLibDataCompressor\"" } else { "" },
+            m.points.len(),
+            m.quads.len(),
+            elems[0],
+            elems[1],
+            elems[2],
+            elems[3]
+        )
+        .into_bytes();
+        match mode {
+            Mode::Inline => {}
+            Mode::AppendedBase64 => out.extend(b"<AppendedData encoding=\"base64\">\n _"),
+            Mode::AppendedRaw => out.extend(b"<AppendedData encoding=\"raw\">\n _"),
+        }
+        if !matches!(mode, Mode::Inline) {
+            out.extend(appended);
+            out.extend(b"\n</AppendedData>\n");
+        }
+        out.extend(b"</VTKFile>\n");
+        out
+    }
+
+    #[test]
+    fn reads_every_binary_encoding() {
+        let m = ring(20, 3);
+        for mode in [Mode::Inline, Mode::AppendedBase64, Mode::AppendedRaw] {
+            for zlib in [false, true] {
+                for header64 in [false, true] {
+                    for big in [false, true] {
+                        let bytes = synth(&m, mode, zlib, header64, big);
+                        if matches!(mode, Mode::AppendedRaw) {
+                            assert!(
+                                std::str::from_utf8(&bytes).is_err(),
+                                "raw data should not be text"
+                            );
+                        }
+                        let what = format!("{mode:?} zlib={zlib} header64={header64} big={big}");
+                        let back = read_quads_bytes(&bytes, "s.vtu")
+                            .unwrap_or_else(|e| panic!("{what}: {e}"));
+                        assert_eq!(back.points, m.points, "{what}");
+                        assert_eq!(back.quads, m.quads, "{what}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn corrupt_binary_is_reported() {
+        let m = grid(4, 4);
+        let bytes = synth(&m, Mode::Inline, true, false, false);
+        let text = String::from_utf8(bytes).unwrap();
+        // Flip a character inside the compressed points.
+        let at = text.find("format=\"binary\">\n").unwrap() + 40;
+        let mut bad = text.clone().into_bytes();
+        bad[at] = if bad[at] == b'A' { b'B' } else { b'A' };
+        let e = read_quads_bytes(&bad, "c.vtu").err().unwrap().to_string();
+        assert!(e.contains("c.vtu:") && e.contains("Points"), "{e}");
+        // Not UTF-8 outside appended data.
+        let mut bad = text.into_bytes();
+        bad[3] = 0xff;
+        let e = read_quads_bytes(&bad, "c.vtu").err().unwrap().to_string();
+        assert!(e.contains("c.vtu:1:4") && e.contains("UTF-8"), "{e}");
     }
 
     #[test]
