@@ -208,7 +208,9 @@ impl Cubic {
         self.a + (self.b + (self.c + self.d * u) * u) * u
     }
     fn speed(&self, u: f64) -> f64 {
-        (self.b + (self.c * 2.0 + self.d * (3.0 * u)) * u).norm()
+        // Plain sqrt, not hypot: this is the inner loop of spline placement.
+        let v = self.b + (self.c * 2.0 + self.d * (3.0 * u)) * u;
+        (v.x * v.x + v.y * v.y).sqrt()
     }
     /// Arclength from `u0` to `u1` (5-point Gauss-Legendre).
     fn length(&self, u0: f64, u1: f64) -> f64 {
@@ -236,7 +238,7 @@ impl Cubic {
 }
 
 /// Sub-intervals per spline segment in the arclength table.
-const SUB: usize = 16;
+const SUB: usize = 64;
 
 /// A centripetal Catmull-Rom spline through its points (no cusps or self-intersections within
 /// a segment), open (ends reflected) or periodic.
@@ -335,9 +337,12 @@ impl SplinePath {
         }
         // Newton on the arclength, safeguarded by bisection.
         let mut u = u0 + (hi - lo) * (ds / sub_len).clamp(0.0, 1.0);
-        for _ in 0..30 {
+        // Converged when the arclength is right to 1e-13 of the sub-interval (far below any
+        // spacing that matters; the node is on the curve whatever `u` is).
+        let tol = 1e-13 * sub_len;
+        for _ in 0..40 {
             let f = cubic.length(u0, u) - ds;
-            if f.abs() <= 1e-15 * self.length().max(f64::MIN_POSITIVE) {
+            if f.abs() <= tol {
                 break;
             }
             if f > 0.0 {
@@ -352,7 +357,7 @@ impl SplinePath {
             } else {
                 0.5 * (lo + hi)
             };
-            if hi - lo < 1e-16 {
+            if hi - lo <= f64::EPSILON * hi {
                 break;
             }
         }

@@ -248,6 +248,10 @@ fn explicit_start(c: &Curve) -> Option<Point> {
 fn explicit_end(c: &Curve) -> Option<Point> {
     match c {
         Curve::Line { to, .. } | Curve::Arc { to, .. } => Some(*to),
+        Curve::Spline {
+            points,
+            periodic: true,
+        } => points.first().copied(),
         Curve::Polyline { points } | Curve::Spline { points, .. } => points.last().copied(),
         Curve::Circle { .. } => None,
     }
@@ -471,33 +475,53 @@ struct PieceCount {
     ideal: Option<f64>,
 }
 
-/// Counts for every loop: smoothing at joins, at least 3 edges per loop, even total; retried
-/// with gentler gradation where count rounding broke `max_ratio`.
+/// Counts for every loop: smoothing at joins, at least 3 edges per loop, even total. Where
+/// count rounding still breaks `max_ratio`, the loop is retried with a gentler gradation, as
+/// long as that helps (a jump forced by fixed counts or short curves does not go away).
 fn choose_counts(plans: &mut [LoopPlan], max_ratio: f64) -> Result<Vec<Vec<PieceCount>>> {
-    let mut attempt = 0;
-    loop {
+    let counts_of = |plans: &[LoopPlan]| -> Result<Vec<Vec<PieceCount>>> {
         let mut all = Vec::with_capacity(plans.len());
-        for plan in plans.iter() {
+        for plan in plans {
             let mut counts = loop_counts(plan, max_ratio)?;
             ensure_min_edges(plan, &mut counts)?;
             all.push(counts);
         }
         fix_parity(plans, &mut all)?;
-        attempt += 1;
-        if attempt >= SMOOTHING_ATTEMPTS {
-            return Ok(all);
-        }
-        let mut retry = false;
-        for (plan, counts) in plans.iter_mut().zip(&all) {
-            if violates_max_ratio(plan, counts, max_ratio) {
+        Ok(all)
+    };
+    // Per loop: best (score, sigma) so far, and for how many attempts it has not improved
+    // (rounding is discrete: one gentler step may not help where the next one does).
+    let mut best: Vec<(f64, f64)> = vec![(f64::INFINITY, FIRST_SIGMA); plans.len()];
+    let mut stale = vec![0usize; plans.len()];
+    let mut retried = false;
+    for _ in 0..SMOOTHING_ATTEMPTS {
+        let all = counts_of(plans)?;
+        let mut again = false;
+        for (li, (plan, counts)) in plans.iter_mut().zip(&all).enumerate() {
+            let score = max_ratio_excess(plan, counts, max_ratio);
+            if score < best[li].0 * (1.0 - 1e-9) {
+                best[li] = (score, plan.sigma);
+                stale[li] = 0;
+            } else {
+                stale[li] += 1;
+            }
+            if score > 0.0 && stale[li] < 3 {
                 plan.sigma *= 0.8;
-                retry = true;
+                again = true;
             }
         }
-        if !retry {
+        if !again && !retried {
             return Ok(all);
         }
+        if !again {
+            break;
+        }
+        retried = true;
     }
+    for (plan, b) in plans.iter_mut().zip(&best) {
+        plan.sigma = b.1;
+    }
+    counts_of(plans)
 }
 
 /// First and last edge length of `m` edges spaced by `f` over `len`.
@@ -780,37 +804,37 @@ fn positions(plan: &LoopPlan, counts: &[PieceCount]) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Whether a join with a free side, or a cone-graded stretch, jumps by more than `max_ratio`.
-fn violates_max_ratio(plan: &LoopPlan, counts: &[PieceCount], max_ratio: f64) -> bool {
+/// How much joins with a free side, and cone-graded stretches, jump beyond `max_ratio`:
+/// the sum of `ln(ratio / max_ratio)` over the offending pairs (0 when none).
+fn max_ratio_excess(plan: &LoopPlan, counts: &[PieceCount], max_ratio: f64) -> f64 {
     let limit = max_ratio * (1.0 + 1e-9);
     let pos = positions(plan, counts);
     let p = plan.pieces.len();
     let ratio = |a: f64, b: f64| (a / b).max(b / a);
+    let mut excess = 0.0;
     for i in 0..p {
         let s = &pos[i];
         let piece = &plan.pieces[i];
-        if piece.is_free() {
+        if let PieceSizing::Free { a, b } = piece.sizing {
             // The user's own grading may be steeper than max_ratio; only the added one counts.
-            let PieceSizing::Free { a, b } = piece.sizing else {
-                unreachable!()
-            };
             let c = counts[i].size.integral() / counts[i].m as f64;
             let own = ((b - a).abs() / piece.len * c).exp() * (1.0 + 1e-6);
             for w in s.windows(3) {
                 let r = ratio(w[1] - w[0], w[2] - w[1]);
                 if r > limit && r > own {
-                    return true;
+                    excess += (r / max_ratio).ln();
                 }
             }
         }
         let next = (i + 1) % p;
         let last = s[s.len() - 1] - s[s.len() - 2];
         let first = pos[next][1];
-        if (piece.is_free() || plan.pieces[next].is_free()) && ratio(last, first) > limit {
-            return true;
+        let r = ratio(last, first);
+        if (piece.is_free() || plan.pieces[next].is_free()) && r > limit {
+            excess += (r / max_ratio).ln();
         }
     }
-    false
+    excess
 }
 
 /// The nodes and edge tags of one loop.
@@ -1035,6 +1059,37 @@ mod tests {
         assert!(
             hi / lo < 1.0 + 1e-3,
             "spacing along the spline arclength is uniform: {lo} {hi}"
+        );
+    }
+
+    #[test]
+    fn periodic_spline_alone_in_its_loop() {
+        let pts: Vec<Point> = (0..12)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / 12.0;
+                p(3.0 * a.cos(), 2.0 * a.sin() + 0.3 * (3.0 * a).sin())
+            })
+            .collect();
+        let g = one_loop(vec![
+            CurveSpec::new(Curve::periodic_spline(pts.clone())).with_size(0.1)
+        ]);
+        let d = discretize(&g).unwrap();
+        let l = &d.loops[0];
+        assert!(l.points.contains(&pts[0]));
+        let sp = SplinePath::new(&pts, true).unwrap();
+        for q in &l.points {
+            assert!(distance_to_spline(&sp, *q) < 1e-12);
+        }
+        // Smooth everywhere, also across the start: no spacing jump there.
+        assert!(max_neighbour_ratio(l) < 1.01);
+        let g = one_loop(vec![
+            CurveSpec::new(Curve::periodic_spline(pts)),
+            CurveSpec::new(Curve::line(p(3.0, 0.0), p(0.0, 0.0))),
+        ]);
+        let e = discretize(&g.with_size(0.1)).unwrap_err().to_string();
+        assert!(
+            e.contains("curve 0 (spline)") && e.contains("alone in its loop"),
+            "{e}"
         );
     }
 
@@ -1268,6 +1323,7 @@ mod tests {
     #[test]
     fn smoothing_next_to_a_fixed_count_grades_the_free_side() {
         let mut rnd = xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut checked = 0;
         for case in 0..400 {
             let (pts, max_ratio, curves) = random_loop(&mut rnd, true);
             let d = discretize(&one_loop(curves.clone()).with_max_ratio(max_ratio)).unwrap();
@@ -1288,8 +1344,10 @@ mod tests {
                 pts[i].dist(pts[(i + 1) % k])
             };
             for (c, r) in corner_ratios(&d, &pts) {
-                // (A free curve shorter than the fixed edge cannot be coarsened enough.)
-                if (c == f || c == (f + 1) % k) && free_len(c) > want {
+                // (A free curve too short to grade from the fixed edge is left out.)
+                let room = want * (1.0 + 2.0 / max_ratio.ln());
+                if (c == f || c == (f + 1) % k) && free_len(c) > room {
+                    checked += 1;
                     assert!(
                         r <= max_ratio * (1.0 + 1e-9),
                         "case {case}: ratio {r} > {max_ratio} at corner {c}: {curves:?}"
@@ -1297,6 +1355,7 @@ mod tests {
                 }
             }
         }
+        assert!(checked > 200, "only {checked} joins checked");
     }
 
     #[test]
