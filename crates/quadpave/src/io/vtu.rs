@@ -13,7 +13,7 @@
 //! UInt32 or UInt64 headers, either byte order, any number of pieces.
 
 use crate::geom::{orient, Point};
-use crate::io::write_util::{edge_tag, push_f64, push_usize, xml_escape};
+use crate::io::write_util::{edge_tag, push_f32, push_f64, push_usize, xml_escape};
 use crate::io::ReadMesh;
 use crate::quality::quad_quality;
 use crate::{Error, QuadMesh, Result};
@@ -146,9 +146,7 @@ fn push_repeated(out: &mut String, value: &str, n: usize) {
 /// A float cell value; 7 significant digits are plenty for quality measures and keep
 /// 1e6-element files small. Non-finite values (degenerate input) become 0.
 fn push_measure(out: &mut String, x: f64) {
-    let v = if x.is_finite() { x as f32 } else { 0.0 };
-    use std::fmt::Write;
-    let _ = write!(out, "{v}");
+    push_f32(out, if x.is_finite() { x as f32 } else { 0.0 });
 }
 
 fn write_cell_data(out: &mut String, mesh: &QuadMesh) {

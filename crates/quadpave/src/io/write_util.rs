@@ -2,20 +2,24 @@
 
 use crate::QuadMesh;
 
-/// Append a float that reads back bit for bit.
-///
-/// Rust's `{}` is shortest-round-trip but never uses an exponent, so 1e-300 would take 300
-/// characters; outside a comfortable range we switch to `{:e}`, which is also
-/// shortest-round-trip and is read by every consumer (strtod, Fortran, numpy, Abaqus).
+/// Append a float that reads back bit for bit: shortest round-trip digits (zmij, the
+/// formatter serde_json uses; several times faster than `{}`), with an exponent (`1e-300`,
+/// `3.14e+20`) only for very small or large magnitudes, as strtod, numpy, Fortran and
+/// Abaqus all read it.
 #[inline]
 pub(crate) fn push_f64(out: &mut String, x: f64) {
-    use std::fmt::Write;
-    let a = x.abs();
-    if a == 0.0 || (1e-5..1e16).contains(&a) || !a.is_finite() {
-        let _ = write!(out, "{x}");
-    } else {
-        let _ = write!(out, "{x:e}");
-    }
+    let mut buf = zmij::Buffer::new();
+    let s = buf.format(x);
+    // "1.0" → "1": shorter files, same value.
+    out.push_str(s.strip_suffix(".0").unwrap_or(s));
+}
+
+/// [`push_f64`] for single precision.
+#[inline]
+pub(crate) fn push_f32(out: &mut String, x: f32) {
+    let mut buf = zmij::Buffer::new();
+    let s = buf.format(x);
+    out.push_str(s.strip_suffix(".0").unwrap_or(s));
 }
 
 /// Append an unsigned integer (faster than `write!`, which matters for 1e6-element meshes).
