@@ -30,15 +30,6 @@ impl Path {
         }
     }
 
-    /// The exact end point.
-    pub fn end(&self) -> Point {
-        match self {
-            Path::Segment { b, .. } => *b,
-            Path::Arc(arc) => arc.end,
-            Path::Spline(sp) => sp.end,
-        }
-    }
-
     /// The point at arclength `s` from the start (`0 <= s <= length`).
     pub fn point_at(&self, s: f64) -> Point {
         match self {
@@ -62,8 +53,8 @@ pub enum Direction {
     Cw,
 }
 
-/// A circular arc from `start` to `end` around `center`; `sweep` is the signed angle
-/// (positive counter-clockwise), `theta0` the angle of `start`.
+/// A circular arc from `start` around `center`; `sweep` is the signed angle (positive
+/// counter-clockwise), `theta0` the angle of `start`. The end node is the next curve's start.
 #[derive(Clone, Debug)]
 pub(crate) struct ArcPath {
     pub center: Point,
@@ -71,7 +62,6 @@ pub(crate) struct ArcPath {
     pub theta0: f64,
     pub sweep: f64,
     pub start: Point,
-    pub end: Point,
 }
 
 /// Relative tolerance for "this point lies on that circle".
@@ -126,7 +116,6 @@ impl ArcPath {
             theta0,
             sweep,
             start,
-            end,
         })
     }
 
@@ -168,7 +157,6 @@ impl ArcPath {
             theta0: 0.0,
             sweep: std::f64::consts::TAU,
             start: p,
-            end: p,
         }
     }
 
@@ -250,7 +238,6 @@ pub(crate) struct SplinePath {
     /// The through-points (segment ends), kept exactly.
     knots: Vec<Point>,
     start: Point,
-    end: Point,
 }
 
 impl SplinePath {
@@ -313,7 +300,6 @@ impl SplinePath {
             segs,
             table,
             start: knots[0],
-            end: *knots.last().expect("at least two knots"),
             knots,
         })
     }
@@ -508,7 +494,7 @@ mod tests {
         ];
         let sp = SplinePath::new(&pts, true).unwrap();
         assert_eq!(sp.segment_count(), 4);
-        assert_eq!(sp.start, sp.end);
+        assert_eq!(sp.start, *sp.knots.last().unwrap());
         assert!(sp.eval(3, 1.0).dist(pts[0]) < 1e-15);
         assert!(SplinePath::new(&pts[..2], true).is_err());
         let e = SplinePath::new(&[pts[0], pts[0], pts[1]], false).unwrap_err();

@@ -675,7 +675,7 @@ fn loop_counts(plan: &LoopPlan, max_ratio: f64) -> Result<Vec<PieceCount>> {
 
 /// The nearest count (at least 1), refusing absurd ones.
 fn round_count(plan: &LoopPlan, piece: &Piece, ideal: f64) -> Result<usize> {
-    if !(ideal <= MAX_EDGES) {
+    if ideal.is_nan() || ideal > MAX_EDGES {
         return Err(Error::InvalidDomain(format!(
             "{}, curve {}: its sizes ask for about {ideal:.3e} edges on a length of {} (more than              {MAX_EDGES:e}); is a size too small?",
             plan.name(),
