@@ -146,14 +146,16 @@ struct LegendEntry {
 
 const LEGEND_ENTRY_PX: f64 = 190.0;
 const LEGEND_ROW_PX: f64 = 20.0;
-const TITLE_PX: f64 = 32.0;
+/// Height of one title line and the title's font size.
+const TITLE_LINE_PX: f64 = 22.0;
+const TITLE_FONT_PX: f64 = 16.0;
 const FONT_PX: f64 = 13.0;
 
 fn legend_rows(entries: usize, cols: usize) -> usize {
     entries.div_ceil(cols.max(1))
 }
 
-fn frame(bbox: &BBox, opts: &SvgOptions, legend_entries: [usize; 2]) -> Frame {
+fn frame(bbox: &BBox, opts: &SvgOptions, title_lines: usize, legend_entries: [usize; 2]) -> Frame {
     let extent = bbox
         .width()
         .max(bbox.height() * 1e-3)
@@ -163,7 +165,7 @@ fn frame(bbox: &BBox, opts: &SvgOptions, legend_entries: [usize; 2]) -> Frame {
     let width = VIEW + 2.0 * margin;
     let width_px = opts.width.max(100) as f64;
     let px = width / width_px;
-    let top = margin + TITLE_PX * px;
+    let top = margin + (TITLE_LINE_PX * title_lines as f64 + 10.0) * px;
     let draw_h = bbox.height() * scale;
     let legend_top = top + draw_h + margin;
     let cols = ((width_px - 40.0) / LEGEND_ENTRY_PX).floor().max(1.0) as usize;
@@ -216,7 +218,8 @@ pub fn write(mesh: &QuadMesh, opts: &SvgOptions) -> String {
     } else {
         BBox::of(mesh.points.iter().copied())
     };
-    let f = frame(&bbox, opts, [qeas_entries, tag_entries.len()]);
+    let title = title_lines(mesh, valid.len(), &qeas, opts.width.max(100) as f64);
+    let f = frame(&bbox, opts, title.len(), [qeas_entries, tag_entries.len()]);
 
     let mut out = String::with_capacity(4096 + valid.len() * 32 + mesh.boundary_edges.len() * 12);
     out.push_str(&format!(
@@ -226,8 +229,10 @@ pub fn write(mesh: &QuadMesh, opts: &SvgOptions) -> String {
         f.width.round(),
         f.height.round()
     ));
-    let title = title_text(mesh, valid.len(), &qeas);
-    out.push_str(&format!("<title>{}</title>\n", xml_escape(&title)));
+    out.push_str(&format!(
+        "<title>{}</title>\n",
+        xml_escape(&title.join(", "))
+    ));
     out.push_str(&format!(
         "<rect width=\"{}\" height=\"{}\" fill=\"#ffffff\"/>\n",
         f.width.round(),
@@ -239,13 +244,15 @@ pub fn write(mesh: &QuadMesh, opts: &SvgOptions) -> String {
         "<g font-family=\"Helvetica, Arial, sans-serif\" font-size=\"{}\" fill=\"#222222\">\n",
         (FONT_PX * f.px).round()
     ));
-    out.push_str(&format!(
-        "<text x=\"{}\" y=\"{}\" font-size=\"{}\" font-weight=\"bold\">{}</text>\n",
-        f.margin.round(),
-        (f.margin + 20.0 * f.px).round(),
-        (16.0 * f.px).round(),
-        xml_escape(&title)
-    ));
+    for (i, line) in title.iter().enumerate() {
+        out.push_str(&format!(
+            "<text x=\"{}\" y=\"{}\" font-size=\"{}\" font-weight=\"bold\">{}</text>\n",
+            f.margin.round(),
+            (f.margin + (TITLE_LINE_PX * i as f64 + 18.0) * f.px).round(),
+            (TITLE_FONT_PX * f.px).round(),
+            xml_escape(line)
+        ));
+    }
     if opts.legend {
         let mut y = f.legend_top;
         if opts.color_by == ColorBy::Qeas {
@@ -265,19 +272,30 @@ pub fn write(mesh: &QuadMesh, opts: &SvgOptions) -> String {
     out
 }
 
-fn title_text(mesh: &QuadMesh, quads: usize, qeas: &[f64]) -> String {
+/// The title: counts and QEAS summary, on two lines when one would not fit `width_px`.
+fn title_lines(mesh: &QuadMesh, quads: usize, qeas: &[f64], width_px: f64) -> Vec<String> {
     let region = if mesh.region.trim().is_empty() {
         "mesh"
     } else {
         mesh.region.as_str()
     };
-    let mut t = format!("{region}: {quads} quads, {} nodes", mesh.points.len());
+    let mut lines = vec![format!(
+        "{region}: {quads} quads, {} nodes",
+        mesh.points.len()
+    )];
     if !qeas.is_empty() {
         let mean = qeas.iter().sum::<f64>() / qeas.len() as f64;
         let max = qeas.iter().copied().fold(0.0, f64::max);
-        t.push_str(&format!(", QEAS mean {mean:.3}, max {max:.3}"));
+        let stats = format!("QEAS mean {mean:.3}, max {max:.3}");
+        // Bold sans-serif glyphs average about 0.62 em.
+        let one_line = (lines[0].chars().count() + 2 + stats.len()) as f64 * 0.62 * TITLE_FONT_PX;
+        if one_line > width_px * 0.96 {
+            lines.push(stats);
+        } else {
+            lines[0] = format!("{}, {stats}", lines[0]);
+        }
     }
-    t
+    lines
 }
 
 /// Table 1 bins with counts and shares, coloured like the elements they count.
@@ -574,11 +592,26 @@ mod tests {
     }
 
     #[test]
+    fn narrow_pictures_wrap_the_title() {
+        let m = grid(3, 3);
+        let wide = write(&m, &SvgOptions::default());
+        assert!(wide.contains("nodes, QEAS mean 0.000"));
+        let mut o = SvgOptions::default();
+        o.width = 300;
+        let narrow = write(&m, &o);
+        elements(&narrow);
+        assert!(narrow.contains(">plate: 9 quads, 16 nodes</text>"));
+        assert!(narrow.contains(">QEAS mean 0.000, max 0.000</text>"));
+        assert!(narrow.contains("<title>plate: 9 quads, 16 nodes, QEAS mean"));
+    }
+
+    #[test]
     fn y_axis_points_up() {
         let m = grid(1, 1);
         let f = frame(
             &BBox::of(m.points.iter().copied()),
             &SvgOptions::default(),
+            1,
             [0, 0],
         );
         let (_, y_low) = f.view.map(Point::new(0.0, 0.0));
