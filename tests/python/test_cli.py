@@ -256,7 +256,8 @@ def test_triangles_are_reported_not_silently_dropped(quadpave_bin, tmp_path):
     assert len(tri.quads) == 0 and tri.triangles > 0
     r = run(quadpave_bin, "quality", tri.files["4.1"])
     assert r.returncode == 2, r.stderr
-    assert r.stderr.startswith("error: ") and "quadrilateral" in r.stderr
+    assert r.stderr.startswith("error: ") and re.search("quadr(ilateral|angle)", r.stderr), r.stderr
+    assert str(tri.files["4.1"]) in r.stderr
     assert "panicked" not in r.stderr
 
 
