@@ -788,7 +788,7 @@ def test_two_threads_mesh_faster_than_one():
     # Tolerant: the machine may be shared; take the best of a few tries, and do not judge
     # on a machine whose cores are already busy (the counter test above is the strict proof).
     cores = os.cpu_count() or 1
-    if os.getloadavg()[0] > cores - 0.5:
+    if os.getloadavg()[0] > cores - 0.75:  # pytest itself keeps one core busy
         pytest.skip(f"machine busy (load {os.getloadavg()[0]:.1f} on {cores} cores)")
     ratios = []
     for _ in range(3):
