@@ -21,7 +21,8 @@
 //! The cost is `O(n log n)` in the number of boundary nodes (a uniform grid over the edges,
 //! refined where crowded, see [`grid`]); a million nodes take a fraction of a second.
 //!
-//! Helpers others may use: [`locate_point`] / [`is_point_in_loop`] (exact point-in-polygon),
+//! Helpers others may use: [`locate_point`] / [`is_point_in_loop`] / [`locate_points`] (exact
+//! point-in-polygon, one or many points),
 //! [`loop_orientation`] (exact orientation of a simple loop) and [`grid::SegmentGrid`].
 
 pub mod grid;
@@ -68,6 +69,48 @@ pub fn locate_point(p: Point, pts: &[Point]) -> PointLocation {
 /// Whether `p` is strictly inside the closed polygon `pts` (exact; on the boundary is not inside).
 pub fn is_point_in_loop(p: Point, pts: &[Point]) -> bool {
     locate_point(p, pts) == PointLocation::Inside
+}
+
+/// [`locate_point`] for many points at once: `O((n + m) log m)` plus the number of
+/// (edge, point) pairs whose y-ranges overlap, instead of `O(n m)`.
+pub fn locate_points(queries: &[Point], pts: &[Point]) -> Vec<PointLocation> {
+    let mut order: Vec<usize> = (0..queries.len()).collect();
+    order.sort_unstable_by(|&i, &j| queries[i].y.total_cmp(&queries[j].y));
+    let ys: Vec<f64> = order.iter().map(|&i| queries[i].y).collect();
+    let mut winding = vec![0i64; queries.len()];
+    let mut on_boundary = vec![false; queries.len()];
+    let n = pts.len();
+    for i in 0..n {
+        let (a, b) = (pts[i], pts[(i + 1) % n]);
+        // Only points with y in the edge's closed y-range can be affected by it.
+        let (ylo, yhi) = (a.y.min(b.y), a.y.max(b.y));
+        let lo = ys.partition_point(|&y| y < ylo);
+        let hi = ys.partition_point(|&y| y <= yhi);
+        for &k in &order[lo..hi] {
+            let p = queries[k];
+            let o = orient_sign(a, b, p);
+            if o == 0 && within_box(a, b, p) {
+                on_boundary[k] = true;
+            } else if a.y <= p.y {
+                if b.y > p.y && o > 0 {
+                    winding[k] += 1;
+                }
+            } else if b.y <= p.y && o < 0 {
+                winding[k] -= 1;
+            }
+        }
+    }
+    (0..queries.len())
+        .map(|k| {
+            if on_boundary[k] {
+                PointLocation::OnBoundary
+            } else if winding[k] != 0 {
+                PointLocation::Inside
+            } else {
+                PointLocation::Outside
+            }
+        })
+        .collect()
 }
 
 /// Exact orientation of a *simple* polygon: `1` counter-clockwise, `-1` clockwise, `0` when
@@ -226,35 +269,36 @@ impl Validator<'_> {
     }
 
     fn check_duplicate_points(&self) -> Result<()> {
-        // Sort (bit pattern, loop, index) and compare neighbours: O(n log n), no hashing.
-        // `+ 0.0` maps -0.0 to 0.0 so that both compare equal, as they do geometrically.
-        let key = |p: Point| ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits());
-        let mut all: Vec<((u64, u64), u32, u32)> = Vec::with_capacity(self.domain.node_count());
-        for (l, lp) in self.loops().iter().enumerate() {
-            for (i, &p) in lp.points.iter().enumerate() {
-                all.push((key(p), l as u32, i as u32));
-            }
-        }
-        all.sort_unstable();
-        for w in all.windows(2) {
-            if w[0].0 == w[1].0 {
-                let (l0, i0) = (w[0].1 as usize, w[0].2 as usize);
-                let (l1, i1) = (w[1].1 as usize, w[1].2 as usize);
-                let p = self.loops()[l0].points[i0];
-                let where1 = if l0 == l1 {
-                    format!("point {i1}")
-                } else {
-                    format!("{} point {i1}", loop_name(l1))
-                };
-                return Err(self.err(format!(
-                    "the point {} appears twice: {} point {i0} and {where1} \
-                     (boundary loops may not touch themselves or each other)",
-                    fmt_point(p),
-                    loop_name(l0)
-                )));
-            }
-        }
-        Ok(())
+        // Sort the bit patterns and compare neighbours: O(n log n), no hashing; the places
+        // are looked up only when there is a duplicate. `+ 0.0` maps -0.0 to 0.0 so that
+        // both compare equal, as they do geometrically.
+        let key = |p: Point| ((p.x + 0.0).to_bits() as u128) << 64 | (p.y + 0.0).to_bits() as u128;
+        let mut keys: Vec<u128> = self.domain.boundary_points().map(key).collect();
+        keys.sort_unstable();
+        let Some(dup) = keys.windows(2).find(|w| w[0] == w[1]).map(|w| w[0]) else {
+            return Ok(());
+        };
+        let mut places = self.loops().iter().enumerate().flat_map(|(l, lp)| {
+            lp.points
+                .iter()
+                .enumerate()
+                .filter(move |&(_, &p)| key(p) == dup)
+                .map(move |(i, &p)| (l, i, p))
+        });
+        let (Some((l0, i0, p)), Some((l1, i1, _))) = (places.next(), places.next()) else {
+            return Err(Error::Internal("duplicate point not found again".into()));
+        };
+        let where1 = if l0 == l1 {
+            format!("point {i1}")
+        } else {
+            format!("{} point {i1}", loop_name(l1))
+        };
+        Err(self.err(format!(
+            "the point {} appears twice: {} point {i0} and {where1} \
+             (boundary loops may not touch themselves or each other)",
+            fmt_point(p),
+            loop_name(l0)
+        )))
     }
 
     fn check_collinear_loops(&self) -> Result<()> {
@@ -359,42 +403,56 @@ impl Validator<'_> {
         Ok(())
     }
 
-    /// Loops are simple and disjoint here, so one point per loop decides containment.
+    /// Loops are simple and disjoint here, so one point per loop decides containment. The
+    /// hole points are located in batches ([`locate_points`]), so many holes cost
+    /// `O(n log h)`, not `O(n h)`.
     fn check_nesting(&self) -> Result<()> {
         let loops = self.loops();
         let outer = &loops[0].points;
-        let boxes: Vec<BBox> = loops
-            .iter()
-            .map(|lp| BBox::of(lp.points.iter().copied()))
-            .collect();
-        let in_box = |b: &BBox, p: Point| within_box(b.min, b.max, p);
-        for (h, lp) in loops.iter().enumerate().skip(1) {
-            let p = lp.points[0];
-            if !is_point_in_loop(p, outer) {
-                let why = if is_point_in_loop(outer[0], &lp.points) {
-                    "it encloses the outer loop (is loop 0 really the outer boundary?)"
-                } else {
-                    "it lies outside the outer loop"
-                };
-                return Err(self.err(format!(
-                    "{} is not inside the outer loop: {why}; its point 0 is at {}",
-                    loop_name(h),
-                    fmt_point(p)
-                )));
-            }
+        let probes: Vec<Point> = loops.iter().skip(1).map(|lp| lp.points[0]).collect();
+        let in_outer = locate_points(&probes, outer);
+        if let Some(k) = in_outer.iter().position(|&l| l != PointLocation::Inside) {
+            let h = k + 1;
+            let why = if is_point_in_loop(outer[0], &loops[h].points) {
+                "it encloses the outer loop (is loop 0 really the outer boundary?)"
+            } else {
+                "it lies outside the outer loop"
+            };
+            return Err(self.err(format!(
+                "{} is not inside the outer loop: {why}; its point 0 is at {}",
+                loop_name(h),
+                fmt_point(probes[k])
+            )));
         }
-        for (h, lp) in loops.iter().enumerate().skip(1) {
-            let p = lp.points[0];
-            for (g, other) in loops.iter().enumerate().skip(1) {
-                if g != h && in_box(&boxes[g], p) && is_point_in_loop(p, &other.points) {
-                    return Err(self.err(format!(
-                        "{} lies inside {} (its point 0 at {} is inside); nested holes are \
-                         not a valid domain: remove the inner one or mesh it separately",
-                        loop_name(h),
-                        loop_name(g),
-                        fmt_point(p)
-                    )));
-                }
+        // Probe points sorted by x, to pick those inside each hole's bounding box quickly.
+        let mut by_x: Vec<usize> = (0..probes.len()).collect();
+        by_x.sort_unstable_by(|&i, &j| probes[i].x.total_cmp(&probes[j].x));
+        let xs: Vec<f64> = by_x.iter().map(|&i| probes[i].x).collect();
+        for (g, other) in loops.iter().enumerate().skip(1) {
+            let b = BBox::of(other.points.iter().copied());
+            let (lo, hi) = (
+                xs.partition_point(|&x| x < b.min.x),
+                xs.partition_point(|&x| x <= b.max.x),
+            );
+            let cand: Vec<usize> = by_x[lo..hi]
+                .iter()
+                .copied()
+                .filter(|&k| k + 1 != g && within_box(b.min, b.max, probes[k]))
+                .collect();
+            if cand.is_empty() {
+                continue;
+            }
+            let q: Vec<Point> = cand.iter().map(|&k| probes[k]).collect();
+            let loc = locate_points(&q, &other.points);
+            if let Some(i) = loc.iter().position(|&l| l == PointLocation::Inside) {
+                let h = cand[i] + 1;
+                return Err(self.err(format!(
+                    "{} lies inside {} (its point 0 at {} is inside); nested holes are \
+                     not a valid domain: remove the inner one or mesh it separately",
+                    loop_name(h),
+                    loop_name(g),
+                    fmt_point(q[i])
+                )));
             }
         }
         Ok(())
@@ -727,6 +785,28 @@ mod tests {
         assert!(is_point_in_loop(p(0.25, 0.75), &cw));
         assert_eq!(loop_orientation(&sq), 1);
         assert_eq!(loop_orientation(&cw), -1);
+    }
+
+    #[test]
+    fn batch_location_matches_single() {
+        let star: Vec<Point> = (0..40)
+            .map(|i| {
+                let t = std::f64::consts::TAU * i as f64 / 40.0;
+                let r = if i % 2 == 0 { 3.0 } else { 1.0 };
+                p(r * t.cos(), r * t.sin())
+            })
+            .collect();
+        let mut q: Vec<Point> = star.clone(); // on the boundary
+        for i in 0..30 {
+            for j in 0..30 {
+                q.push(p(-3.5 + i as f64 * 0.25, -3.5 + j as f64 * 0.25));
+            }
+        }
+        let batch = locate_points(&q, &star);
+        for (k, &pt) in q.iter().enumerate() {
+            assert_eq!(batch[k], locate_point(pt, &star), "{pt:?}");
+        }
+        assert!(batch.contains(&PointLocation::Inside) && batch.contains(&PointLocation::Outside));
     }
 
     #[test]

@@ -209,7 +209,7 @@ fn search(
     conflict: &mut impl FnMut(u32, u32) -> bool,
 ) -> Option<(u32, u32)> {
     if ids.len() <= BRUTE_FORCE_MAX || depth >= MAX_DEPTH {
-        return all_pairs(ids, conflict);
+        return all_pairs(segs, ids, conflict);
     }
     let grid = SegmentGrid::build_in(segs, ids, bbox, ids.len());
     for c in 0..grid.cell_count() {
@@ -217,7 +217,7 @@ fn search(
         let found = if items.len() < 2 {
             None
         } else if items.len() <= BRUTE_FORCE_MAX {
-            all_pairs(items, conflict)
+            all_pairs(segs, items, conflict)
         } else {
             search(segs, items, grid.cell_bbox(c), depth + 1, conflict)
         };
@@ -228,15 +228,32 @@ fn search(
     None
 }
 
-fn all_pairs(ids: &[u32], conflict: &mut impl FnMut(u32, u32) -> bool) -> Option<(u32, u32)> {
+fn all_pairs(
+    segs: &[Segment],
+    ids: &[u32],
+    conflict: &mut impl FnMut(u32, u32) -> bool,
+) -> Option<(u32, u32)> {
     for (k, &i) in ids.iter().enumerate() {
+        let si = &segs[i as usize];
         for &j in &ids[k + 1..] {
-            if i != j && conflict(i, j) {
+            // Segments that share a point have overlapping boxes: an exact, cheap filter.
+            if i != j && boxes_overlap(si, &segs[j as usize]) && conflict(i, j) {
                 return Some((i.min(j), i.max(j)));
             }
         }
     }
     None
+}
+
+/// Whether the closed bounding boxes of two segments overlap (exact comparisons).
+#[inline]
+fn boxes_overlap(s: &Segment, t: &Segment) -> bool {
+    let [a, b] = *s;
+    let [c, d] = *t;
+    a.x.max(b.x) >= c.x.min(d.x)
+        && c.x.max(d.x) >= a.x.min(b.x)
+        && a.y.max(b.y) >= c.y.min(d.y)
+        && c.y.max(d.y) >= a.y.min(b.y)
 }
 
 #[cfg(test)]
