@@ -20,7 +20,7 @@ use crate::errors;
 const POLL: Duration = Duration::from_millis(50);
 /// Stack of the worker thread: paving recursion on big domains can be deep, and a spawned
 /// thread's default 2 MiB is far less than a main thread's. Only touched pages cost memory.
-const STACK: usize = 256 << 20;
+const STACK: usize = 64 << 20;
 /// How long past its time-out a worker that ignores the cancel flag is waited for before
 /// the call gives up on it.
 const GRACE: Duration = Duration::from_secs(2);
