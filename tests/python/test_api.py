@@ -874,7 +874,8 @@ def test_timeout_raises_quickly():
 
 
 @st.composite
-def star_polygons(draw, even=True):
+def scaled_stars(draw, even=True):
+    """(CCW star-shaped polygon around the origin with radii in [0.6, 1.4] x scale, scale)."""
     n = draw(st.integers(min_value=3, max_value=30)) * 2
     if not even:
         n += 1
@@ -882,7 +883,11 @@ def star_polygons(draw, even=True):
     theta = 2 * np.pi * np.cumsum(gaps) / gaps.sum()
     r = np.array(draw(st.lists(st.floats(0.6, 1.4), min_size=n, max_size=n)))
     scale = draw(st.sampled_from([1e-3, 1.0, 1e3]))
-    return scale * np.column_stack([r * np.cos(theta), r * np.sin(theta)])
+    return scale * np.column_stack([r * np.cos(theta), r * np.sin(theta)]), scale
+
+
+def star_polygons(even=True):
+    return scaled_stars(even).map(lambda ps: ps[0])
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -891,6 +896,16 @@ def test_random_star_polygons_mesh_validly(poly):
     m = qp.mesh(poly)
     assert_valid(m, [poly])
     assert m.quality().invalid_elements == 0
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scaled_stars(), st.integers(3, 12), st.floats(0.1, 0.4))
+def test_random_star_polygons_with_a_hole(star, half, r):
+    """A star polygon (radii >= 0.6) around a circular hole of radius r < 0.6 (star's scale)."""
+    poly, scale = star
+    hole = circle(2 * half, r * scale, cw=True)
+    m = qp.mesh([poly, hole])
+    assert_valid(m, [poly, hole])
 
 
 @settings(max_examples=15, deadline=None)
