@@ -110,6 +110,15 @@ fn push_i(out: &mut String, v: i64, sep: bool) {
     let _ = write!(out, "{v}");
 }
 
+/// A length in view-box units, at about 3 significant digits.
+fn len(v: f64) -> String {
+    if v >= 10.0 {
+        format!("{}", v.round())
+    } else {
+        format!("{v:.2}")
+    }
+}
+
 /// Path data for a closed polygon: absolute move, relative line-tos.
 fn push_polygon(out: &mut String, view: &View, pts: &[Point]) {
     let (mut px, mut py) = view.map(pts[0]);
@@ -380,7 +389,7 @@ fn write_elements(
 ) {
     let size = element_px(mesh, quads, f);
     let dense = size < DENSE_PX;
-    let outline = format!("{:.2}", (size / 25.0).clamp(0.3, 1.0) * f.px);
+    let outline = len((size / 25.0).clamp(0.3, 1.0) * f.px);
     // Quads grouped by fill.
     let mut groups: Vec<Vec<usize>> = vec![Vec::new(); LEVELS];
     for (i, &q) in qeas.iter().enumerate() {
@@ -401,9 +410,9 @@ fn write_elements(
         };
         // Dense: a hairline in the fill colour hides anti-aliasing seams between quads.
         let (stroke, width) = if dense && opts.color_by == ColorBy::Qeas {
-            (fill.clone(), format!("{:.2}", 0.5 * f.px))
+            (fill.clone(), len(0.5 * f.px))
         } else if dense {
-            ("#6b7b8c".to_string(), format!("{:.2}", 0.3 * f.px))
+            ("#6b7b8c".to_string(), len(0.3 * f.px))
         } else {
             ("#333333".to_string(), outline.clone())
         };
@@ -451,7 +460,7 @@ fn write_boundary(out: &mut String, mesh: &QuadMesh, f: &Frame) {
             last_end[t] = Some((to, pb));
         }
     }
-    let width = format!("{:.1}", 2.5 * f.px);
+    let width = len(2.5 * f.px);
     for (t, d) in paths.iter().enumerate() {
         if d.is_empty() {
             continue;
@@ -582,6 +591,11 @@ mod tests {
         assert!(svg.contains("0–0.1: 24 (100.0%)"));
         assert!(svg.contains("0.5–1: 0 (0.0%)"));
         assert!(svg.contains("bottom (6 edges)"));
+        // Large elements get dark outlines.
+        assert!(
+            svg.contains("stroke=\"#333333\" stroke-width=\"10\" stroke-linejoin"),
+            "{svg}"
+        );
         // Every quad is one subpath.
         let subpaths: usize = svg
             .lines()
@@ -649,8 +663,15 @@ mod tests {
         let svg = write(&m, &SvgOptions::default());
         elements(&svg);
         // ~1e5 quads: no dark outlines, a few bytes per quad.
+        let element_paths: Vec<&str> = svg
+            .lines()
+            .filter(|l| l.starts_with("<path fill=\"#"))
+            .collect();
+        assert!(!element_paths.is_empty());
         assert!(
-            !svg.contains("#333333\" stroke-width=\"0"),
+            element_paths
+                .iter()
+                .all(|l| !l.contains("stroke=\"#333333\"")),
             "outlines drawn when dense"
         );
         assert!(svg.len() < 40 * m.quads.len(), "{} bytes", svg.len());

@@ -153,7 +153,8 @@ fn write_cell_data(out: &mut String, mesh: &QuadMesh) {
     let quality: Vec<_> = mesh
         .quads
         .iter()
-        .map(|q| quad_quality(q.map(|n| mesh.points[n as usize])))
+        // A bad index (hand-built mesh) gives a degenerate quad, not a panic.
+        .map(|q| quad_quality(q.map(|n| mesh.points.get(n as usize).copied().unwrap_or_default())))
         .collect();
     let nl = mesh.boundary_edges.len();
     out.push_str("<CellData Scalars=\"qeas\">\n");
