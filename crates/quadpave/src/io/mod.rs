@@ -39,7 +39,8 @@ fn file_label(path: &Path) -> String {
 }
 
 fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
+    // A binary .msh is not UTF-8: say so instead of a bare "invalid UTF-8".
+    std::fs::read_to_string(path).map_err(|e| msh_read::explain_read_error(path, e))
 }
 
 /// Which kind of input this file is, by extension and (for JSON) content.

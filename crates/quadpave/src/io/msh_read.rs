@@ -121,6 +121,36 @@ struct MshFile {
     physical_names: HashMap<(i64, i64), String>,
 }
 
+/// The error for a file that could not be read as text: a binary Gmsh file gets a message
+/// saying that ASCII is needed; anything else is reported as the I/O error it is.
+pub fn explain_read_error(path: &std::path::Path, e: std::io::Error) -> Error {
+    if e.kind() == std::io::ErrorKind::InvalidData {
+        let mut head = [0u8; 64];
+        let n = std::fs::File::open(path)
+            .and_then(|mut f| std::io::Read::read(&mut f, &mut head))
+            .unwrap_or(0);
+        if head[..n].starts_with(b"$MeshFormat") {
+            return Error::Parse {
+                file: path.display().to_string(),
+                line: 2,
+                column: 0,
+                message: BINARY_MSH.into(),
+            };
+        }
+        return Error::io(
+            path,
+            std::io::Error::new(
+                e.kind(),
+                "not a text file (invalid UTF-8); input files must be text",
+            ),
+        );
+    }
+    Error::io(path, e)
+}
+
+const BINARY_MSH: &str = "binary .msh files are not supported: save the mesh as ASCII (gmsh \
+     option Mesh.Binary = 0, or File > Export with 'Save all' unchecked and ASCII format)";
+
 // ---------------------------------------------------------------------------------------
 // Tokens with positions.
 
@@ -325,13 +355,7 @@ fn mesh_format(t: &mut Tokens, line: usize) -> Result<Version> {
     let file_type: i64 = t.int("the file type (0 = ASCII, 1 = binary)")?;
     let _data_size: i64 = t.int("the data size")?;
     if file_type != 0 {
-        return Err(t.err_at(
-            line + 1,
-            1,
-            "binary .msh files are not supported: save the mesh as ASCII (gmsh option \
-             Mesh.Binary = 0, or File > Export with 'Save all' unchecked and ASCII format)"
-                .into(),
-        ));
+        return Err(t.err_at(line + 1, 1, BINARY_MSH.into()));
     }
     let version = match ver {
         "2" | "2.0" | "2.1" | "2.2" => Version::V22,
@@ -1177,6 +1201,22 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn read_domain_end_to_end_and_binary_files() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/input");
+        let d = crate::io::read_domain(&dir.join("gmsh_boundary_v41.msh")).unwrap();
+        assert_eq!(d.name, "gmsh_boundary_v41");
+        assert!(d.tags.contains(&"inlet".to_string()));
+        // A real binary file written by Gmsh (not valid UTF-8).
+        let err = crate::io::read_domain(&dir.join("gmsh_binary_v41.msh")).unwrap_err();
+        let msg = err.to_string();
+        assert!(
+            msg.contains("binary .msh files are not supported") && msg.contains("ASCII"),
+            "{msg}"
+        );
+        assert!(msg.contains("gmsh_binary_v41.msh:2"), "{msg}");
     }
 
     #[test]

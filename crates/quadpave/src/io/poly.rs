@@ -654,6 +654,20 @@ mod tests {
     }
 
     #[test]
+    fn read_domain_end_to_end() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/input");
+        let d = crate::io::read_domain(&dir.join("plate_hole.poly")).unwrap();
+        assert_eq!(d.name, "plate_hole");
+        let err = crate::io::read_domain(&dir.join("open_chain.poly"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("open_chain.poly:8:") && err.contains("open chain"),
+            "{err}"
+        );
+    }
+
+    #[test]
     fn zero_based_no_markers_outer_listed_last() {
         // The hole's segments come first; the enclosing loop is still the outer one.
         let text = "8 2 0 0\n0 1 1\n1 2 1\n2 2 2\n3 1 2\n4 0 0\n5 3 0\n6 3 3\n7 0 3\n\
