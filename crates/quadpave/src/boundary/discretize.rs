@@ -20,8 +20,39 @@ const MAX_EDGES: f64 = 1e8;
 /// Discretize a geometry into a domain (oriented: outer loop first and counter-clockwise,
 /// holes clockwise; not yet validated, see [`crate::validate::validate`]).
 pub fn discretize(geom: &Geometry) -> Result<Domain> {
-    check_geometry(geom)?;
-    let order = loop_order(geom)?;
+    discretize_located(geom).map_err(|(e, _)| e)
+}
+
+/// Which loop and curve (indices in [`Geometry::loops`] and [`GeometryLoop::curves`]) an
+/// error of [`discretize_located`] is about, when it is about one.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub struct Location {
+    pub loop_index: Option<usize>,
+    pub curve: Option<usize>,
+}
+
+/// An error with its [`Location`].
+pub type Located<T> = std::result::Result<T, (Error, Location)>;
+
+fn nowhere(e: Error) -> (Error, Location) {
+    (e, Location::default())
+}
+
+fn in_loop(li: usize, curve: Option<usize>) -> impl Fn(Error) -> (Error, Location) {
+    move |e| {
+        let at = Location {
+            loop_index: Some(li),
+            curve,
+        };
+        (e, at)
+    }
+}
+
+/// [`discretize`], also saying where the error is (so that a file reader can point at the
+/// line of the curve).
+pub fn discretize_located(geom: &Geometry) -> Located<Domain> {
+    check_geometry(geom).map_err(nowhere)?;
+    let order = loop_order(geom).map_err(nowhere)?;
     let mut domain = Domain {
         name: geom.name.clone(),
         region: geom.region.clone(),
@@ -133,8 +164,13 @@ fn plan_loop(
     lp: &GeometryLoop,
     loop_tag: String,
     domain: &mut Domain,
-) -> Result<LoopPlan> {
-    let here = |msg: String| Error::InvalidDomain(format!("loop {li} ('{loop_tag}'): {msg}"));
+) -> Located<LoopPlan> {
+    let located = |ci: Option<usize>, msg: String| {
+        in_loop(li, ci)(Error::InvalidDomain(format!(
+            "loop {li} ('{loop_tag}'): {msg}"
+        )))
+    };
+    let here = |msg: String| located(None, msg);
     check_tag(&loop_tag).map_err(here)?;
     if let Some(h) = lp.size {
         if !(h.is_finite() && h > 0.0) {
@@ -148,7 +184,7 @@ fn plan_loop(
     }
     let n = lp.curves.len();
     for (ci, c) in lp.curves.iter().enumerate() {
-        let at = |msg: String| here(format!("curve {ci} ({}): {msg}", c.curve.kind()));
+        let at = |msg: String| located(Some(ci), format!("curve {ci} ({}): {msg}", c.curve.kind()));
         c.check().map_err(at)?;
         if c.curve.is_closed() && n > 1 {
             return Err(at(format!(
@@ -163,14 +199,19 @@ fn plan_loop(
     let mut pieces = Vec::new();
     for ci in 0..n {
         let spec = &lp.curves[ci];
-        let at = |msg: String| here(format!("curve {ci} ({}): {msg}", spec.curve.kind()));
+        let at = |msg: String| {
+            located(
+                Some(ci),
+                format!("curve {ci} ({}): {msg}", spec.curve.kind()),
+            )
+        };
         let prev = if ci == 0 { n - 1 } else { ci - 1 };
         let prev_end = explicit_end(&lp.curves[prev].curve);
         let start = match (explicit_start(&spec.curve), prev_end) {
             (Some(s), Some(e)) => {
                 let gap = s.dist(e);
                 if gap > JOIN_TOL * scale {
-                    return Err(here(gap_message(lp, prev, ci, e, s, gap)));
+                    return Err(located(Some(ci), gap_message(lp, prev, ci, e, s, gap)));
                 }
                 Some(s)
             }
@@ -478,15 +519,15 @@ struct PieceCount {
 /// Counts for every loop: smoothing at joins, at least 3 edges per loop, even total. Where
 /// count rounding still breaks `max_ratio`, the loop is retried with a gentler gradation, as
 /// long as that helps (a jump forced by fixed counts or short curves does not go away).
-fn choose_counts(plans: &mut [LoopPlan], max_ratio: f64) -> Result<Vec<Vec<PieceCount>>> {
-    let counts_of = |plans: &[LoopPlan]| -> Result<Vec<Vec<PieceCount>>> {
+fn choose_counts(plans: &mut [LoopPlan], max_ratio: f64) -> Located<Vec<Vec<PieceCount>>> {
+    let counts_of = |plans: &[LoopPlan]| -> Located<Vec<Vec<PieceCount>>> {
         let mut all = Vec::with_capacity(plans.len());
         for plan in plans {
             let mut counts = loop_counts(plan, max_ratio)?;
             ensure_min_edges(plan, &mut counts)?;
             all.push(counts);
         }
-        fix_parity(plans, &mut all)?;
+        fix_parity(plans, &mut all).map_err(nowhere)?;
         Ok(all)
     };
     // Per loop: best (score, sigma) so far, and for how many attempts it has not improved
@@ -537,7 +578,7 @@ fn end_edges(f: &SizeFn, len: f64, m: usize) -> (f64, f64) {
 }
 
 /// Counts of one loop before the global parity fix.
-fn loop_counts(plan: &LoopPlan, max_ratio: f64) -> Result<Vec<PieceCount>> {
+fn loop_counts(plan: &LoopPlan, max_ratio: f64) -> Located<Vec<PieceCount>> {
     let p = plan.pieces.len();
     // Gradation: slope g of the size function gives neighbouring edge ratio e^g =
     // max_ratio^sigma; a cone starting at rho * J next to an edge J gives a first edge of
@@ -674,14 +715,16 @@ fn loop_counts(plan: &LoopPlan, max_ratio: f64) -> Result<Vec<PieceCount>> {
 }
 
 /// The nearest count (at least 1), refusing absurd ones.
-fn round_count(plan: &LoopPlan, piece: &Piece, ideal: f64) -> Result<usize> {
+fn round_count(plan: &LoopPlan, piece: &Piece, ideal: f64) -> Located<usize> {
     if ideal.is_nan() || ideal > MAX_EDGES {
-        return Err(Error::InvalidDomain(format!(
-            "{}, curve {}: its sizes ask for about {ideal:.3e} edges on a length of {} (more than              {MAX_EDGES:e}); is a size too small?",
+        let at = in_loop(plan.index, Some(piece.curve));
+        return Err(at(Error::InvalidDomain(format!(
+            "{}, curve {}: its sizes ask for about {ideal:.3e} edges on a length of {} (more than \
+             {MAX_EDGES:e}); is a size too small?",
             plan.name(),
             piece.curve,
             piece.len
-        )));
+        ))));
     }
     Ok((ideal.round() as usize).max(1))
 }
@@ -692,7 +735,7 @@ fn deviation(ideal: f64, m: usize) -> f64 {
 }
 
 /// A loop needs at least 3 edges; add them where the spacing suffers least.
-fn ensure_min_edges(plan: &LoopPlan, counts: &mut [PieceCount]) -> Result<()> {
+fn ensure_min_edges(plan: &LoopPlan, counts: &mut [PieceCount]) -> Located<()> {
     loop {
         let total: usize = counts.iter().map(|c| c.m).sum();
         if total >= 3 {
@@ -708,10 +751,11 @@ fn ensure_min_edges(plan: &LoopPlan, counts: &mut [PieceCount]) -> Result<()> {
         match best {
             Some((i, _)) => counts[i].m += 1,
             None => {
-                return Err(Error::InvalidDomain(format!(
+                let at = in_loop(plan.index, None);
+                return Err(at(Error::InvalidDomain(format!(
                     "{} has only {total} boundary edges, all fixed by `n`; a loop needs at least 3",
                     plan.name()
-                )))
+                ))));
             }
         }
     }
@@ -1601,6 +1645,44 @@ mod tests {
                 assert!(m.contains(part), "missing '{part}' in: {m}");
             }
         }
+    }
+
+    #[test]
+    fn errors_say_which_loop_and_curve() {
+        let gap = Geometry::new(vec![
+            GeometryLoop::new(rect(4.0, 4.0)),
+            GeometryLoop::new(vec![
+                CurveSpec::new(Curve::line(p(1.0, 1.0), p(2.0, 1.0))),
+                CurveSpec::new(Curve::line(p(2.0, 1.5), p(1.0, 2.0))),
+                CurveSpec::new(Curve::line_to(p(1.0, 1.0))),
+            ]),
+        ])
+        .with_size(0.5);
+        let (_, at) = discretize_located(&gap).unwrap_err();
+        assert_eq!(
+            at,
+            Location {
+                loop_index: Some(1),
+                curve: Some(1)
+            }
+        );
+        let few = one_loop(vec![
+            CurveSpec::new(Curve::circle(p(0.0, 0.0), 1.0)).with_n(2)
+        ]);
+        let (_, at) = discretize_located(&few).unwrap_err();
+        assert_eq!(
+            at,
+            Location {
+                loop_index: Some(0),
+                curve: None
+            }
+        );
+        let odd = one_loop(vec![
+            CurveSpec::new(Curve::circle(p(0.0, 0.0), 1.0)).with_n(5)
+        ]);
+        let (e, at) = discretize_located(&odd).unwrap_err();
+        assert_eq!(at, Location::default());
+        assert_eq!(e.to_string(), discretize(&odd).unwrap_err().to_string());
     }
 
     #[test]

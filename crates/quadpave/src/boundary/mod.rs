@@ -36,7 +36,7 @@ mod discretize;
 mod sizing;
 
 pub use curves::Direction;
-pub use discretize::discretize;
+pub use discretize::{discretize, discretize_located, Located, Location};
 
 use crate::geom::Point;
 

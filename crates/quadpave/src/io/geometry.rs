@@ -20,20 +20,49 @@ pub enum Syntax {
 
 /// Parse and discretize a geometry file.
 pub fn parse(text: &str, syntax: Syntax, file: &str) -> Result<Domain> {
-    let geom = parse_geometry(text, syntax, file)?;
-    boundary::discretize(&geom).map_err(|e| match e {
-        Error::InvalidDomain(msg) => Error::InvalidDomain(format!("{file}: {msg}")),
+    let (geom, positions) = read(text, syntax, file)?;
+    boundary::discretize_located(&geom).map_err(|(e, at)| match e {
+        // Point at the curve (or the loop's first curve) when the file gives positions.
+        Error::InvalidDomain(msg) => {
+            let pos = at.loop_index.and_then(|li| {
+                let curves = positions.get(li)?;
+                curves.get(at.curve.unwrap_or(0)).copied()
+            });
+            match pos {
+                Some((line, column)) => {
+                    Error::InvalidDomain(format!("{file}:{line}:{column}: {msg}"))
+                }
+                None => Error::InvalidDomain(format!("{file}: {msg}")),
+            }
+        }
         other => other,
     })
 }
 
 /// Parse a geometry file without discretizing it.
 pub fn parse_geometry(text: &str, syntax: Syntax, file: &str) -> Result<Geometry> {
+    read(text, syntax, file).map(|(g, _)| g)
+}
+
+/// 1-based (line, column) of each curve entry, by loop (TOML only: JSON gives none).
+type Positions = Vec<Vec<(usize, usize)>>;
+
+fn read(text: &str, syntax: Syntax, file: &str) -> Result<(Geometry, Positions)> {
     match syntax {
         Syntax::Toml => {
             let raw: RawFile<toml::Spanned<RawCurve>> =
                 toml::from_str(text).map_err(|e| toml_error(text, file, &e))?;
-            raw.into_geometry(|li, ci, c| {
+            let positions = raw
+                .loops
+                .iter()
+                .map(|l| {
+                    l.curves
+                        .iter()
+                        .map(|c| line_column(text, c.span().start))
+                        .collect()
+                })
+                .collect();
+            let geom = raw.into_geometry(|li, ci, c| {
                 let (line, column) = line_column(text, c.span().start);
                 c.into_inner().into_spec().map_err(|m| Error::Parse {
                     file: file.to_string(),
@@ -41,13 +70,14 @@ pub fn parse_geometry(text: &str, syntax: Syntax, file: &str) -> Result<Geometry
                     column,
                     message: format!("loop {li}, curve {ci}: {m}"),
                 })
-            })
+            })?;
+            Ok((geom, positions))
         }
         // serde_json has no spans: check inside deserialization so the error gets a position.
         Syntax::Json => {
             let raw: RawFile<CheckedCurve> =
                 serde_json::from_str(text).map_err(|e| json_error(file, &e))?;
-            raw.into_geometry(|_, _, c| Ok(c.0))
+            Ok((raw.into_geometry(|_, _, c| Ok(c.0))?, Vec::new()))
         }
     }
 }
@@ -588,7 +618,7 @@ curves = [
         );
         let m = toml(&text).unwrap_err().to_string();
         assert!(
-            m.contains("g.toml: loop 0 ('outer'): curve 2 (line) ends at (0, 2) but curve 3 (line) starts at (0, 2.5) (gap 5e-1)"),
+            m.contains("g.toml:9:3: loop 0 ('outer'): curve 2 (line) ends at (0, 2) but curve 3 (line) starts at (0, 2.5) (gap 5e-1)"),
             "{m}"
         );
         let odd = "[[loop]]\ncurves = [{ circle = { center = [0, 0], radius = 1 }, n = 7 }]\n";
