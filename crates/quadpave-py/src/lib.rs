@@ -79,7 +79,8 @@ fn normalize_domain<'py>(
     guard(py, || {
         let d = domain_from_dict(domain)?;
         if validate {
-            quadpave::validate::validate(&d).map_err(|e| to_py(py, e))?;
+            py.detach(|| quadpave::validate::validate(&d))
+                .map_err(|e| to_py(py, e))?;
         }
         convert::domain_to_py(py, &d)
     })
