@@ -1,1 +1,282 @@
-//! (to be written)
+//! Step 6: closure of loops (§2 step 6).
+//!
+//! Small loops are closed with templates, as in the original paving: 2 edges are sealed
+//! (the two edges are one mesh edge), 4 edges make one element, 6 edges are closed by the
+//! best of the template splittings (two elements across one of the three diagonals, or
+//! three around a centre node). A loop that paving cannot advance any more is split by the
+//! best chord into two even loops (a chord joining nodes an odd number of steps apart is
+//! one edge; otherwise it gets an extra node), so the mesher never gives up on a valid
+//! domain: repeated splitting ends in 4- and 6-loops.
+
+use crate::front::{EntryId, Front, LoopId};
+use crate::geom::{orient, Point};
+use crate::intersect::{front_node_inside, segment_hits_front};
+use crate::mesh::{Mesh, NodeId};
+use crate::quality::quad_quality;
+
+/// Worst QEAS accepted for a template closure when not forced.
+const TEMPLATE_MAX_QEAS: f64 = 0.75;
+
+fn strictly_convex(p: &[Point; 4]) -> bool {
+    (0..4).all(|k| orient(p[(k + 3) % 4], p[k], p[(k + 1) % 4]) > 0.0)
+}
+
+/// Score of a set of quads (worst QEAS), or `None` if one is not strictly convex or would
+/// cover a front node.
+fn score_quads(front: &mut Front, mesh: &Mesh, quads: &[[Option<NodeId>; 4]], pos: &[[Point; 4]]) -> Option<f64> {
+    let mut worst: f64 = 0.0;
+    for (q, p) in quads.iter().zip(pos) {
+        if !strictly_convex(p) {
+            return None;
+        }
+        if front_node_inside(front, mesh, p, q) {
+            return None;
+        }
+        worst = worst.max(quad_quality(*p).qeas);
+    }
+    Some(worst)
+}
+
+/// Lenient score for forced closures: every quad must have positive area and a movable
+/// node, and cover no front node; non-convex ones are left for the smoother to untangle.
+/// Lower is better.
+fn score_quads_lenient(front: &mut Front, mesh: &Mesh, quads: &[[Option<NodeId>; 4]], pos: &[[Point; 4]]) -> Option<f64> {
+    let mut worst: f64 = 0.0;
+    for (q, p) in quads.iter().zip(pos) {
+        if crate::geom::signed_area(p) <= 0.0 {
+            return None;
+        }
+        if q.iter().all(|n| n.map_or(false, |n| mesh.is_fixed(n))) && !strictly_convex(p) {
+            return None;
+        }
+        if front_node_inside(front, mesh, p, q) {
+            return None;
+        }
+        worst = worst.max(1.0 - quad_quality(*p).scaled_jacobian);
+    }
+    Some(worst + 1.0)
+}
+
+/// Close loop `lp` if it has 2, 4 or 6 edges and a template fits (always for 2; for 4 and
+/// 6 when the elements are valid and, unless `force`, good enough). Returns the new nodes
+/// (for local smoothing) or `None` when the loop was left open.
+pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, force: bool) -> Option<Vec<NodeId>> {
+    let ents = front.loop_entries(lp);
+    let nodes: Vec<NodeId> = ents.iter().map(|&e| front.node(e)).collect();
+    let p: Vec<Point> = nodes.iter().map(|&n| mesh.pos(n)).collect();
+    match ents.len() {
+        2 => {
+            front.retire_loop(lp);
+            Some(Vec::new())
+        }
+        4 => {
+            let pos = [p[0], p[1], p[2], p[3]];
+            let q = [Some(nodes[0]), Some(nodes[1]), Some(nodes[2]), Some(nodes[3])];
+            let ok = score_quads(front, mesh, &[q], &[pos]);
+            let distinct = (0..4).all(|a| (a + 1..4).all(|b| nodes[a] != nodes[b]));
+            if !distinct {
+                return None;
+            }
+            match ok {
+                Some(s) if force || s <= TEMPLATE_MAX_QEAS => {}
+                None if force && !front_node_inside(front, mesh, &pos, &q) && (0..4).any(|k| !mesh.is_fixed(nodes[k])) => {}
+                _ => return None,
+            }
+            mesh.add_quad([nodes[0], nodes[1], nodes[2], nodes[3]]);
+            front.retire_loop(lp);
+            Some(Vec::new())
+        }
+        6 => {
+            let distinct = (0..6).all(|a| (a + 1..6).all(|b| nodes[a] != nodes[b]));
+            if !distinct {
+                return None;
+            }
+            let mut best: Option<(f64, usize, bool)> = None;
+            for k in 0..3 {
+                let i = |d: usize| (k + d) % 6;
+                let qs = [
+                    [Some(nodes[i(0)]), Some(nodes[i(1)]), Some(nodes[i(2)]), Some(nodes[i(3)])],
+                    [Some(nodes[i(3)]), Some(nodes[i(4)]), Some(nodes[i(5)]), Some(nodes[i(0)])],
+                ];
+                let ps = [[p[i(0)], p[i(1)], p[i(2)], p[i(3)]], [p[i(3)], p[i(4)], p[i(5)], p[i(0)]]];
+                let s = score_quads(front, mesh, &qs, &ps)
+                    .or_else(|| if force { score_quads_lenient(front, mesh, &qs, &ps) } else { None });
+                if let Some(s) = s {
+                    if best.map_or(true, |b| s < b.0) {
+                        best = Some((s, k, false));
+                    }
+                }
+            }
+            for k in 0..2 {
+                let i = |d: usize| (k + d) % 6;
+                let c = centre(&[p[i(0)], p[i(2)], p[i(4)]], &[p[i(1)], p[i(3)], p[i(5)]]);
+                let qs = [
+                    [Some(nodes[i(0)]), Some(nodes[i(1)]), Some(nodes[i(2)]), None],
+                    [Some(nodes[i(2)]), Some(nodes[i(3)]), Some(nodes[i(4)]), None],
+                    [Some(nodes[i(4)]), Some(nodes[i(5)]), Some(nodes[i(0)]), None],
+                ];
+                let ps = [
+                    [p[i(0)], p[i(1)], p[i(2)], c],
+                    [p[i(2)], p[i(3)], p[i(4)], c],
+                    [p[i(4)], p[i(5)], p[i(0)], c],
+                ];
+                let s = score_quads(front, mesh, &qs, &ps)
+                    .or_else(|| if force { score_quads_lenient(front, mesh, &qs, &ps) } else { None });
+                if let Some(s) = s {
+                    // A centre node adds an irregular node: only when clearly better.
+                    let s = s + 0.1;
+                    if best.map_or(true, |b| s < b.0) {
+                        best = Some((s, k, true));
+                    }
+                }
+            }
+            let (s, k, centred) = best?;
+            if !force && s > TEMPLATE_MAX_QEAS {
+                return None;
+            }
+            let i = |d: usize| (k + d) % 6;
+            let mut new = Vec::new();
+            if centred {
+                let c = centre(&[p[i(0)], p[i(2)], p[i(4)]], &[p[i(1)], p[i(3)], p[i(5)]]);
+                let cn = mesh.add_node(c);
+                new.push(cn);
+                mesh.add_quad([nodes[i(0)], nodes[i(1)], nodes[i(2)], cn]);
+                mesh.add_quad([nodes[i(2)], nodes[i(3)], nodes[i(4)], cn]);
+                mesh.add_quad([nodes[i(4)], nodes[i(5)], nodes[i(0)], cn]);
+            } else {
+                mesh.add_quad([nodes[i(0)], nodes[i(1)], nodes[i(2)], nodes[i(3)]]);
+                mesh.add_quad([nodes[i(3)], nodes[i(4)], nodes[i(5)], nodes[i(0)]]);
+            }
+            front.retire_loop(lp);
+            Some(new)
+        }
+        _ => None,
+    }
+}
+
+/// Centre node of a 6-loop closed around the corners `a` (the three the centre joins):
+/// the centroid of those corners pulled slightly toward the other three, so the three
+/// elements are as square as can be before smoothing.
+fn centre(a: &[Point; 3], b: &[Point; 3]) -> Point {
+    let ca = (a[0] + a[1] + a[2]) * (1.0 / 3.0);
+    let cb = (b[0] + b[1] + b[2]) * (1.0 / 3.0);
+    ca.lerp(cb, 0.25)
+}
+
+/// A chord candidate: from entry `a` forward `k` steps to entry `b`.
+#[derive(Copy, Clone, Debug)]
+struct Chord {
+    a: EntryId,
+    b: EntryId,
+    k: usize,
+    score: f64,
+}
+
+fn ccw(a: Point, b: Point) -> f64 {
+    let t = a.cross(b).atan2(a.dot(b));
+    if t < 0.0 {
+        t + std::f64::consts::TAU
+    } else {
+        t
+    }
+}
+
+/// Whether the open segment from entry `a`'s node to `b`'s node lies in the unmeshed region
+/// (inside both sectors, crossing no front edge).
+fn chord_ok(front: &mut Front, mesh: &Mesh, a: EntryId, b: EntryId) -> bool {
+    let (na, nb) = (front.node(a), front.node(b));
+    if na == nb {
+        return false;
+    }
+    let (pa, pb) = (mesh.pos(na), mesh.pos(nb));
+    for (x, px, py) in [(a, pa, pb), (b, pb, pa)] {
+        let start = mesh.pos(front.node(front.next(x))) - px;
+        let t = ccw(start, py - px);
+        if t <= 1e-9 || t >= front.angle(mesh, x) - 1e-9 {
+            return false;
+        }
+    }
+    !segment_hits_front(front, mesh, (pa, Some(na)), (pb, Some(nb)))
+}
+
+/// Split loop `lp` along its best chord. `minimal` uses the fewest chord nodes (so the two
+/// loops are strictly smaller, which guarantees termination); otherwise the chord gets
+/// nodes at about the loop's mean spacing. Returns false if no chord exists.
+pub fn split_by_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, minimal: bool) -> bool {
+    let ents = front.loop_entries(lp);
+    let n = ents.len();
+    if n < 8 {
+        return false;
+    }
+    let mean = ents.iter().map(|&e| front.edge_len(mesh, e)).sum::<f64>() / n as f64;
+    // Consider every pair on small loops; on large ones, a spread of start entries.
+    let stride = (n / 120).max(1);
+    let mut best: Option<Chord> = None;
+    for ai in (0..n).step_by(stride) {
+        for k in 3..=n - 3 {
+            let bi = (ai + k) % n;
+            if bi < ai && k <= n - k && stride == 1 {
+                // Each unordered pair once on small loops.
+            }
+            let (a, b) = (ents[ai], ents[bi]);
+            let len = mesh.pos(front.node(a)).dist(mesh.pos(front.node(b)));
+            let span = k.min(n - k) as f64;
+            let score = len / (span * mean);
+            if best.map_or(false, |c| score >= c.score) {
+                continue;
+            }
+            if chord_ok(front, mesh, a, b) {
+                best = Some(Chord { a, b, k, score });
+            }
+        }
+    }
+    let Some(ch) = best else {
+        return false;
+    };
+    apply_chord(front, mesh, lp, ch, mean, minimal, n);
+    true
+}
+
+fn apply_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, ch: Chord, mean: f64, minimal: bool, n: usize) {
+    let (pa, pb) = (mesh.pos(front.node(ch.a)), mesh.pos(front.node(ch.b)));
+    let len = pa.dist(pb);
+    // The loop a → … → b gets k + s entries; with the odd holes it encloses that must be
+    // even (when one side is a hole of the other, any s will do).
+    let part = front.path_points(mesh, ch.a, ch.b);
+    let extra = front.odd_holes_inside(mesh, lp, &part, 0.0);
+    let want = (ch.k + extra.unwrap_or(ch.k)) % 2; // parity s must have
+    let mut s = if minimal { 1 } else { ((len / mean).round() as usize).max(1) };
+    if s % 2 != want {
+        s += 1;
+    }
+    if minimal && s > 2 {
+        s = if want == 1 { 1 } else { 2 };
+    }
+    let row = front.row(ch.a).max(front.row(ch.b)) + 1;
+    let inner: Vec<NodeId> = (1..s).map(|t| mesh.add_node(pa.lerp(pb, t as f64 / s as f64))).collect();
+    let prev_a = front.prev(ch.a);
+    let next_b = front.next(ch.b);
+    let a2 = front.new_entry(front.node(ch.a), lp, front.row(ch.a));
+    let b2 = front.new_entry(front.node(ch.b), lp, front.row(ch.b));
+    // Loop P: a → … → b, then back along the chord to a.
+    let mut last = ch.b;
+    for &m in inner.iter().rev() {
+        let e = front.new_entry(m, lp, row);
+        front.link(mesh, last, e);
+        last = e;
+    }
+    front.link(mesh, last, ch.a);
+    // Loop Q: b2 → next(b) → … → prev(a) → a2, then along the chord to b2.
+    front.link(mesh, b2, next_b);
+    front.link(mesh, prev_a, a2);
+    let mut last = a2;
+    for &m in &inner {
+        let e = front.new_entry(m, lp, row);
+        front.link(mesh, last, e);
+        last = e;
+    }
+    front.link(mesh, last, b2);
+    let len_p = ch.k + 1 + (s - 1);
+    let total = n + 2 + 2 * (s - 1);
+    front.resolve_split(lp, ch.a, b2, len_p, total);
+}

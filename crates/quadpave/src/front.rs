@@ -1,1 +1,533 @@
-//! (to be written)
+//! Step 2a: the paving front, as doubly linked loops over integer ids (the paper's
+//! "pointer chain", FASTQ's LNODES).
+//!
+//! A front *entry* is one corner of a front loop: a mesh node with a previous and a next
+//! entry. Edge `e` runs from `e`'s node to `next(e)`'s node, and the unmeshed region is on
+//! its left. A mesh node may have several entries at once where a loop touches itself or
+//! another loop (after a split or a merge through that node); each entry then owns its own
+//! angular sector. Every edge is filed in the [`EdgeGrid`] so that crossing tests are local.
+
+use crate::geom::{interior_angle, BBox, Point};
+use crate::intersect::{CellRange, EdgeGrid};
+use crate::mesh::{Mesh, NodeId};
+
+/// Handle of a front entry.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct EntryId(pub u32);
+/// Handle of a front loop.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct LoopId(pub u32);
+
+impl EntryId {
+    #[inline]
+    pub fn idx(self) -> usize {
+        self.0 as usize
+    }
+}
+impl LoopId {
+    #[inline]
+    pub fn idx(self) -> usize {
+        self.0 as usize
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Entry {
+    node: NodeId,
+    prev: EntryId,
+    next: EntryId,
+    lp: LoopId,
+    alive: bool,
+    /// Row depth: 0 on the permanent boundary, +1 per row.
+    row: u32,
+    /// Bumped whenever this entry's edge or the angles at its ends change, so queued
+    /// priorities can be recognised as stale.
+    stamp: u32,
+    cells: CellRange,
+}
+
+/// Bookkeeping per loop: length and the element-size record of §3.1.2.
+#[derive(Clone, Debug)]
+pub struct LoopInfo {
+    pub head: EntryId,
+    pub len: usize,
+    pub alive: bool,
+    /// Sum and count of the edge lengths of the elements this loop produced (or, at the
+    /// start, of its boundary edges): the "average size of all elements in each boundary".
+    pub size_sum: f64,
+    pub size_count: usize,
+}
+
+impl LoopInfo {
+    pub fn avg_size(&self) -> f64 {
+        if self.size_count == 0 {
+            0.0
+        } else {
+            self.size_sum / self.size_count as f64
+        }
+    }
+}
+
+/// Read-only view of the entries (lets grid queries borrow entries while the grid is
+/// mutably borrowed).
+pub struct Entries {
+    v: Vec<Entry>,
+}
+
+impl Entries {
+    /// Mesh nodes at the two ends of edge `e`.
+    #[inline]
+    pub fn edge_nodes(&self, e: EntryId) -> (NodeId, NodeId) {
+        let x = &self.v[e.idx()];
+        (x.node, self.v[x.next.idx()].node)
+    }
+}
+
+/// The paving front.
+pub struct Front {
+    entries: Entries,
+    loops: Vec<LoopInfo>,
+    grid: EdgeGrid,
+    /// Live entries per mesh node (more than one at a pinch node).
+    per_node: Vec<u8>,
+    /// Live loops of odd length (holes of odd count, until they merge).
+    odd: std::collections::BTreeSet<LoopId>,
+}
+
+impl Front {
+    /// A front made of the domain boundary loops of `mesh` (its fixed nodes, loop by loop).
+    pub fn from_boundary(mesh: &Mesh, loop_lens: &[usize]) -> Self {
+        let n = mesh.n_fixed();
+        let bbox = BBox::of((0..n as u32).map(|i| mesh.pos(NodeId(i))));
+        let mut total_len = 0.0;
+        for i in 0..n as u32 {
+            let a = NodeId(i);
+            total_len += mesh.pos(a).dist(mesh.pos(mesh.boundary_next(a)));
+        }
+        let mean = total_len / n.max(1) as f64;
+        let mut front = Front {
+            entries: Entries { v: Vec::with_capacity(n * 4) },
+            loops: Vec::new(),
+            grid: EdgeGrid::new(bbox, 2.0 * mean, n * 8),
+            per_node: vec![1; n],
+            odd: Default::default(),
+        };
+        let mut base = 0u32;
+        for &m in loop_lens {
+            let lp = LoopId(front.loops.len() as u32);
+            let mut sum = 0.0;
+            for k in 0..m as u32 {
+                let id = base + k;
+                front.entries.v.push(Entry {
+                    node: NodeId(id),
+                    prev: EntryId(base + (k + m as u32 - 1) % m as u32),
+                    next: EntryId(base + (k + 1) % m as u32),
+                    lp,
+                    alive: true,
+                    row: 0,
+                    stamp: 0,
+                    cells: CellRange::default(),
+                });
+                sum += mesh.pos(NodeId(id)).dist(mesh.pos(mesh.boundary_next(NodeId(id))));
+            }
+            front.loops.push(LoopInfo {
+                head: EntryId(base),
+                len: m,
+                alive: true,
+                size_sum: sum,
+                size_count: m,
+            });
+            if m % 2 == 1 {
+                front.odd.insert(lp);
+            }
+            base += m as u32;
+        }
+        for i in 0..n as u32 {
+            front.file_edge(mesh, EntryId(i));
+        }
+        front
+    }
+
+    // ----- navigation -----
+    #[inline]
+    pub fn node(&self, e: EntryId) -> NodeId {
+        self.entries.v[e.idx()].node
+    }
+    #[inline]
+    pub fn next(&self, e: EntryId) -> EntryId {
+        self.entries.v[e.idx()].next
+    }
+    #[inline]
+    pub fn prev(&self, e: EntryId) -> EntryId {
+        self.entries.v[e.idx()].prev
+    }
+    #[inline]
+    pub fn loop_of(&self, e: EntryId) -> LoopId {
+        self.entries.v[e.idx()].lp
+    }
+    #[inline]
+    pub fn row(&self, e: EntryId) -> u32 {
+        self.entries.v[e.idx()].row
+    }
+    #[inline]
+    pub fn alive(&self, e: EntryId) -> bool {
+        self.entries.v[e.idx()].alive
+    }
+    #[inline]
+    pub fn stamp(&self, e: EntryId) -> u32 {
+        self.entries.v[e.idx()].stamp
+    }
+    /// Mark the entry's edge as changed (invalidates queued priorities).
+    #[inline]
+    pub fn touch(&mut self, e: EntryId) {
+        let s = &mut self.entries.v[e.idx()].stamp;
+        *s = s.wrapping_add(1);
+    }
+    pub fn entry_slots(&self) -> usize {
+        self.entries.v.len()
+    }
+    pub fn loop_info(&self, l: LoopId) -> &LoopInfo {
+        &self.loops[l.idx()]
+    }
+    pub fn loop_info_mut(&mut self, l: LoopId) -> &mut LoopInfo {
+        &mut self.loops[l.idx()]
+    }
+    pub fn loop_len(&self, l: LoopId) -> usize {
+        self.loops[l.idx()].len
+    }
+    pub fn loop_ids(&self) -> impl Iterator<Item = LoopId> + '_ {
+        (0..self.loops.len() as u32)
+            .map(LoopId)
+            .filter(|l| self.loops[l.idx()].alive)
+    }
+    pub fn grid_and_view(&mut self) -> (&mut EdgeGrid, &Entries) {
+        (&mut self.grid, &self.entries)
+    }
+
+    /// Interior angle (radians, in (0, 2π)) of the front at entry `e`, measured through the
+    /// unmeshed region.
+    #[inline]
+    pub fn angle(&self, mesh: &Mesh, e: EntryId) -> f64 {
+        let x = &self.entries.v[e.idx()];
+        let a = mesh.pos(self.entries.v[x.prev.idx()].node);
+        let b = mesh.pos(x.node);
+        let c = mesh.pos(self.entries.v[x.next.idx()].node);
+        interior_angle(a, b, c)
+    }
+
+    /// Length of edge `e`.
+    #[inline]
+    pub fn edge_len(&self, mesh: &Mesh, e: EntryId) -> f64 {
+        let (u, v) = self.entries.edge_nodes(e);
+        mesh.pos(u).dist(mesh.pos(v))
+    }
+
+    /// Entries of loop `l` in order, starting at its head.
+    pub fn loop_entries(&self, l: LoopId) -> Vec<EntryId> {
+        let info = &self.loops[l.idx()];
+        let mut out = Vec::with_capacity(info.len);
+        let mut e = info.head;
+        for _ in 0..info.len {
+            out.push(e);
+            e = self.next(e);
+        }
+        out
+    }
+
+    // ----- edits; each keeps the grid and loop lengths in step -----
+
+    fn file_edge(&mut self, mesh: &Mesh, e: EntryId) {
+        let (u, v) = self.entries.edge_nodes(e);
+        let r = self.grid.range_of(mesh.pos(u), mesh.pos(v));
+        self.entries.v[e.idx()].cells = r;
+        self.grid.insert(e, r);
+    }
+
+    fn unfile_edge(&mut self, e: EntryId) {
+        let r = self.entries.v[e.idx()].cells;
+        self.grid.remove(e, r);
+    }
+
+    /// Re-file the edges at a node that moved (after smoothing).
+    pub fn refile_around(&mut self, mesh: &Mesh, e: EntryId) {
+        let p = self.prev(e);
+        for x in [p, e] {
+            self.unfile_edge(x);
+            self.file_edge(mesh, x);
+            self.touch(x);
+        }
+    }
+
+    /// Make `b` follow `a` (both alive); re-files `a`'s edge.
+    pub fn link(&mut self, mesh: &Mesh, a: EntryId, b: EntryId) {
+        self.unfile_edge(a);
+        self.entries.v[a.idx()].next = b;
+        self.entries.v[b.idx()].prev = a;
+        self.file_edge(mesh, a);
+        self.touch(a);
+        self.touch(b);
+    }
+
+    /// A new entry for `node` in loop `lp` (not linked yet: link it right after).
+    pub fn new_entry(&mut self, node: NodeId, lp: LoopId, row: u32) -> EntryId {
+        let id = EntryId(self.entries.v.len() as u32);
+        if self.per_node.len() <= node.idx() {
+            self.per_node.resize(node.idx() + 1, 0);
+        }
+        self.per_node[node.idx()] += 1;
+        self.entries.v.push(Entry {
+            node,
+            prev: id,
+            next: id,
+            lp,
+            alive: true,
+            row,
+            stamp: 0,
+            cells: CellRange::default(),
+        });
+        // A self-loop edge of zero length is filed nowhere until linked.
+        self.entries.v[id.idx()].cells = CellRange { x0: 1, y0: 1, x1: 0, y1: 0 };
+        id
+    }
+
+    /// Unlink and kill an entry whose neighbours are relinked by the caller.
+    pub fn kill(&mut self, e: EntryId) {
+        self.unfile_edge(e);
+        let node = self.entries.v[e.idx()].node;
+        self.per_node[node.idx()] -= 1;
+        let x = &mut self.entries.v[e.idx()];
+        x.alive = false;
+        x.cells = CellRange { x0: 1, y0: 1, x1: 0, y1: 0 };
+        x.stamp = x.stamp.wrapping_add(1);
+    }
+
+    /// Number of live front entries at a mesh node (0 for nodes off the front).
+    pub fn entries_at(&self, n: NodeId) -> u8 {
+        self.per_node.get(n.idx()).copied().unwrap_or(0)
+    }
+
+    /// Point an entry at another mesh node (used by seams); re-files its edge and the one
+    /// before it.
+    pub fn set_node(&mut self, mesh: &Mesh, e: EntryId, node: NodeId) {
+        let old = self.entries.v[e.idx()].node;
+        self.per_node[old.idx()] -= 1;
+        if self.per_node.len() <= node.idx() {
+            self.per_node.resize(node.idx() + 1, 0);
+        }
+        self.per_node[node.idx()] += 1;
+        self.entries.v[e.idx()].node = node;
+        self.refile_around(mesh, e);
+    }
+
+    pub fn set_row(&mut self, e: EntryId, row: u32) {
+        self.entries.v[e.idx()].row = row;
+    }
+
+    /// Steps forward from `a` to `b` on their common loop, walking from both ends at once
+    /// so the cost is the shorter of the two ways round.
+    pub fn steps_between(&self, a: EntryId, b: EntryId) -> usize {
+        let n = self.loop_len(self.loop_of(a));
+        let (mut x, mut y) = (a, b);
+        for k in 0..=n {
+            if x == b {
+                return k;
+            }
+            if y == a {
+                return n - k;
+            }
+            x = self.next(x);
+            y = self.next(y);
+        }
+        unreachable!("entries {a:?} and {b:?} are not on one loop")
+    }
+
+    /// Recount the loop through `start` and give it id `lp` (used after splits/merges).
+    fn claim_loop(&mut self, start: EntryId, lp: LoopId) -> usize {
+        let mut e = start;
+        let mut n = 0;
+        loop {
+            self.entries.v[e.idx()].lp = lp;
+            n += 1;
+            e = self.next(e);
+            if e == start {
+                break;
+            }
+            debug_assert!(n <= self.entries.v.len(), "broken front loop");
+        }
+        self.loops[lp.idx()].head = start;
+        self.loops[lp.idx()].alive = true;
+        self.set_loop_len(lp, n);
+        n
+    }
+
+    /// After an edit that may have split loop `lp` into the loops through `a` and `b`
+    /// (or left it whole): fix loop ids and lengths. `len_a` is the known length of the
+    /// loop through `a` when the caller counted it.
+    pub fn resolve_split(&mut self, lp: LoopId, a: EntryId, b: EntryId, len_a: usize, total: usize) {
+        // Walk the smaller side only.
+        let len_b = total - len_a;
+        let (small, big, small_len) = if len_a <= len_b { (a, b, len_a) } else { (b, a, len_b) };
+        let size = self.loops[lp.idx()].clone();
+        let nl = LoopId(self.loops.len() as u32);
+        self.loops.push(LoopInfo {
+            head: small,
+            len: small_len,
+            alive: true,
+            size_sum: size.avg_size(),
+            size_count: 1,
+        });
+        let got = self.claim_loop(small, nl);
+        debug_assert_eq!(got, small_len, "split sizes miscounted");
+        self.loops[lp.idx()].head = big;
+        self.set_loop_len(lp, total - got);
+    }
+
+    /// After an edit that joined loops `keep` and `other` through entry `any`: relabel.
+    pub fn resolve_merge(&mut self, keep: LoopId, other: LoopId, new_total: usize) {
+        // Relabel the smaller loop into the larger one.
+        let (small, big) = if self.loops[keep.idx()].len <= self.loops[other.idx()].len {
+            (keep, other)
+        } else {
+            (other, keep)
+        };
+        let start = self.loops[small.idx()].head;
+        let start = if self.alive(start) { start } else { self.loops[big.idx()].head };
+        let s = self.loops[small.idx()].clone();
+        {
+            let mut e = start;
+            let mut guard = 0;
+            loop {
+                self.entries.v[e.idx()].lp = big;
+                e = self.next(e);
+                guard += 1;
+                if e == start || guard > new_total {
+                    break;
+                }
+            }
+        }
+        let b = &mut self.loops[big.idx()];
+        b.size_sum += s.size_sum;
+        b.size_count += s.size_count;
+        b.head = start;
+        self.set_loop_len(big, new_total);
+        self.loops[small.idx()].alive = false;
+        self.set_loop_len(small, 0);
+    }
+
+    /// Record a loop's length (the one place lengths change, so the odd set stays right).
+    pub fn set_loop_len(&mut self, lp: LoopId, len: usize) {
+        self.loops[lp.idx()].len = len;
+        if len % 2 == 1 && self.loops[lp.idx()].alive {
+            self.odd.insert(lp);
+        } else {
+            self.odd.remove(&lp);
+        }
+    }
+
+    /// Live loops of odd length.
+    pub fn odd_loops(&self) -> impl Iterator<Item = LoopId> + '_ {
+        self.odd.iter().copied()
+    }
+
+    /// Signed area enclosed by a loop (positive: the loop bounds a region from outside).
+    pub fn loop_area(&self, mesh: &Mesh, lp: LoopId) -> f64 {
+        let pts: Vec<Point> = self.loop_entries(lp).iter().map(|&e| mesh.pos(self.node(e))).collect();
+        crate::geom::signed_area(&pts)
+    }
+
+    /// Parity bookkeeping for a split of loop `lp` that leaves `part` (the polygon of one of
+    /// the two new loops) on one side and removes `removed_area` of region: the number of
+    /// odd-length hole loops inside `part`, or `None` when either new loop is a hole of the
+    /// other's face (then the face keeps its parity whatever the split).
+    pub fn odd_holes_inside(&self, mesh: &Mesh, lp: LoopId, part: &[Point], removed_area: f64) -> Option<usize> {
+        if self.odd.iter().all(|&o| o == lp) {
+            return Some(0);
+        }
+        let a = crate::geom::signed_area(part);
+        let b = self.loop_area(mesh, lp) - removed_area - a;
+        if a <= 0.0 || b <= 0.0 {
+            return None;
+        }
+        let mut count = 0;
+        for &o in &self.odd {
+            if o == lp || self.loop_area(mesh, o) >= 0.0 {
+                continue;
+            }
+            let p = mesh.pos(self.node(self.loops[o.idx()].head));
+            if crate::geom::point_in_polygon(p, part) {
+                count += 1;
+            }
+        }
+        Some(count)
+    }
+
+    /// Positions of the entries from `a` forward to `b` inclusive.
+    pub fn path_points(&self, mesh: &Mesh, a: EntryId, b: EntryId) -> Vec<Point> {
+        let mut out = vec![mesh.pos(self.node(a))];
+        let mut e = a;
+        while e != b {
+            e = self.next(e);
+            out.push(mesh.pos(self.node(e)));
+        }
+        out
+    }
+    pub fn set_head(&mut self, lp: LoopId, e: EntryId) {
+        self.loops[lp.idx()].head = e;
+    }
+    pub fn retire_loop(&mut self, lp: LoopId) {
+        for e in self.loop_entries(lp) {
+            self.kill(e);
+        }
+        self.loops[lp.idx()].alive = false;
+        self.set_loop_len(lp, 0);
+    }
+
+    /// Check the front's invariants: linked loops of the recorded length, even, every
+    /// entry in the loop it claims, and no two front edges crossing (exact test). O(n·k).
+    pub fn sanity_check(&mut self, mesh: &Mesh) -> Result<(), String> {
+        let ids: Vec<LoopId> = self.loop_ids().collect();
+        for l in ids {
+            let info = self.loops[l.idx()].clone();
+            let mut e = info.head;
+            for _ in 0..info.len {
+                if !self.alive(e) || self.loop_of(e) != l {
+                    return Err(format!("entry {} in loop {} is dead or mislabelled", e.0, l.0));
+                }
+                if self.prev(self.next(e)) != e {
+                    return Err(format!("entry {} has a broken link", e.0));
+                }
+                e = self.next(e);
+            }
+            if e != info.head {
+                return Err(format!("front loop {} does not close after {} entries", l.0, info.len));
+            }
+        }
+        if self.odd.len() % 2 != 0 {
+            return Err(format!("an odd number of loops have odd length: {:?}", self.odd));
+        }
+        // Crossings: every live edge against the grid.
+        let live: Vec<EntryId> = (0..self.entries.v.len() as u32)
+            .map(EntryId)
+            .filter(|&e| self.alive(e))
+            .collect();
+        for e in live {
+            let (u, v) = self.entries.edge_nodes(e);
+            if crate::intersect::segment_hits_front(self, mesh, (mesh.pos(u), Some(u)), (mesh.pos(v), Some(v))) {
+                return Err(format!(
+                    "front edge {}-{} at ({}, {}) crosses another front edge",
+                    u.0,
+                    v.0,
+                    mesh.pos(u).x,
+                    mesh.pos(u).y
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Position helper used by the generators.
+#[inline]
+pub fn pos(front: &Front, mesh: &Mesh, e: EntryId) -> Point {
+    mesh.pos(front.node(e))
+}

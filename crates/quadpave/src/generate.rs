@@ -1,1 +1,536 @@
-//! (to be written)
+//! Step 3b: element generation (§2 step 3, Figure 2) and the single-element resolution of
+//! intersections (§3.2.2, Figures 6 and 8).
+//!
+//! Every element is built on one front edge `i → j` as the quad `(i, j, R, L)`:
+//! - `L` is the front node before `i` when `i` is an end node (edge state 1 at `i`), or a
+//!   new node projected from `i` (state 0), or — when the projection lands near another
+//!   part of the front — an existing front node there ("far");
+//! - `R` likewise at `j`.
+//!
+//! A far node on the same loop splits it, on another loop merges the two: the merge or
+//! split is done by this one element, as in the paper. The parity of the loops a split
+//! would leave is computed first; an odd split is refused, so the alternative position is
+//! taken and the better-quality element wins (Figures 8c/8d). Every candidate is checked
+//! before it is applied: strictly convex, inside the front's sector at each corner, its new
+//! edges crossing no front edge, no front node inside (exact predicates, grid-local).
+
+use crate::classify::{EndState, NodeClass};
+use crate::front::{EntryId, Front};
+use crate::geom::{interior_angle, orient, Point};
+use crate::intersect::{entries_near, front_node_inside, segment_hits_front};
+use crate::mesh::{Mesh, NodeId};
+use crate::quality::quad_quality;
+use crate::size;
+
+/// One corner of a candidate element opposite the paving edge.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum Corner {
+    /// The neighbouring front node (`prev(i)` for L, `next(j)` for R).
+    Adjacent,
+    /// A new node at this position.
+    New(Point),
+    /// An existing node of another part of the front (this entry owns the sector used).
+    Far(EntryId),
+}
+
+/// A candidate element on edge `e`.
+#[derive(Copy, Clone, Debug)]
+pub struct Candidate {
+    pub e: EntryId,
+    pub left: Corner,
+    pub right: Corner,
+    /// Lower is better.
+    pub score: f64,
+}
+
+/// What applying an element changed.
+#[derive(Debug, Default)]
+pub struct Applied {
+    /// Entries whose angle or edge changed (to re-classify and re-queue).
+    pub touched: Vec<EntryId>,
+    /// Loops that may have been split off and need their own bookkeeping.
+    pub new_nodes: Vec<NodeId>,
+}
+
+/// Hard lower bound on element angles (degrees); anything worse is refused outright.
+const MIN_ANGLE_DEG: f64 = 8.0;
+
+/// Tuning of element generation.
+#[derive(Copy, Clone, Debug)]
+pub struct GenParams {
+    /// Row-height multiplier (1 keeps the boundary size; > 1 grows elements inward).
+    pub growth: f64,
+}
+
+impl Default for GenParams {
+    fn default() -> Self {
+        GenParams { growth: 1.0 }
+    }
+}
+
+/// Position of a new node projected from entry `x` (an end of edge `e`), `left` telling
+/// whether `x` is the left end (`i`) or the right end (`j`).
+pub fn project(front: &Front, mesh: &Mesh, e: EntryId, x: EntryId, left: bool, params: &GenParams) -> Point {
+    let alpha = front.angle(mesh, x);
+    let k = NodeClass::of_angle(alpha).divisions().max(2) as f64;
+    let theta = alpha / k;
+    let px = mesh.pos(front.node(x));
+    // Direction along the paving edge, away from x.
+    let other = if left { front.next(x) } else { front.prev(x) };
+    let u = (mesh.pos(front.node(other)) - px).normalized();
+    // Rotate into the region: counter-clockwise from i→j at the left end, clockwise from
+    // j→i at the right end.
+    let (s, c) = if left { theta.sin_cos() } else { (-theta).sin_cos() };
+    let dir = Point::new(u.x * c - u.y * s, u.x * s + u.y * c);
+    let h = size::side_length(front, mesh, e, x) * params.growth;
+    let dist = if theta < std::f64::consts::FRAC_PI_2 {
+        h / theta.sin().max(0.5)
+    } else {
+        h
+    };
+    px + dir * dist
+}
+
+/// Preferred state at entry `x` with the optimized closure of §3.1.3: an end node of
+/// 100°–135° is closed directly unless that would make the next paving edge 0-0.
+fn preferred_state(front: &Front, mesh: &Mesh, x: EntryId, left: bool, far_new: Point) -> EndState {
+    let alpha = front.angle(mesh, x);
+    let st = EndState::of_angle(alpha);
+    let deg = alpha.to_degrees();
+    if st == EndState::Closed && deg >= 100.0 {
+        // Closing at x makes its neighbour n the new front node, joined to the new node
+        // on the other side: look at the two angles of that next edge.
+        let n = if left { front.prev(x) } else { front.next(x) };
+        let nn = if left { front.prev(n) } else { front.next(n) };
+        let (pn, pnn) = (mesh.pos(front.node(n)), mesh.pos(front.node(nn)));
+        let (a_n, a_new) = if left {
+            (interior_angle(pnn, pn, far_new), interior_angle(pn, far_new, mesh.pos(front.node(front.next(x)))))
+        } else {
+            (interior_angle(far_new, pn, pnn), interior_angle(mesh.pos(front.node(front.prev(x))), far_new, pn))
+        };
+        let open = |a: f64| NodeClass::of_angle(a) != NodeClass::End;
+        if open(a_n) && open(a_new) {
+            return EndState::Open;
+        }
+    }
+    st
+}
+
+/// Everything needed to check and score candidates of one edge.
+struct Ctx {
+    ei: EntryId,
+    ej: EntryId,
+    pi: EntryId,
+    nj: EntryId,
+    p_i: Point,
+    p_j: Point,
+}
+
+fn corner_pos(front: &Front, mesh: &Mesh, c: &Ctx, corner: Corner, left: bool) -> Point {
+    match corner {
+        Corner::Adjacent => mesh.pos(front.node(if left { c.pi } else { c.nj })),
+        Corner::New(p) => p,
+        Corner::Far(f) => mesh.pos(front.node(f)),
+    }
+}
+
+fn corner_node(front: &Front, c: &Ctx, corner: Corner, left: bool) -> Option<NodeId> {
+    match corner {
+        Corner::Adjacent => Some(front.node(if left { c.pi } else { c.nj })),
+        Corner::New(_) => None,
+        Corner::Far(f) => Some(front.node(f)),
+    }
+}
+
+/// Counter-clockwise angle from direction `a` to direction `b`, in [0, 2π).
+#[inline]
+fn ccw(a: Point, b: Point) -> f64 {
+    let t = a.cross(b).atan2(a.dot(b));
+    if t < 0.0 {
+        t + std::f64::consts::TAU
+    } else {
+        t
+    }
+}
+
+/// Whether the quad corner at a far entry `f` (sector from direction `first` CCW to `second`)
+/// fits in `f`'s front sector.
+fn fits_sector(front: &Front, mesh: &Mesh, f: EntryId, first: Point, second: Point) -> bool {
+    let m = mesh.pos(front.node(f));
+    let start = mesh.pos(front.node(front.next(f))) - m;
+    let wedge = front.angle(mesh, f);
+    let a1 = ccw(start, first - m);
+    let a2 = ccw(start, second - m);
+    let eps = 1e-12;
+    (a1 <= eps || a1 < a2) && a2 <= wedge + eps && a1 < wedge
+}
+
+/// Check a candidate; returns its score (lower is better) or `None` when invalid.
+fn evaluate(front: &mut Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner, h: f64) -> Option<f64> {
+    let pl = corner_pos(front, mesh, c, left, true);
+    let pr = corner_pos(front, mesh, c, right, false);
+    let nl = corner_node(front, c, left, true);
+    let nr = corner_node(front, c, right, false);
+    let ni = front.node(c.ei);
+    let nj = front.node(c.ej);
+    // Four distinct nodes.
+    if let (Some(a), Some(b)) = (nl, nr) {
+        if a == b {
+            return None;
+        }
+    }
+    for n in [nl, nr].into_iter().flatten() {
+        if n == ni || n == nj {
+            return None;
+        }
+    }
+    let quad = [c.p_i, c.p_j, pr, pl];
+    for k in 0..4 {
+        if orient(quad[(k + 3) % 4], quad[k], quad[(k + 1) % 4]) <= 0.0 {
+            return None;
+        }
+    }
+    let q = quad_quality(quad);
+    if q.min_angle < MIN_ANGLE_DEG {
+        return None;
+    }
+    // Sectors at i and j: the element must not reach past the front's neighbours.
+    if !matches!(left, Corner::Adjacent) {
+        let corner_i = ccw(c.p_j - c.p_i, pl - c.p_i);
+        if corner_i >= front.angle(mesh, c.ei) {
+            return None;
+        }
+    }
+    if !matches!(right, Corner::Adjacent) {
+        let corner_j = ccw(pr - c.p_j, c.p_i - c.p_j);
+        if corner_j >= front.angle(mesh, c.ej) {
+            return None;
+        }
+    }
+    let far_pair = matches!((left, right), (Corner::Far(fl), Corner::Far(fr)) if front.next(fr) == fl);
+    if let Corner::Far(f) = right {
+        if !fits_sector(front, mesh, f, pl, c.p_j) {
+            return None;
+        }
+    }
+    if let Corner::Far(f) = left {
+        if !fits_sector(front, mesh, f, c.p_i, pr) {
+            return None;
+        }
+    }
+    // New edges must not touch the front.
+    if !matches!(right, Corner::Adjacent) && segment_hits_front(front, mesh, (c.p_j, Some(nj)), (pr, nr)) {
+        return None;
+    }
+    if !far_pair && segment_hits_front(front, mesh, (pr, nr), (pl, nl)) {
+        return None;
+    }
+    if !matches!(left, Corner::Adjacent) && segment_hits_front(front, mesh, (pl, nl), (c.p_i, Some(ni))) {
+        return None;
+    }
+    let corners = [Some(ni), Some(nj), nr, nl];
+    if front_node_inside(front, mesh, &quad, &corners) {
+        return None;
+    }
+    // A far corner on the same loop splits it: both parts must stay even.
+    if !split_parity_ok(front, mesh, c, left, right, &quad) {
+        return None;
+    }
+    let mut score = q.qeas;
+    // A new node crowding the front makes slivers later: prefer joining the front there.
+    for (corner, p) in [(left, pl), (right, pr)] {
+        if let Corner::New(_) = corner {
+            let mut near = Vec::new();
+            entries_near(front, mesh, p, 0.5 * h, &mut near);
+            if near.iter().any(|&x| {
+                let n = front.node(x);
+                n != ni && n != nj && Some(n) != nl && Some(n) != nr
+            }) {
+                score += 0.5;
+            }
+        }
+    }
+    Some(score)
+}
+
+/// The loop parity rule for splits (§3.2.2): every face the split leaves must have an even
+/// number of front edges (its loop plus the odd holes inside it).
+fn split_parity_ok(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner, quad: &[Point; 4]) -> bool {
+    let lp = front.loop_of(c.ei);
+    // One of the new loops, made of existing entries only: (first entry, last entry, an
+    // extra leading point, its entry count).
+    let (part, k) = match (left, right) {
+        (Corner::Far(fl), Corner::Far(_)) => {
+            if front.loop_of(fl) != lp {
+                return true;
+            }
+            // Loop through fl after: fl → … → ei → fl.
+            (front.path_points(mesh, fl, c.ei), front.steps_between(fl, c.ei) + 1)
+        }
+        (_, Corner::Far(f)) => {
+            if front.loop_of(f) != lp {
+                return true;
+            }
+            // Loop through f after: f → ej → … → prev(f) → f.
+            let mut pts = vec![mesh.pos(front.node(f))];
+            pts.extend(front.path_points(mesh, c.ej, front.prev(f)));
+            (pts, front.steps_between(c.ej, f) + 1)
+        }
+        (Corner::Far(f), _) => {
+            if front.loop_of(f) != lp {
+                return true;
+            }
+            // Loop through the new copy of f: copy → next(f) → … → ei → copy.
+            let mut pts = vec![mesh.pos(front.node(f))];
+            pts.extend(front.path_points(mesh, front.next(f), c.ei));
+            (pts, front.steps_between(front.next(f), c.ei) + 2)
+        }
+        _ => return true,
+    };
+    if k < 2 {
+        return false;
+    }
+    match front.odd_holes_inside(mesh, lp, &part, crate::geom::signed_area(quad)) {
+        None => true,
+        Some(extra) => (k + extra) % 2 == 0,
+    }
+}
+
+/// Find the best element for edge `e`, or `None` when no valid element exists there now.
+pub fn best_candidate(front: &mut Front, mesh: &Mesh, e: EntryId, params: &GenParams) -> Option<Candidate> {
+    let ei = e;
+    let ej = front.next(e);
+    let c = Ctx {
+        ei,
+        ej,
+        pi: front.prev(ei),
+        nj: front.next(ej),
+        p_i: mesh.pos(front.node(ei)),
+        p_j: mesh.pos(front.node(ej)),
+    };
+    let new_l = project(front, mesh, e, ei, true, params);
+    let new_r = project(front, mesh, e, ej, false, params);
+    let h = 0.5 * (new_l.dist(c.p_i) + new_r.dist(c.p_j));
+    let want_l = preferred_state(front, mesh, ei, true, new_r);
+    let want_r = preferred_state(front, mesh, ej, false, new_l);
+    let pref_l = if want_l == EndState::Closed { Corner::Adjacent } else { Corner::New(new_l) };
+    let pref_r = if want_r == EndState::Closed { Corner::Adjacent } else { Corner::New(new_r) };
+    if front.loop_len(front.loop_of(e)) == 4 && pref_l == Corner::Adjacent && pref_r == Corner::Adjacent {
+        // Closing a 4-loop: handled by closure.
+    }
+    if let Some(s) = evaluate(front, mesh, &c, pref_l, pref_r, h) {
+        if s < 0.55 {
+            return Some(Candidate { e, left: pref_l, right: pref_r, score: s });
+        }
+    }
+    // Alternatives: every combination of adjacent / new / far corners.
+    let mut lefts = vec![Corner::Adjacent, Corner::New(new_l)];
+    let mut rights = vec![Corner::Adjacent, Corner::New(new_r)];
+    let mut near = Vec::new();
+    let skip = [front.node(ei), front.node(ej), front.node(c.pi), front.node(c.nj)];
+    let mut far_l = Vec::new();
+    let mut far_r = Vec::new();
+    for (p, list) in [(new_l, &mut far_l), (new_r, &mut far_r)] {
+        entries_near(front, mesh, p, 0.9 * h, &mut near);
+        near.retain(|&x| !skip.contains(&front.node(x)));
+        near.sort_by(|&a, &b| {
+            let da = mesh.pos(front.node(a)).dist(p);
+            let db = mesh.pos(front.node(b)).dist(p);
+            da.total_cmp(&db).then(a.cmp(&b))
+        });
+        near.truncate(6);
+        list.extend(near.iter().copied());
+    }
+    for &f in &far_l {
+        lefts.push(Corner::Far(f));
+    }
+    for &f in &far_r {
+        rights.push(Corner::Far(f));
+    }
+    let mut best: Option<Candidate> = None;
+    let mut consider = |l: Corner, r: Corner, front: &mut Front, extra: f64| {
+        if let Some(s) = evaluate(front, mesh, &c, l, r, h) {
+            let s = s + extra;
+            if best.map_or(true, |b| s < b.score) {
+                best = Some(Candidate { e, left: l, right: r, score: s });
+            }
+        }
+    };
+    for &l in &lefts {
+        for &r in &rights {
+            if matches!((l, r), (Corner::Far(_), Corner::Far(_))) {
+                continue;
+            }
+            let pref = (l == pref_l) as u8 + (r == pref_r) as u8;
+            consider(l, r, front, 0.1 * (2 - pref) as f64);
+        }
+    }
+    // Figure 8b: the element spans to an opposing front edge fr → fl.
+    for &fr in &far_r {
+        let fl = front.next(fr);
+        consider(Corner::Far(fl), Corner::Far(fr), front, 0.0);
+    }
+    for &fl in &far_l {
+        let fr = front.prev(fl);
+        consider(Corner::Far(fl), Corner::Far(fr), front, 0.0);
+    }
+    best
+}
+
+/// Apply a candidate: create its nodes and quad and update the front (splitting or merging
+/// loops as needed). Returns the entries whose neighbourhood changed.
+pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
+    let ei = cand.e;
+    let ej = front.next(ei);
+    let pi = front.prev(ei);
+    let nj = front.next(ej);
+    let lp = front.loop_of(ei);
+    let row = front.row(ei).max(front.row(ej)) + 1;
+    let old_len = front.loop_len(lp);
+    let mut out = Applied::default();
+
+    let new_node = |mesh: &mut Mesh, p: Point, out: &mut Applied| {
+        let n = mesh.add_node(p);
+        out.new_nodes.push(n);
+        n
+    };
+    let node_l = match cand.left {
+        Corner::Adjacent => front.node(pi),
+        Corner::New(p) => new_node(mesh, p, &mut out),
+        Corner::Far(f) => front.node(f),
+    };
+    let node_r = match cand.right {
+        Corner::Adjacent => front.node(nj),
+        Corner::New(p) => new_node(mesh, p, &mut out),
+        Corner::Far(f) => front.node(f),
+    };
+    mesh.add_quad([front.node(ei), front.node(ej), node_r, node_l]);
+
+    // Size record of §3.1.2: the new element's edge lengths go to this loop.
+    {
+        let w = mesh.pos(node_l).dist(mesh.pos(node_r));
+        let info = front.loop_info_mut(lp);
+        info.size_sum += w;
+        info.size_count += 1;
+    }
+
+    let mut touched = vec![pi, ei, ej, nj];
+    match (cand.left, cand.right) {
+        (Corner::Far(fl), Corner::Far(fr)) => {
+            let other = front.loop_of(fl);
+            let len_a = if other == lp { front.steps_between(fl, ei) + 1 } else { 0 };
+            front.link(mesh, ei, fl);
+            front.link(mesh, fr, ej);
+            touched.extend([fl, fr]);
+            if other == lp {
+                front.resolve_split(lp, fl, fr, len_a, old_len);
+            } else {
+                let total = old_len + front.loop_len(other);
+                front.resolve_merge(lp, other, total);
+            }
+        }
+        (l, Corner::Far(f)) => {
+            let other = front.loop_of(f);
+            let len_b = if other == lp { front.steps_between(ej, f) + 1 } else { 0 };
+            let nf = front.next(f);
+            let copy = front.new_entry(node_r, lp, front.row(f));
+            let start = match l {
+                Corner::Adjacent => pi,
+                _ => {
+                    let le = front.new_entry(node_l, lp, row);
+                    front.link(mesh, ei, le);
+                    touched.push(le);
+                    le
+                }
+            };
+            front.link(mesh, f, ej);
+            front.link(mesh, start, copy);
+            front.link(mesh, copy, nf);
+            if matches!(l, Corner::Adjacent) {
+                front.kill(ei);
+            }
+            touched.extend([copy, f, nf]);
+            let added = 1 + !matches!(l, Corner::Adjacent) as usize;
+            let removed = matches!(l, Corner::Adjacent) as usize;
+            if other == lp {
+                let total = old_len + added - removed;
+                front.resolve_split(lp, f, copy, len_b, total);
+            } else {
+                let total = old_len + front.loop_len(other) + added - removed;
+                front.resolve_merge(lp, other, total);
+            }
+        }
+        (Corner::Far(f), r) => {
+            let other = front.loop_of(f);
+            let len_a = if other == lp { front.steps_between(front.next(f), ei) + 2 } else { 0 };
+            let nf = front.next(f);
+            let copy = front.new_entry(node_l, lp, front.row(f));
+            let end = match r {
+                Corner::Adjacent => nj,
+                _ => {
+                    let re = front.new_entry(node_r, lp, row);
+                    front.link(mesh, re, ej);
+                    touched.push(re);
+                    re
+                }
+            };
+            front.link(mesh, ei, copy);
+            front.link(mesh, copy, nf);
+            front.link(mesh, f, end);
+            if matches!(r, Corner::Adjacent) {
+                front.kill(ej);
+            }
+            touched.extend([copy, f, nf]);
+            let added = 1 + !matches!(r, Corner::Adjacent) as usize;
+            let removed = matches!(r, Corner::Adjacent) as usize;
+            if other == lp {
+                let total = old_len + added - removed;
+                front.resolve_split(lp, copy, f, len_a, total);
+            } else {
+                let total = old_len + front.loop_len(other) + added - removed;
+                front.resolve_merge(lp, other, total);
+            }
+        }
+        (l, r) => {
+            // The plain cases: 1-1, 1-0, 0-1, 0-0.
+            let mut seq = Vec::with_capacity(4);
+            seq.push(if matches!(l, Corner::Adjacent) { pi } else { ei });
+            if !matches!(l, Corner::Adjacent) {
+                let le = front.new_entry(node_l, lp, row);
+                seq.push(le);
+                touched.push(le);
+            }
+            if !matches!(r, Corner::Adjacent) {
+                let re = front.new_entry(node_r, lp, row);
+                seq.push(re);
+                touched.push(re);
+            }
+            seq.push(if matches!(r, Corner::Adjacent) { nj } else { ej });
+            for w in seq.windows(2) {
+                front.link(mesh, w[0], w[1]);
+            }
+            let mut len = old_len + seq.len() - 2;
+            if matches!(l, Corner::Adjacent) {
+                front.kill(ei);
+                len -= 1;
+            }
+            if matches!(r, Corner::Adjacent) {
+                front.kill(ej);
+                len -= 1;
+            }
+            front.set_loop_len(lp, len);
+            let head = seq[0];
+            front.set_head(lp, head);
+        }
+    }
+    touched.retain(|&x| front.alive(x));
+    // Keep every loop's head on a live entry.
+    for &x in &touched {
+        let l = front.loop_of(x);
+        if !front.alive(front.loop_info(l).head) {
+            front.set_head(l, x);
+        }
+    }
+    out.touched = touched;
+    out
+}

@@ -195,6 +195,25 @@ pub fn interior_angle(a: Point, b: Point, c: Point) -> f64 {
     }
 }
 
+/// Whether `p` is inside the closed polygon `poly` (crossing rule, exact sidedness; a point
+/// on the boundary may go either way).
+pub fn point_in_polygon(p: Point, poly: &[Point]) -> bool {
+    let n = poly.len();
+    let mut inside = false;
+    for i in 0..n {
+        let a = poly[i];
+        let b = poly[(i + 1) % n];
+        if (a.y > p.y) != (b.y > p.y) {
+            // Edge straddles the horizontal through p: is p left of it (going upward)?
+            let o = orient(a, b, p);
+            if (b.y > a.y && o > 0.0) || (b.y < a.y && o < 0.0) {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
 /// Axis-aligned bounding box.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct BBox {
@@ -251,6 +270,22 @@ mod tests {
         // Collinear overlap.
         assert!(segments_intersect(a, b, Point::new(0.5, 0.0), Point::new(3.0, 0.0)));
         assert!(!segments_intersect(a, b, Point::new(1.5, 0.0), Point::new(3.0, 0.0)));
+    }
+
+    #[test]
+    fn point_in_polygon_crossing_rule() {
+        let sq = [
+            Point::new(0.0, 0.0),
+            Point::new(2.0, 0.0),
+            Point::new(2.0, 2.0),
+            Point::new(0.0, 2.0),
+        ];
+        assert!(point_in_polygon(Point::new(1.0, 1.0), &sq));
+        assert!(!point_in_polygon(Point::new(3.0, 1.0), &sq));
+        assert!(!point_in_polygon(Point::new(-1.0, 1.0), &sq));
+        let mut cw = sq;
+        cw.reverse();
+        assert!(point_in_polygon(Point::new(1.5, 0.5), &cw));
     }
 
     #[test]

@@ -71,6 +71,8 @@ pub struct MeshOptions {
     /// Set to `true` from another thread to stop with [`Error::Cancelled`] (Ctrl-C in the
     /// Python bindings and the CLI). Polled with [`MeshOptions::checkpoint`].
     pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    /// Check the paving front's invariants after every step (debug builds only; slow).
+    pub check_front: bool,
 }
 
 impl MeshOptions {
@@ -100,6 +102,7 @@ impl Default for MeshOptions {
             trace: None,
             timeout: None,
             cancel: None,
+            check_front: false,
         }
     }
 }

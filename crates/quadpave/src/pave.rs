@@ -1,7 +1,237 @@
-//! The paving driver (steps 2–6).
-use crate::{Domain, Mesh, MeshOptions, Result};
+//! The paving driver: steps 2–6 of the improved paving method.
+//!
+//! Front edges wait in a priority queue ordered by row (so rows are completed before the
+//! next one starts, and stay parallel to the boundary), then by edge state (1-1 closes a
+//! corner first, then 1-0/0-1 continue a row, then 0-0 start one), most recent first (so a
+//! row runs on from the element just made). Each popped edge gets the best valid element
+//! ([`generate`]); the edges around it are re-classified and re-queued, small angles seamed
+//! ([`seam`]), loops of 2/4/6 edges closed ([`closure`]). A loop whose size exceeds the
+//! opposing loop's by more than 1.5× waits while the other advances (§3.1.2). Loops that
+//! cannot advance any more are split by chords until they close: the number of steps is
+//! bounded, and a bound that is ever hit is reported, never looped on.
 
-/// Pave the domain with quads.
-pub fn pave(domain: &Domain, _opts: &MeshOptions) -> Result<Mesh> {
-    Err(crate::Error::Internal(format!("paving of '{}' is not implemented yet", domain.name)))
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::time::Instant;
+
+use crate::classify::EdgeState;
+use crate::closure;
+use crate::front::{EntryId, Front, LoopId};
+use crate::generate::{self, GenParams};
+use crate::intersect::entries_near;
+use crate::mesh::Mesh;
+use crate::seam;
+use crate::size::RATIO_LIMIT;
+use crate::trace::Trace;
+use crate::{Domain, Error, MeshOptions, Result};
+
+/// Priority queue of front edges with lazy invalidation by entry stamps.
+struct Queue {
+    heap: BinaryHeap<(Reverse<u32>, Reverse<u8>, u64, EntryId, u32)>,
+    seq: u64,
+}
+
+impl Queue {
+    fn push(&mut self, front: &Front, mesh: &Mesh, e: EntryId, delay: u32) {
+        if !front.alive(e) {
+            return;
+        }
+        let level = front.row(e).max(front.row(front.next(e))) + delay;
+        let rank = EdgeState::of(front, mesh, e).rank();
+        self.seq += 1;
+        self.heap
+            .push((Reverse(level), Reverse(rank), self.seq, e, front.stamp(e)));
+    }
+
+    fn pop(&mut self, front: &Front) -> Option<EntryId> {
+        while let Some((_, _, _, e, stamp)) = self.heap.pop() {
+            if front.alive(e) && front.stamp(e) == stamp {
+                return Some(e);
+            }
+        }
+        None
+    }
+}
+
+/// Requeue the edges at the given entries (both edges at each).
+fn requeue(front: &mut Front, mesh: &Mesh, q: &mut Queue, entries: &[EntryId]) {
+    for &x in entries {
+        if !front.alive(x) {
+            continue;
+        }
+        let p = front.prev(x);
+        front.touch(x);
+        front.touch(p);
+    }
+    for &x in entries {
+        if !front.alive(x) {
+            continue;
+        }
+        let p = front.prev(x);
+        q.push(front, mesh, x, 0);
+        q.push(front, mesh, p, 0);
+    }
+}
+
+/// §3.1.2: whether edge `e`'s loop makes elements over 1.5× larger than a nearby loop's,
+/// so it should wait while the other loop advances.
+fn paused(front: &mut Front, mesh: &Mesh, e: EntryId, near: &mut Vec<EntryId>) -> bool {
+    let lp = front.loop_of(e);
+    let mine = front.loop_info(lp).avg_size();
+    let len = front.edge_len(mesh, e);
+    let mid = mesh.pos(front.node(e)).lerp(mesh.pos(front.node(front.next(e))), 0.5);
+    entries_near(front, mesh, mid, 3.0 * len, near);
+    near.iter().any(|&x| {
+        let other = front.loop_of(x);
+        other != lp && RATIO_LIMIT * front.loop_info(other).avg_size() < mine
+    })
+}
+
+/// Pave the domain with quads; the result is complete (every loop closed) or an error.
+pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
+    let mut mesh = Mesh::from_domain(domain);
+    let lens: Vec<usize> = domain.loops.iter().map(|l| l.len()).collect();
+    let mut front = Front::from_boundary(&mesh, &lens);
+    let mut trace = Trace::open(opts.trace.as_deref())?;
+    trace.front("start", &front, &mesh);
+    let params = GenParams::default();
+    let mut q = Queue {
+        heap: BinaryHeap::new(),
+        seq: 0,
+    };
+    let n0 = mesh.n_fixed();
+    for i in 0..front.entry_slots() as u32 {
+        q.push(&front, &mesh, EntryId(i), 0);
+    }
+
+    // Bound on the work: far above what any mesh of this boundary needs.
+    let min_len = domain
+        .loops
+        .iter()
+        .flat_map(|l| (0..l.len()).map(move |i| l.points[i].dist(l.points[(i + 1) % l.len()])))
+        .fold(f64::INFINITY, f64::min);
+    let est_quads = (domain.area().abs() / (min_len * min_len)).min(1e8) as u64;
+    let max_steps = 40 * (n0 as u64 + est_quads) + 100_000;
+    let started = Instant::now();
+
+    let mut steps: u64 = 0;
+    let mut deferred: Vec<u8> = Vec::new();
+    let mut near = Vec::new();
+    let mut rounds = 0u32;
+    loop {
+        while let Some(e) = q.pop(&front) {
+            steps += 1;
+            if steps > max_steps {
+                return Err(Error::Internal(format!(
+                    "paving of '{}' did not finish within {max_steps} steps",
+                    domain.name
+                )));
+            }
+            if steps % 4096 == 0 {
+                opts.checkpoint(started)?;
+            }
+            let lp = front.loop_of(e);
+            if front.loop_len(lp) <= 6 && closure::close_small(&mut front, &mut mesh, lp, false).is_some() {
+                trace.event("close", serde_json::json!({"loop": lp.0}));
+                continue;
+            }
+            if deferred.len() < front.entry_slots() {
+                deferred.resize(front.entry_slots(), 0);
+            }
+            if deferred[e.idx()] < 3 && paused(&mut front, &mesh, e, &mut near) {
+                deferred[e.idx()] += 1;
+                q.push(&front, &mesh, e, 1);
+                continue;
+            }
+            let Some(cand) = generate::best_candidate(&mut front, &mesh, e, &params) else {
+                continue; // stuck for now: re-queued when its neighbourhood changes
+            };
+            let applied = generate::apply(&mut front, &mut mesh, &cand);
+            if trace.enabled() {
+                trace.event(
+                    "element",
+                    serde_json::json!({"edge": e.0, "left": format!("{:?}", cand.left), "right": format!("{:?}", cand.right), "score": cand.score}),
+                );
+            }
+            let mut touched = applied.touched;
+            // Pre-adjustment: seam small angles around the new element.
+            let mut k = 0;
+            while k < touched.len() && k < 64 {
+                let x = touched[k];
+                k += 1;
+                if front.alive(x) && seam::wants_seam(&front, &mesh, x) {
+                    if let Some(more) = seam::try_seam(&mut front, &mut mesh, x) {
+                        trace.event("seam", serde_json::json!({"entry": x.0}));
+                        touched.extend(more);
+                    }
+                }
+            }
+            touched.retain(|&x| front.alive(x));
+            // Close small loops the element left.
+            let mut loops: Vec<LoopId> = touched.iter().map(|&x| front.loop_of(x)).collect();
+            loops.sort();
+            loops.dedup();
+            for l in loops {
+                if front.loop_info(l).alive && front.loop_len(l) <= 6 {
+                    if closure::close_small(&mut front, &mut mesh, l, false).is_some() {
+                        trace.event("close", serde_json::json!({"loop": l.0}));
+                    }
+                }
+            }
+            touched.retain(|&x| front.alive(x));
+            requeue(&mut front, &mesh, &mut q, &touched);
+            if cfg!(debug_assertions) && opts.check_front {
+                front.sanity_check(&mesh).map_err(|m| {
+                    Error::Internal(format!("front invariant broken after step {steps} of '{}': {m}", domain.name))
+                })?;
+            }
+        }
+        // Nothing can advance: close or split what is left.
+        let left: Vec<LoopId> = front.loop_ids().collect();
+        if left.is_empty() {
+            break;
+        }
+        rounds += 1;
+        if rounds > 10_000 {
+            return Err(Error::Internal(format!("closure of '{}' did not converge", domain.name)));
+        }
+        trace.front("stuck", &front, &mesh);
+        let minimal = rounds > 4;
+        for lp in left {
+            if !front.loop_info(lp).alive {
+                continue;
+            }
+            if front.loop_len(lp) <= 6 && closure::close_small(&mut front, &mut mesh, lp, true).is_some() {
+                continue;
+            }
+            if !closure::split_by_chord(&mut front, &mut mesh, lp, minimal) {
+                trace.front("failed", &front, &mesh);
+                let pts: Vec<String> = front
+                    .loop_entries(lp)
+                    .iter()
+                    .take(12)
+                    .map(|&e| {
+                        let n = front.node(e);
+                        let p = mesh.pos(n);
+                        format!("{}:({:.6}, {:.6})", n.0, p.x, p.y)
+                    })
+                    .collect();
+                return Err(Error::Internal(format!(
+                    "paving of '{}' left a loop of {} edges that no element or chord can close: {}",
+                    domain.name,
+                    front.loop_len(lp),
+                    pts.join(" ")
+                )));
+            }
+        }
+        if cfg!(debug_assertions) && opts.check_front {
+            front.sanity_check(&mesh).map_err(|m| {
+                Error::Internal(format!("front invariant broken after closure round {rounds} of '{}': {m}", domain.name))
+            })?;
+        }
+        let all: Vec<EntryId> = front.loop_ids().collect::<Vec<_>>().into_iter().flat_map(|l| front.loop_entries(l)).collect();
+        requeue(&mut front, &mesh, &mut q, &all);
+    }
+    trace.front("done", &front, &mesh);
+    Ok(mesh)
 }

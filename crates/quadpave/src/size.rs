@@ -1,1 +1,89 @@
-//! (to be written)
+//! Step 3a: element size control on the current paving boundary (§3.1.1).
+//!
+//! The length of a new side edge is decided from two references:
+//! - L0, the traditional one: the mean length of the two front edges at the node;
+//! - L, eq. (1): the lengths L1, L2 of the nearest front edges upstream and downstream that
+//!   contain an end node, weighted by the distances d1, d2 to them,
+//!   `L = L1·d2/(d1+d2) + L2·d1/(d1+d2)`, so the nearer one weighs more.
+//!
+//! When L/L0 or L0/L exceeds 1.5 the mean of the two is used, otherwise L0. With no such edge
+//! found (a loop without end nodes) L0 alone decides.
+
+use crate::classify::{NodeClass};
+use crate::front::{EntryId, Front};
+use crate::mesh::Mesh;
+
+/// The ratio beyond which L and L0 are averaged (the paper's 1.5).
+pub const RATIO_LIMIT: f64 = 1.5;
+/// How far (in edges) the upstream/downstream search goes before giving up.
+pub const SEARCH_LIMIT: usize = 40;
+
+/// The nearest edge, walking from `start` in one direction, with an end node at either end:
+/// its length and the front distance to it.
+fn nearest_end_edge(front: &Front, mesh: &Mesh, start: EntryId, upstream: bool) -> Option<(f64, f64)> {
+    let mut dist = 0.0;
+    let mut e = start;
+    let n = front.loop_len(front.loop_of(start));
+    for _ in 0..SEARCH_LIMIT.min(n / 2) {
+        let len = front.edge_len(mesh, e);
+        let ends = [e, front.next(e)];
+        if ends
+            .iter()
+            .any(|&x| NodeClass::of_angle(front.angle(mesh, x)) == NodeClass::End)
+        {
+            return Some((len, dist + 0.5 * len));
+        }
+        dist += len;
+        e = if upstream { front.prev(e) } else { front.next(e) };
+    }
+    None
+}
+
+/// Eq. (1): the reference length from the end-node edges around edge `e`.
+pub fn reference_l(front: &Front, mesh: &Mesh, e: EntryId) -> Option<f64> {
+    let up = nearest_end_edge(front, mesh, front.prev(e), true);
+    let down = nearest_end_edge(front, mesh, front.next(e), false);
+    match (up, down) {
+        (Some((l1, d1)), Some((l2, d2))) => {
+            let s = d1 + d2;
+            if s <= 0.0 {
+                Some(0.5 * (l1 + l2))
+            } else {
+                Some(l1 * d2 / s + l2 * d1 / s)
+            }
+        }
+        (Some((l, _)), None) | (None, Some((l, _))) => Some(l),
+        (None, None) => None,
+    }
+}
+
+/// The traditional reference L0 at entry `x`: mean of its two front edges.
+pub fn reference_l0(front: &Front, mesh: &Mesh, x: EntryId) -> f64 {
+    0.5 * (front.edge_len(mesh, front.prev(x)) + front.edge_len(mesh, x))
+}
+
+/// Combine L and L0 by the 1.5 rule.
+pub fn combine(l: Option<f64>, l0: f64) -> f64 {
+    match l {
+        Some(l) if l > 0.0 && l0 > 0.0 && (l / l0 > RATIO_LIMIT || l0 / l > RATIO_LIMIT) => 0.5 * (l + l0),
+        _ => l0,
+    }
+}
+
+/// Length of the side edge to project from entry `x` while paving edge `e`.
+pub fn side_length(front: &Front, mesh: &Mesh, e: EntryId, x: EntryId) -> f64 {
+    combine(reference_l(front, mesh, e), reference_l0(front, mesh, x))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_ratio_rule() {
+        assert_eq!(combine(Some(1.2), 1.0), 1.0);
+        assert_eq!(combine(Some(2.0), 1.0), 1.5);
+        assert_eq!(combine(Some(0.5), 1.0), 0.75);
+        assert_eq!(combine(None, 1.0), 1.0);
+    }
+}

@@ -1,0 +1,55 @@
+//! Pave every given domain file and print element counts, timings and validity.
+//! `cargo run --release -p quadpave --example pave_domains -- ../shared/domains/*.json`
+use quadpave::{io, quality, MeshOptions};
+
+fn main() {
+    let mut opts = MeshOptions::default();
+    let mut files = Vec::new();
+    for a in std::env::args().skip(1) {
+        match a.as_str() {
+            "--raw" => {
+                opts.cleanup = false;
+                opts.smooth = false;
+            }
+            "--no-cleanup" => opts.cleanup = false,
+            _ => files.push(a),
+        }
+    }
+    for f in files {
+        let d = match io::read_domain(f.as_ref()) {
+            Ok(d) => d,
+            Err(e) => {
+                println!("{f}: {e}");
+                continue;
+            }
+        };
+        let t = std::time::Instant::now();
+        let mut work = match quadpave::pave::pave(&d, &opts) {
+            Ok(m) => m,
+            Err(e) => {
+                println!("{f}: {e}");
+                continue;
+            }
+        };
+        let tp = t.elapsed();
+        if opts.cleanup {
+            quadpave::cleanup::cleanup(&mut work);
+        }
+        if opts.smooth {
+            quadpave::smooth::smooth(&mut work, &Default::default());
+        }
+        let tt = t.elapsed();
+        let m = work.compact();
+        let ok = m.sanity_check(&d);
+        let r = quality::report(&m.points, &m.quads);
+        println!(
+            "{:<16} quads {:>7} pave {:>8.2?} total {:>8.2?} valid {} | {}",
+            d.name,
+            m.quads.len(),
+            tp,
+            tt,
+            ok.as_ref().map(|_| "yes".to_string()).unwrap_or_else(|e| format!("NO ({} defects: {})", e.0.len(), e.0.first().cloned().unwrap_or_default())),
+            r.summary()
+        );
+    }
+}
