@@ -701,6 +701,67 @@ mod tests {
         assert!(p.names.contains(&(2, 5, "domain".to_string())));
     }
 
+    /// The project's own MSH reader gets back the exact nodes, the quads and, from the
+    /// tagged lines, the domain with its tags.
+    #[test]
+    fn project_reader_reads_both_versions() {
+        for m in [grid(5, 3), ring(12, 2)] {
+            for v in [Version::V41, Version::V22] {
+                let text = write(&m, v);
+                let back = crate::io::msh_read::read_quads(&text, "w.msh").unwrap();
+                assert_eq!(back.points, m.points, "{v:?}");
+                assert_eq!(back.quads, m.quads, "{v:?}");
+                assert_eq!(back.other_elements, 0);
+                let d = crate::io::msh_read::read_boundary(&text, "w.msh").unwrap();
+                assert_eq!(d.region, m.region);
+                let pts: Vec<Point> = d
+                    .loops
+                    .iter()
+                    .flat_map(|l| l.points.iter().copied())
+                    .collect();
+                let mut want = m.points[..m.n_boundary_nodes].to_vec();
+                let mut got = pts.clone();
+                let key = |p: &Point| (p.x.to_bits(), p.y.to_bits());
+                want.sort_by_key(key);
+                got.sort_by_key(key);
+                assert_eq!(got, want, "{v:?}: boundary nodes kept exactly");
+                // Every edge keeps its tag name.
+                let mut tagged: Vec<((u64, u64), (u64, u64), String)> = d
+                    .loops
+                    .iter()
+                    .flat_map(|l| {
+                        (0..l.len()).map(|i| {
+                            let (a, b) = (l.points[i], l.points[(i + 1) % l.len()]);
+                            let (a, b) = if key(&a) < key(&b) { (a, b) } else { (b, a) };
+                            (
+                                key(&a).0 ^ key(&b).1,
+                                key(&a).1 ^ key(&b).0,
+                                d.tags[l.edge_tags[i] as usize].clone(),
+                            )
+                        })
+                    })
+                    .collect();
+                let mut want: Vec<((u64, u64), (u64, u64), String)> = m
+                    .boundary_edges
+                    .iter()
+                    .zip(&m.boundary_tags)
+                    .map(|(e, &t)| {
+                        let (a, b) = (m.points[e[0] as usize], m.points[e[1] as usize]);
+                        let (a, b) = if key(&a) < key(&b) { (a, b) } else { (b, a) };
+                        (
+                            key(&a).0 ^ key(&b).1,
+                            key(&a).1 ^ key(&b).0,
+                            m.tag_names[t as usize].clone(),
+                        )
+                    })
+                    .collect();
+                tagged.sort();
+                want.sort();
+                assert_eq!(tagged, want, "{v:?}");
+            }
+        }
+    }
+
     #[test]
     fn empty_mesh_is_well_formed() {
         let m = QuadMesh {
