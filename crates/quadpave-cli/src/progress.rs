@@ -3,7 +3,7 @@
 
 use std::sync::mpsc::{channel, RecvTimeoutError, Sender};
 use std::thread::JoinHandle;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -26,12 +26,15 @@ impl Spinner {
             };
         }
         let (tx, rx) = channel::<()>();
+        let started = Instant::now();
         let thread = std::thread::spawn(move || {
             // Disconnection (the handle dropped) before the delay: the run was short.
             if rx.recv_timeout(SHOW_AFTER) != Err(RecvTimeoutError::Timeout) {
                 return;
             }
-            let pb = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+            // Elapsed time of the whole run, not of the spinner.
+            let pb = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr())
+                .with_elapsed(started.elapsed());
             pb.set_style(
                 ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
                     .unwrap_or_else(|_| ProgressStyle::default_spinner()),
@@ -60,7 +63,6 @@ impl Drop for Spinner {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::time::Instant;
 
     #[test]
     fn a_short_run_neither_waits_nor_shows() {

@@ -358,3 +358,30 @@ fn timeout_cancels_and_writes_nothing() {
     assert!(stderr(&o).starts_with("error: cancelled"), "{}", stderr(&o));
     assert!(!out.exists());
 }
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_cancels_cleanly_and_writes_nothing() {
+    let dir = scratch("ctrlc");
+    let out = dir.join("big.msh");
+    let child = Command::new(BIN)
+        .args(["mesh", s(&domain("scale_1e6")), "-o", s(&out)])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("error: cancelled: interrupted"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+}
