@@ -1,7 +1,7 @@
 //! `quadpave`: the command-line front end of the quadpave all-quad mesher.
 //!
 //! Exit codes: 0 success, 1 internal error (a bug: please report it), 2 bad input (file,
-//! domain or option: the message says what and where), 3 cancelled (time-out).
+//! domain or option: the message says what and where), 3 cancelled (time-out or Ctrl-C).
 
 mod check;
 mod mesh_cmd;
@@ -22,7 +22,7 @@ Output formats (by extension): .msh (Gmsh 4.1, or 2.2 with --msh22), .vtu, .inp 
 .json, .svg.
 
 Exit codes: 0 ok, 1 internal error (please report it with the input), 2 bad input or
-option, 3 cancelled (time-out).
+option, 3 cancelled (time-out or Ctrl-C).
 
 Examples:
   quadpave check plate.toml
@@ -75,7 +75,7 @@ struct MeshArgs {
     /// Write the paving front at each step to this JSON file (for debugging the mesher).
     #[arg(long, value_name = "TRACE.json")]
     trace: Option<PathBuf>,
-    /// Give up after this many seconds (exit code 3).
+    /// Give up after this many seconds (exit code 3, nothing written). Ctrl-C also stops cleanly.
     #[arg(long, value_name = "SECS", value_parser = parse_seconds, allow_hyphen_values = true)]
     timeout: Option<Duration>,
     /// Print nothing but errors (and the report if asked for); no progress indicator.
