@@ -733,11 +733,7 @@ mod tests {
                         (0..l.len()).map(|i| {
                             let (a, b) = (l.points[i], l.points[(i + 1) % l.len()]);
                             let (a, b) = if key(&a) < key(&b) { (a, b) } else { (b, a) };
-                            (
-                                key(&a).0 ^ key(&b).1,
-                                key(&a).1 ^ key(&b).0,
-                                d.tags[l.edge_tags[i] as usize].clone(),
-                            )
+                            (key(&a), key(&b), d.tags[l.edge_tags[i] as usize].clone())
                         })
                     })
                     .collect();
@@ -748,11 +744,7 @@ mod tests {
                     .map(|(e, &t)| {
                         let (a, b) = (m.points[e[0] as usize], m.points[e[1] as usize]);
                         let (a, b) = if key(&a) < key(&b) { (a, b) } else { (b, a) };
-                        (
-                            key(&a).0 ^ key(&b).1,
-                            key(&a).1 ^ key(&b).0,
-                            m.tag_names[t as usize].clone(),
-                        )
+                        (key(&a), key(&b), m.tag_names[t as usize].clone())
                     })
                     .collect();
                 tagged.sort();
