@@ -1203,6 +1203,24 @@ mod tests {
         }
         let first = 10.0 * 0.2 / (1.2f64.powi(10) - 1.0);
         assert!((e[0] - first).abs() < 1e-9);
+        // n with sizes: the count is kept, the spacing graded in that proportion.
+        let g = one_loop(vec![
+            CurveSpec::new(Curve::line(p(0.0, 0.0), p(10.0, 0.0)))
+                .with_n(10)
+                .with_grading(0.5, 2.0)
+                .with_tag("g"),
+            CurveSpec::new(Curve::line_to(p(10.0, 5.0))).with_n(5),
+            CurveSpec::new(Curve::line_to(p(0.0, 5.0))).with_n(10),
+            CurveSpec::new(Curve::line_to(p(0.0, 0.0))).with_n(5),
+        ]);
+        let d = discretize(&g).unwrap();
+        let e = runs(&d, 0, "g");
+        assert_eq!(e.len(), 10);
+        let q = e[1] / e[0];
+        assert!(q > 1.1);
+        for w in e.windows(2) {
+            assert!((w[1] / w[0] - q).abs() < 1e-9);
+        }
         // ratio with size_end: the count follows, the ratio stays exact.
         let g = one_loop(vec![
             CurveSpec::new(Curve::line(p(0.0, 0.0), p(10.0, 0.0)))

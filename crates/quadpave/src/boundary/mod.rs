@@ -1,7 +1,7 @@
 //! Step 1: discretization of the permanent boundary (curves → boundary nodes).
 //!
 //! A [`Geometry`] is a list of closed [`GeometryLoop`]s, each a chain of [`CurveSpec`]s
-//! (a [`Curve`] with its [`Sizing`] and tag). [`discretize`] turns it into a [`Domain`]:
+//! (a [`Curve`] with its [`Sizing`] and tag). [`discretize`] turns it into a [`Domain`](crate::Domain):
 //!
 //! * nodes lie exactly on the curves (arcs and circles through the angle, splines through their
 //!   cubic), and every curve end (corner) is a node;

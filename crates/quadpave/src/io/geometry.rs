@@ -484,6 +484,10 @@ curves = [
         );
         assert_eq!(a.tags, vec!["bottom", "outer"]);
         assert!(!crate::io::nodes_json::looks_like_nodes(json));
+        // `loops` is accepted for `loop`, and `description` is free text.
+        let alias = json.replacen("\"loop\"", "\"description\": \"a square\", \"loops\"", 1);
+        assert_eq!(parse(&alias, Syntax::Json, "g.json").unwrap(), a);
+        assert!(!crate::io::nodes_json::looks_like_nodes(&alias));
     }
 
     #[test]
