@@ -64,12 +64,17 @@ fn read(text: &str, syntax: Syntax, file: &str) -> Result<(Geometry, Positions)>
                 .collect();
             let geom = raw.into_geometry(|li, ci, c| {
                 let (line, column) = line_column(text, c.span().start);
-                c.into_inner().into_spec().map_err(|m| Error::Parse {
-                    file: file.to_string(),
-                    line,
-                    column,
-                    message: format!("loop {li}, curve {ci}: {m}"),
-                })
+                c.into_inner()
+                    .into_spec()
+                    .map_err(|(kind, m)| Error::Parse {
+                        file: file.to_string(),
+                        line,
+                        column,
+                        message: match kind {
+                            Some(k) => format!("loop {li}, curve {ci} ({k}): {m}"),
+                            None => format!("loop {li}, curve {ci}: {m}"),
+                        },
+                    })
             })?;
             Ok((geom, positions))
         }
@@ -191,7 +196,12 @@ impl TryFrom<RawCurve> for CheckedCurve {
     type Error = String;
 
     fn try_from(r: RawCurve) -> Result<Self, String> {
-        r.into_spec().map(CheckedCurve)
+        r.into_spec()
+            .map(CheckedCurve)
+            .map_err(|(kind, m)| match kind {
+                Some(k) => format!("{k} curve: {m}"),
+                None => m,
+            })
     }
 }
 
@@ -257,8 +267,12 @@ struct RawSpline {
 }
 
 impl RawCurve {
-    fn into_spec(self) -> Result<CurveSpec, String> {
-        let curve = self.curve()?;
+    /// The checked curve; errors say which kind of curve (when that much is clear).
+    fn into_spec(self) -> Result<CurveSpec, (Option<&'static str>, String)> {
+        let given = self.kinds_given();
+        let curve = self
+            .curve(&given)
+            .map_err(|m| ((given.len() == 1).then(|| given[0]), m))?;
         let kind = curve.kind();
         let mut spec = CurveSpec::new(curve);
         spec.tag = self.tag;
@@ -269,12 +283,13 @@ impl RawCurve {
             size_end: self.size_end,
             ratio: self.ratio,
         };
-        spec.check().map_err(|e| format!("{kind}: {e}"))?;
+        spec.check().map_err(|e| (Some(kind), e))?;
         Ok(spec)
     }
 
-    fn curve(&self) -> Result<Curve, String> {
-        let given: Vec<&str> = [
+    /// The curve kinds this entry sets (exactly one is right).
+    fn kinds_given(&self) -> Vec<&'static str> {
+        [
             ("line", self.line.is_some()),
             ("arc", self.arc.is_some()),
             ("circle", self.circle.is_some()),
@@ -283,7 +298,10 @@ impl RawCurve {
         ]
         .into_iter()
         .filter_map(|(k, set)| set.then_some(k))
-        .collect();
+        .collect()
+    }
+
+    fn curve(&self, given: &[&str]) -> Result<Curve, String> {
         if given.len() != 1 {
             return Err(format!(
                 "a curve entry needs exactly one of `line`, `arc`, `circle`, `polyline`, `spline`; \
@@ -312,19 +330,19 @@ impl RawCurve {
                 },
                 (Some(_), None, None) => {
                     return Err(
-                        "arc: an arc with a `center` needs `direction = \"ccw\"` or \"cw\"".into(),
+                        "an arc with a `center` needs `direction = \"ccw\"` or \"cw\"".into(),
                     )
                 }
                 (None, Some(t), None) => ArcVia::Through(pt(t)),
-                (None, Some(_), Some(_)) => return Err(
-                    "arc: `direction` goes with `center`; an arc `through` a point already has one"
-                        .into(),
-                ),
-                (Some(_), Some(_), _) => {
-                    return Err("arc: give `center` or `through`, not both".into())
+                (None, Some(_), Some(_)) => {
+                    return Err(
+                        "`direction` goes with `center`; an arc `through` a point already has one"
+                            .into(),
+                    )
                 }
+                (Some(_), Some(_), _) => return Err("give `center` or `through`, not both".into()),
                 (None, None, _) => {
-                    return Err("arc: give `center` (with `direction`) or `through`".into())
+                    return Err("give `center` (with `direction`) or `through`".into())
                 }
             };
             return Ok(Curve::Arc {
@@ -588,6 +606,9 @@ curves = [
             let (line, col, msg) = parse_err(r);
             assert!(msg.contains(want), "{msg}");
             assert!(msg.starts_with("loop 0, curve "), "{msg}");
+            if !want.contains("exactly one") && !want.contains("this one has") {
+                assert!(msg.contains("): "), "names the curve kind: {msg}");
+            }
             let curve_line = text
                 .lines()
                 .position(|l| l.contains(to.lines().next().unwrap()))
