@@ -5,8 +5,10 @@ use quadpave::{io, quality, MeshOptions};
 fn main() {
     let mut opts = MeshOptions::default();
     let mut files = Vec::new();
-    for a in std::env::args().skip(1) {
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
         match a.as_str() {
+            "--trace" => opts.trace = args.next().map(Into::into),
             "--raw" => {
                 opts.cleanup = false;
                 opts.smooth = false;

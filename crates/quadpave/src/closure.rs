@@ -10,7 +10,7 @@
 
 use crate::front::{EntryId, Front, LoopId};
 use crate::geom::{orient, Point};
-use crate::intersect::{front_node_inside, segment_hits_front};
+use crate::intersect::{entries_near, front_node_inside, segment_hits_front};
 use crate::mesh::{Mesh, NodeId};
 use crate::quality::quad_quality;
 
@@ -183,7 +183,7 @@ fn ccw(a: Point, b: Point) -> f64 {
 
 /// Whether the open segment from entry `a`'s node to `b`'s node lies in the unmeshed region
 /// (inside both sectors, crossing no front edge).
-fn chord_ok(front: &mut Front, mesh: &Mesh, a: EntryId, b: EntryId) -> bool {
+fn chord_ok(front: &mut Front, mesh: &Mesh, a: EntryId, b: EntryId, clear: bool) -> bool {
     let (na, nb) = (front.node(a), front.node(b));
     if na == nb {
         return false;
@@ -196,7 +196,28 @@ fn chord_ok(front: &mut Front, mesh: &Mesh, a: EntryId, b: EntryId) -> bool {
             return false;
         }
     }
-    !segment_hits_front(front, mesh, (pa, Some(na)), (pb, Some(nb)))
+    if segment_hits_front(front, mesh, (pa, Some(na)), (pb, Some(nb))) {
+        return false;
+    }
+    if !clear {
+        return true;
+    }
+    // Keep clear of other front nodes: a chord grazing one leaves a sliver no element fits.
+    let clearance = 0.1 * pa.dist(pb);
+    let mut near = Vec::new();
+    let mid = pa.lerp(pb, 0.5);
+    entries_near(front, mesh, mid, 0.5 * pa.dist(pb) + clearance, &mut near);
+    let d = pb - pa;
+    let len2 = d.dot(d);
+    !near.iter().any(|&x| {
+        let n = front.node(x);
+        if n == na || n == nb {
+            return false;
+        }
+        let p = mesh.pos(n);
+        let t = ((p - pa).dot(d) / len2).clamp(0.0, 1.0);
+        p.dist(pa + d * t) < clearance
+    })
 }
 
 /// Split loop `lp` along its best chord. `minimal` uses the fewest chord nodes (so the two
@@ -212,6 +233,10 @@ pub fn split_by_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, minimal: b
     // Consider every pair on small loops; on large ones, a spread of start entries.
     let stride = (n / 120).max(1);
     let mut best: Option<Chord> = None;
+    for clear in [true, false] {
+    if best.is_some() {
+        break;
+    }
     for ai in (0..n).step_by(stride) {
         for k in 3..=n - 3 {
             let bi = (ai + k) % n;
@@ -225,10 +250,11 @@ pub fn split_by_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, minimal: b
             if best.map_or(false, |c| score >= c.score) {
                 continue;
             }
-            if chord_ok(front, mesh, a, b) {
+            if chord_ok(front, mesh, a, b, clear) {
                 best = Some(Chord { a, b, k, score });
             }
         }
+    }
     }
     let Some(ch) = best else {
         return false;
