@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -65,7 +65,7 @@ def _per_edge_tags(
     arrays: Sequence[np.ndarray],
     tags: Optional[Sequence[str]],
     edge_tags: Optional[Sequence[Sequence[Any]]],
-):
+) -> Tuple[List[np.ndarray], List[str]]:
     """(edge tag id arrays, tag names) from per-loop names or per-edge names/ids."""
     n = len(arrays)
     if edge_tags is not None:
@@ -256,7 +256,7 @@ class Domain:
 
     @property
     def region(self) -> str:
-        return self._region
+        return str(self._region)
 
     @property
     def name(self) -> str:
@@ -277,7 +277,7 @@ class Domain:
         return total
 
     @property
-    def bounds(self):
+    def bounds(self) -> Tuple[float, float, float, float]:
         """``(xmin, ymin, xmax, ymax)`` of the outer loop."""
         o = self._loops[0]
         return (float(o[:, 0].min()), float(o[:, 1].min()), float(o[:, 0].max()), float(o[:, 1].max()))
@@ -330,13 +330,13 @@ class Domain:
         )
         return Domain._from_dict(d)
 
-    def to_shapely(self):
+    def to_shapely(self) -> Any:
         """The domain as a shapely ``Polygon``."""
         from shapely.geometry import Polygon
 
         return Polygon(self._loops[0], [l for l in self._loops[1:]])
 
-    def plot(self, ax=None, **kwargs):
+    def plot(self, ax: Any = None, **kwargs: Any) -> Any:
         """Draw the boundary, coloured by tag, with matplotlib; returns the axes."""
         from ._plot import plot_boundary
 
@@ -355,10 +355,10 @@ class Domain:
 
     __hash__ = None  # type: ignore[assignment]
 
-    def __getstate__(self):
+    def __getstate__(self) -> Dict[str, Any]:
         return self._as_dict()
 
-    def __setstate__(self, state):
+    def __setstate__(self, state: Mapping[str, Any]) -> None:
         self._set(state)
 
     def __repr__(self) -> str:

@@ -19,10 +19,13 @@ from __future__ import annotations
 import copy as _copy
 import json
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from . import _quadpave
 from ._errors import InvalidDomainError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ._domain import Domain
 
 __all__ = ["Geometry", "Loop", "parse_geometry"]
 
@@ -277,7 +280,7 @@ class Geometry:
             raise InvalidDomainError("the geometry has no loops")
         return _quadpave.discretize_geometry(self._as_dict())
 
-    def discretize(self, *, validate: bool = True):
+    def discretize(self, *, validate: bool = True) -> "Domain":
         """The boundary nodes: a :class:`quadpave.Domain`."""
         from ._domain import Domain
 

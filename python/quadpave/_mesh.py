@@ -254,7 +254,8 @@ class QuadMesh:
         """Boundary edges carrying the tag called ``tag``."""
         if tag not in self.tag_names:
             raise KeyError(f"no boundary tag {tag!r} (tags: {self.tag_names})")
-        return self.boundary_edges[self.boundary_tags == self.tag_names.index(tag)]
+        out: np.ndarray = self.boundary_edges[self.boundary_tags == self.tag_names.index(tag)]
+        return out
 
     # -- quality and checks ---------------------------------------------------------------
 
@@ -273,7 +274,7 @@ class QuadMesh:
 
     # -- output ---------------------------------------------------------------------------
 
-    def to_meshio(self, *, dim: int = 3):
+    def to_meshio(self, *, dim: int = 3) -> Any:
         """A ``meshio.Mesh``: quad cells plus the tagged boundary edges as line cells, with
         ``gmsh:physical`` / ``gmsh:geometrical`` cell data and ``field_data`` names numbered
         as quadpave's own .msh writer does (boundary tag ``t`` → physical ``t + 1``, the
@@ -301,7 +302,7 @@ class QuadMesh:
         ``svg``."""
         return _quadpave.mesh_to_string(self._as_dict(), fmt)
 
-    def plot(self, ax=None, color: Any = "qeas", **kwargs):
+    def plot(self, ax: Any = None, color: Any = "qeas", **kwargs: Any) -> Any:
         """Draw with matplotlib (PolyCollection); ``color`` is a quality measure name
         (``"qeas"``, ``"min_angle"``, ...), a per-quad array, a matplotlib colour, or
         ``None`` for no fill. Boundary edges are drawn coloured by tag. Returns the axes."""
@@ -334,10 +335,10 @@ class QuadMesh:
             svg = _inline_svg(svg)
         return f"<div><p><b>{head}</b></p>{svg}{body}</div>"
 
-    def __getstate__(self):
+    def __getstate__(self) -> Dict[str, Any]:
         return {k: getattr(self, k) for k in self.__slots__ if k != "_quality"}
 
-    def __setstate__(self, state):
+    def __setstate__(self, state: Mapping[str, Any]) -> None:
         for k, v in state.items():
             setattr(self, k, v)
         self._quality = None

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -13,7 +13,7 @@ if TYPE_CHECKING:  # pragma: no cover
 LINE_DIM, SURFACE_DIM = 1, 2
 
 
-def to_meshio(m: "QuadMesh", dim: int = 3):
+def to_meshio(m: "QuadMesh", dim: int = 3) -> Any:
     import meshio
 
     if dim not in (2, 3):

@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, List, Sequence
 
 import numpy as np
 
 from ._errors import InvalidDomainError
 
 
-def _axes(ax):
+def _axes(ax: Any) -> Any:
     if ax is None:
         import matplotlib.pyplot as plt
 
@@ -17,14 +17,16 @@ def _axes(ax):
     return ax
 
 
-def _tag_colors(n: int):
+def _tag_colors(n: int) -> List[Any]:
     import matplotlib
 
     cmap = matplotlib.colormaps["tab10"]
     return [cmap(i % 10) for i in range(n)]
 
 
-def _boundary_lines(ax, segments: np.ndarray, tags: np.ndarray, names, linewidth: float, legend: bool):
+def _boundary_lines(
+    ax: Any, segments: np.ndarray, tags: np.ndarray, names: Sequence[str], linewidth: float, legend: bool
+) -> None:
     from matplotlib.collections import LineCollection
 
     colors = _tag_colors(len(names))
@@ -37,8 +39,8 @@ def _boundary_lines(ax, segments: np.ndarray, tags: np.ndarray, names, linewidth
 
 
 def plot_mesh(
-    m,
-    ax=None,
+    m: Any,
+    ax: Any = None,
     color: Any = "qeas",
     *,
     edgecolor: Any = "k",
@@ -48,7 +50,7 @@ def plot_mesh(
     boundary: bool = True,
     legend: bool = True,
     **kwargs: Any,
-):
+) -> Any:
     from matplotlib.collections import PolyCollection
 
     from ._mesh import MEASURES
@@ -85,7 +87,7 @@ def plot_mesh(
     return ax
 
 
-def plot_boundary(d, ax=None, *, linewidth: float = 1.5, nodes: bool = True, legend: bool = True):
+def plot_boundary(d: Any, ax: Any = None, *, linewidth: float = 1.5, nodes: bool = True, legend: bool = True) -> Any:
     ax = _axes(ax)
     segs, tags = [], []
     for l, t in zip(d.loops, d.edge_tags):

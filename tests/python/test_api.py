@@ -1000,3 +1000,11 @@ def test_readme_quick_start_runs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     exec(compile(code, "python/README.md", "exec"), {})
     assert (tmp_path / "plate.msh").is_file() and (tmp_path / "plate.vtk").is_file()
+
+
+def test_package_type_checks_strictly():
+    """The annotations and the core's stub are consistent (mypy --strict), if mypy is here."""
+    api = pytest.importorskip("mypy.api")
+    pkg = Path(qp.__file__).parent
+    out, err, status = api.run(["--strict", "--ignore-missing-imports", "--no-incremental", str(pkg)])
+    assert status == 0, out + err
