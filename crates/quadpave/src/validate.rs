@@ -213,7 +213,7 @@ impl Validator<'_> {
             }
             if let Some(e) = lp.edge_tags.iter().position(|&t| t as usize >= ntags) {
                 return Err(self.err(format!(
-                    "{} edge {e} has tag id {} but the domain has only {ntags} tag names",
+                    "{} edge {e} has tag id {} but the domain has only {ntags} tag name(s)",
                     loop_name(l),
                     lp.edge_tags[e]
                 )));
@@ -364,21 +364,35 @@ impl Validator<'_> {
                 fmt_point(q)
             )
         };
-        Err(self.err(if l0 == l1 {
+        let n0 = loops[l0].len();
+        let adjacent = l0 == l1 && ((i0 + 1) % n0 == i1 || (i1 + 1) % n0 == i0);
+        Err(self.err(if adjacent {
+            // Order the pair along the loop: `first` ends where `second` starts.
+            let (first, second) = if (i0 + 1) % n0 == i1 {
+                (i0, i1)
+            } else {
+                (i1, i0)
+            };
             format!(
-                "{} intersects itself: {} and {} meet at {at}",
+                "{} folds back on itself: {} runs back over {} (the loop turns by 180° at {})",
+                loop_name(l0),
+                edge(l0, second),
+                edge(l0, first),
+                fmt_point(loops[l0].points[(first + 1) % n0])
+            )
+        } else if l0 == l1 {
+            format!(
+                "{} intersects itself at {at}: {} and {} meet there",
                 loop_name(l0),
                 edge(l0, i0),
                 edge(l1, i1)
             )
         } else {
             format!(
-                "{} and {} cross or touch: {} {} meets {} {} at {at}",
+                "{} and {} cross or touch at {at}: {} of loop {l0} meets {} of loop {l1}",
                 loop_name(l0),
                 loop_name(l1),
-                loop_name(l0),
                 edge(l0, i0),
-                loop_name(l1),
                 edge(l1, i1)
             )
         }))
@@ -644,7 +658,14 @@ mod tests {
         // (0,0) -> (4,0) -> (2,0): the second edge runs back over the first.
         let pts = vec![p(0.0, 0.0), p(4.0, 0.0), p(2.0, 0.0), p(2.0, 3.0)];
         let msg = message(&domain(vec![pts]));
-        assert_mentions(&msg, &["intersects itself", "edge 0", "edge 1"]);
+        assert_mentions(
+            &msg,
+            &[
+                "folds back",
+                "edge 1 (points 1-2: (4, 0) to (2, 0)) runs back over edge 0",
+                "at (4, 0)",
+            ],
+        );
     }
 
     #[test]
