@@ -877,12 +877,16 @@ fn read_piece(
     if np == 0 && !conn.is_empty() {
         return Err(ctx.err(conn_el.pos, "cells refer to points but the piece has none"));
     }
-    let offsets = indices(
+    let mut offsets = indices(
         ctx,
         off_el,
         read_array(ctx, off_el, enc)?,
         conn.len() as f64,
     )?;
+    // VTU offsets are cell ends; accept the start-including form (a leading 0) too.
+    if offsets.len() == nc + 1 && offsets[0] == 0 {
+        offsets.remove(0);
+    }
     let types = read_array(ctx, ty_el, enc)?;
     if offsets.len() != nc || types.len() != nc {
         return Err(ctx.err(
@@ -1118,6 +1122,21 @@ mod tests {
                 "boundary_tag:left"
             ]
         );
+    }
+
+    #[test]
+    fn offsets_with_a_leading_zero_and_pixels() {
+        let m = grid(2, 1);
+        let text = write(&m)
+            .replacen("format=\"ascii\">\n4 8", "format=\"ascii\">\n0 4 8", 1)
+            // Second quad as a pixel: VTK_PIXEL orders its corners 0,1,3,2.
+            .replacen("\n1 2 3 4\n", "\n1 2 4 3\n", 1)
+            .replacen("9 9\n", "9 8\n", 1);
+        assert!(
+            text.contains("\n0 4 8 ") && text.contains("\n1 2 4 3\n") && text.contains("\n9 8\n")
+        );
+        let back = read_quads(&text, "p.vtu").unwrap();
+        assert_eq!(back.quads, m.quads);
     }
 
     #[test]
