@@ -25,6 +25,8 @@ use crate::mesh::{Mesh, NodeId};
 const MAX_RING: usize = 24;
 /// Comparison slack for badness values.
 const EPS: f64 = 1e-12;
+/// Badness below which a corner is left alone by the angle optimization (QEAS 0.05).
+const PERFECT: f64 = 0.006_155_829_702_134_9; // sin²(4.5°)
 
 /// Which average the Laplacian step moves a node to.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -63,6 +65,9 @@ pub struct SmoothOptions {
     pub optimize_passes: usize,
     /// Passes of untangling (only when the mesh has invalid quads on entry).
     pub untangle_passes: usize,
+    /// Passes of optimization of every node for right angles (sum of `|cos θ|` of the corners
+    /// around it), after the Laplacian sweeps.
+    pub angle_passes: usize,
 }
 
 impl Default for SmoothOptions {
@@ -71,10 +76,11 @@ impl Default for SmoothOptions {
             laplace: LaplaceKind::Plain,
             max_sweeps: 40,
             tolerance: 0.005,
-            free_qeas: 0.1,
-            optimize_above_qeas: 0.15,
+            free_qeas: 0.05,
+            optimize_above_qeas: 0.4,
             optimize_passes: 3,
             untangle_passes: 12,
+            angle_passes: 2,
         }
     }
 }
@@ -108,6 +114,22 @@ pub(crate) fn corner_badness(prev: Point, cur: Point, next: Point) -> f64 {
     } else {
         let c = d / l2.sqrt();
         1.0 + (1.0 + c) * (1.0 + c)
+    }
+}
+
+/// `|cos θ|` of a corner with QEAS 0.4, where the angle objective starts to penalise.
+const CAP_COS: f64 = 0.587_785_252_292_473_1; // sin(36°)
+
+/// Angle objective of one corner given its badness: `|cos θ|` with a quadratic penalty above
+/// [`CAP_COS`]; reflex or inverted corners cost far more than any convex one.
+#[inline]
+fn corner_penalty(bad: f64) -> f64 {
+    if bad < 1.0 {
+        let c = bad.sqrt();
+        let over = (c - CAP_COS).max(0.0);
+        c + 40.0 * over * over
+    } else {
+        100.0 * bad
     }
 }
 
@@ -147,6 +169,10 @@ pub(crate) struct Score {
     pub worst: f64,
     /// Sum of the badness values: tie-break on plateaus of the min–max objective.
     pub sum: f64,
+    /// Sum of `|cos θ|` plus a steep penalty above [`CAP_COS`] (an L1-like measure: it
+    /// concentrates distortion at the irregular nodes, where it cannot be avoided, instead of
+    /// spreading it into the regular rows around them).
+    pub sum1: f64,
 }
 
 impl Score {
@@ -195,6 +221,7 @@ impl Ring {
             invalid: 0,
             worst: 0.0,
             sum: 0.0,
+            sum1: 0.0,
         };
         for &[a, b, c] in self.quads() {
             let ok = orient(c, p, a) > 0.0 && orient(p, a, b) > 0.0 && orient(b, c, p) > 0.0;
@@ -206,6 +233,7 @@ impl Ring {
             ] {
                 s.worst = s.worst.max(bad);
                 s.sum += bad;
+                s.sum1 += corner_penalty(bad);
             }
         }
         s
@@ -333,6 +361,38 @@ fn laplace_step(
 /// node that minimises its [`Score`]; starts by trying the Laplacian target. `None` when no
 /// strictly better position was found.
 fn optimize_node(ring: &Ring, p: Point, kind: LaplaceKind, iterations: usize) -> Option<Point> {
+    search(ring, p, kind, iterations, |a, b| a.better_than(b))
+}
+
+/// Pattern search minimising the ring's angle objective ([`Score::sum1`]), keeping the worst
+/// corner below `cap` (or below where it started) and never adding an invalid quad.
+fn optimize_node_sum(
+    ring: &Ring,
+    p: Point,
+    kind: LaplaceKind,
+    iterations: usize,
+    cap: f64,
+) -> Option<Point> {
+    let start = ring.score(p);
+    if start.invalid == 0 && start.worst <= PERFECT {
+        return None;
+    }
+    let cap = cap.max(start.worst);
+    search(ring, p, kind, iterations, move |a, b| {
+        if a.invalid != b.invalid {
+            return a.invalid < b.invalid;
+        }
+        a.worst <= cap + EPS && a.sum1 < b.sum1 * (1.0 - 1e-9) - EPS
+    })
+}
+
+fn search(
+    ring: &Ring,
+    p: Point,
+    kind: LaplaceKind,
+    iterations: usize,
+    better: impl Fn(&Score, &Score) -> bool,
+) -> Option<Point> {
     if ring.len < 2 {
         return None;
     }
@@ -341,7 +401,7 @@ fn optimize_node(ring: &Ring, p: Point, kind: LaplaceKind, iterations: usize) ->
     let target = ring.laplace_target(p, kind);
     if target.is_finite() {
         let s = ring.score(target);
-        if s.better_than(&best) {
+        if better(&s, &best) {
             best = s;
             x = target;
         }
@@ -367,7 +427,7 @@ fn optimize_node(ring: &Ring, p: Point, kind: LaplaceKind, iterations: usize) ->
         for (dx, dy) in DIRS {
             let y = Point::new(x.x + dx * h, x.y + dy * h);
             let s = ring.score(y);
-            if s.better_than(&best) {
+            if better(&s, &best) {
                 best = s;
                 x = y;
                 improved = true;
@@ -578,6 +638,28 @@ impl Work {
         }
     }
 
+    /// Passes of the angle optimization over every node whose corners are not yet near
+    /// right angles (the worst corner may grow only up to QEAS 0.4).
+    fn optimize_all(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
+        let cap = CAP_COS * CAP_COS;
+        for _ in 0..opts.angle_passes {
+            let mut moved = 0;
+            for v in 0..self.movable.len() {
+                if !self.movable[v] || !self.gather(v, ring) {
+                    continue;
+                }
+                if let Some(p) = optimize_node_sum(ring, self.pos[v], opts.laplace, 20, cap) {
+                    self.pos[v] = p;
+                    moved += 1;
+                }
+            }
+            stats.optimized_moves += moved;
+            if moved == 0 {
+                return;
+            }
+        }
+    }
+
     fn write_back(&self, mesh: &mut Mesh) {
         for (v, &m) in self.movable.iter().enumerate() {
             let n = NodeId(v as u32);
@@ -601,6 +683,7 @@ pub fn smooth(mesh: &mut Mesh, opts: &SmoothOptions) -> SmoothStats {
         w.untangle(opts, &mut ring, &mut stats);
     }
     w.laplace(opts, &mut ring, &mut stats);
+    w.optimize_all(opts, &mut ring, &mut stats);
     w.optimize(opts, &mut ring, &mut stats);
     if w.invalid_quads().len() > 0 {
         // A last chance for tangles that only became fixable after the Laplacian moved
@@ -822,14 +905,8 @@ mod tests {
             opts.laplace = kind;
             smooth(&mut mesh, &opts);
             let r = report(&mesh);
-            // The angle-based position ignores sizes, so it settles slower; the free
-            // threshold (QEAS 0.1) bounds what it may leave.
-            let limit = if kind == LaplaceKind::AngleBased {
-                0.1 + 1e-9
-            } else {
-                0.05
-            };
-            assert!(r.max_qeas < limit, "{kind:?}: {r}");
+            // Every kind gets all quads back into Table 1's best bin.
+            assert!(r.max_qeas <= 0.1 + 1e-9, "{kind:?}: {r}");
             let qm = mesh.compact();
             assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
         }

@@ -533,7 +533,10 @@ mod paper_domains {
     use crate::MeshOptions;
 
     fn domain(name: &str) -> crate::Domain {
-        let path = format!("{}/../../../shared/domains/{name}.json", env!("CARGO_MANIFEST_DIR"));
+        let path = format!(
+            "{}/../../../shared/domains/{name}.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
         crate::io::read_domain(path.as_ref()).unwrap_or_else(|e| panic!("{name}: {e}"))
     }
 
@@ -550,7 +553,11 @@ mod paper_domains {
                 match crate::mesh_with_stats(&d, &o) {
                     Ok((m, st)) => {
                         let r = report(&m.points, &m.quads);
-                        let bins: Vec<String> = r.qeas_histogram.iter().map(|b| format!("{:.1}", b.percent)).collect();
+                        let bins: Vec<String> = r
+                            .qeas_histogram
+                            .iter()
+                            .map(|b| format!("{:.1}", b.percent))
+                            .collect();
                         println!(
                             "{name:14} cleanup={cleanup:5} smooth={smooth:5} {:5} quads  bins% [{}]  max {:.3}  irregular {:.2}% ({})  cleanup {:?} smooth {:?} total {:?}",
                             r.elements,
