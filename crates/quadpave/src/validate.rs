@@ -830,6 +830,60 @@ mod tests {
         assert!(batch.contains(&PointLocation::Inside) && batch.contains(&PointLocation::Outside));
     }
 
+    /// Random polygons, some self-intersecting: validate reports a self-intersection exactly
+    /// when an all-pairs check finds one (the grid never misses a pair).
+    #[test]
+    fn self_intersection_matches_all_pairs_check() {
+        let mut state = 12345u64;
+        let mut rnd = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut crossing, mut simple) = (0, 0);
+        for case in 0..300 {
+            let n = 6 + (case % 7) * 9;
+            // Star-shaped (simple) with occasional angular jitter that can fold it over.
+            let jitter = if case % 3 == 0 { 0.0 } else { 0.9 };
+            let pts: Vec<Point> = (0..n)
+                .map(|i| {
+                    let t = std::f64::consts::TAU * (i as f64 + jitter * (rnd() - 0.5) * 2.0)
+                        / n as f64;
+                    let r = 1.0 + 2.0 * rnd();
+                    p(r * t.cos(), r * t.sin())
+                })
+                .collect();
+            let brute = (0..n).any(|i| {
+                (i + 2..n).any(|j| {
+                    if i == 0 && j == n - 1 {
+                        return false; // adjacent through the wrap-around
+                    }
+                    let (a, b, c, d) = (pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]);
+                    segments_intersect(a, b, c, d)
+                }) || folds_back(pts[i], pts[(i + 1) % n], pts[(i + 2) % n])
+            });
+            let d = Domain {
+                name: "r".into(),
+                region: "domain".into(),
+                loops: vec![BoundaryLoop::new(pts, 0)],
+                tags: vec!["outer".into()],
+            };
+            let res = validate(&d);
+            let says_crossing = matches!(&res, Err(Error::InvalidDomain(m)) if m.contains("intersects itself") || m.contains("folds back"));
+            assert_eq!(says_crossing, brute, "case {case}: {res:?}");
+            if brute {
+                crossing += 1;
+            } else {
+                simple += 1;
+            }
+        }
+        assert!(
+            crossing > 30 && simple > 30,
+            "{crossing} crossing, {simple} simple cases"
+        );
+    }
+
     #[test]
     fn large_boundary_is_fast() {
         // 1e6 nodes: outer circle and 99 holes. Loose bound for debug builds on a shared
