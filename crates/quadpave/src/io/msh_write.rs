@@ -701,6 +701,9 @@ mod tests {
         assert!(p.names.contains(&(2, 5, "domain".to_string())));
     }
 
+    /// A boundary edge by its endpoints' bits, with its tag name.
+    type EdgeKey = ((u64, u64), (u64, u64), String);
+
     /// The project's own MSH reader gets back the exact nodes, the quads and, from the
     /// tagged lines, the domain with its tags.
     #[test]
@@ -726,7 +729,7 @@ mod tests {
                 got.sort_by_key(key);
                 assert_eq!(got, want, "{v:?}: boundary nodes kept exactly");
                 // Every edge keeps its tag name.
-                let mut tagged: Vec<((u64, u64), (u64, u64), String)> = d
+                let mut tagged: Vec<EdgeKey> = d
                     .loops
                     .iter()
                     .flat_map(|l| {
@@ -737,7 +740,7 @@ mod tests {
                         })
                     })
                     .collect();
-                let mut want: Vec<((u64, u64), (u64, u64), String)> = m
+                let mut want: Vec<EdgeKey> = m
                     .boundary_edges
                     .iter()
                     .zip(&m.boundary_tags)

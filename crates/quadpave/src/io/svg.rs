@@ -610,8 +610,10 @@ mod tests {
         let m = grid(3, 3);
         let wide = write(&m, &SvgOptions::default());
         assert!(wide.contains("nodes, QEAS mean 0.000"));
-        let mut o = SvgOptions::default();
-        o.width = 300;
+        let o = SvgOptions {
+            width: 300,
+            ..Default::default()
+        };
         let narrow = write(&m, &o);
         elements(&narrow);
         assert!(narrow.contains(">plate: 9 quads, 16 nodes</text>"));
@@ -675,9 +677,11 @@ mod tests {
             "outlines drawn when dense"
         );
         assert!(svg.len() < 40 * m.quads.len(), "{} bytes", svg.len());
-        let mut opts = SvgOptions::default();
-        opts.color_by = ColorBy::None;
-        opts.legend = false;
+        let opts = SvgOptions {
+            color_by: ColorBy::None,
+            legend: false,
+            ..Default::default()
+        };
         let svg = write(&ring(12, 2), &opts);
         let c = elements(&svg);
         assert!(svg.contains(PLAIN_FILL));

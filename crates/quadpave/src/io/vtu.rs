@@ -158,7 +158,8 @@ fn write_cell_data(out: &mut String, mesh: &QuadMesh) {
         .collect();
     let nl = mesh.boundary_edges.len();
     out.push_str("<CellData Scalars=\"qeas\">\n");
-    let measures: [(&str, fn(&crate::quality::QuadQuality) -> f64); 4] = [
+    type Measure = fn(&crate::quality::QuadQuality) -> f64;
+    let measures: [(&str, Measure); 4] = [
         ("qeas", |q| q.qeas),
         ("min_angle", |q| q.min_angle),
         ("max_angle", |q| q.max_angle),
@@ -1154,8 +1155,8 @@ mod tests {
         }
     }
 
-    /// meshio 5.3 output of the same 3×2 grid with a triangle added (see the fixtures'
-    /// README): ASCII, base64 binary, zlib-compressed binary.
+    /// meshio 5.3 output of the same 3×2 grid with a triangle added (made by
+    /// make_meshio_fixtures.py beside them): ASCII, base64 binary, zlib with both header types.
     #[test]
     fn reads_meshio_files() {
         let m = grid(3, 2);

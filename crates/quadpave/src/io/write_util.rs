@@ -178,10 +178,8 @@ pub(crate) mod fixtures {
         points.extend((0..n).map(|k| pt(n - k, 1.0)));
         let nb = 2 * n;
         let mut id = vec![vec![0u32; n]; layers + 1];
-        for k in 0..n {
-            id[layers][k] = k as u32;
-            id[0][k] = (n + (n - k) % n) as u32;
-        }
+        id[layers] = (0..n as u32).collect();
+        id[0] = (0..n).map(|k| (n + (n - k) % n) as u32).collect();
         for (l, row) in id.iter_mut().enumerate().take(layers).skip(1) {
             for (k, v) in row.iter_mut().enumerate() {
                 *v = points.len() as u32;
