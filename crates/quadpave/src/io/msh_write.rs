@@ -8,6 +8,8 @@
 //!   order (domain on the left);
 //! - nodes: node `i` of the mesh is node tag `i + 1`, so the boundary nodes keep their ids
 //!   `1..=n_boundary_nodes`; coordinates are written shortest-round-trip (exact), z = 0;
+//!   in 4.1 a boundary node sits in the block of the curve whose edge starts at it, every
+//!   other node in the surface block;
 //! - elements: first the boundary edges as 2-node lines (type 1), by curve entity, then the
 //!   quads (type 3), counter-clockwise, in mesh order: quad `k` is element
 //!   `boundary_edges.len() + k + 1`.
