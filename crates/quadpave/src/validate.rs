@@ -21,8 +21,8 @@
 //! The cost is `O(n log n)` in the number of boundary nodes (a uniform grid over the edges,
 //! refined where crowded, see [`grid`]); a million nodes take a fraction of a second.
 //!
-//! Helpers others may use: [`locate_point`] / [`is_point_in_loop`] / [`locate_points`] (exact
-//! point-in-polygon, one or many points),
+//! Helpers others may use: [`locate_point`] / [`is_point_in_loop`] / [`locate_points`] /
+//! [`points_inside_loops`] (exact point-in-polygon, one or many points and loops),
 //! [`loop_orientation`] (exact orientation of a simple loop) and [`grid::SegmentGrid`].
 
 pub mod grid;
@@ -111,6 +111,37 @@ pub fn locate_points(queries: &[Point], pts: &[Point]) -> Vec<PointLocation> {
             }
         })
         .collect()
+}
+
+/// Every `(point, loop)` pair, as indices, with the point strictly inside the loop, sorted.
+/// Points are picked per loop by bounding box (through an x-sorted copy), then located in one
+/// batch ([`locate_points`]): cheap even for thousands of points and loops.
+pub fn points_inside_loops(points: &[Point], loops: &[&[Point]]) -> Vec<(usize, usize)> {
+    let mut by_x: Vec<usize> = (0..points.len()).collect();
+    by_x.sort_unstable_by(|&i, &j| points[i].x.total_cmp(&points[j].x));
+    let xs: Vec<f64> = by_x.iter().map(|&i| points[i].x).collect();
+    let mut pairs = Vec::new();
+    for (l, pts) in loops.iter().enumerate() {
+        let b = BBox::of(pts.iter().copied());
+        let lo = xs.partition_point(|&x| x < b.min.x);
+        let hi = xs.partition_point(|&x| x <= b.max.x);
+        let cand: Vec<usize> = by_x[lo..hi]
+            .iter()
+            .copied()
+            .filter(|&k| within_box(b.min, b.max, points[k]))
+            .collect();
+        if cand.is_empty() {
+            continue;
+        }
+        let q: Vec<Point> = cand.iter().map(|&k| points[k]).collect();
+        for (i, loc) in locate_points(&q, pts).into_iter().enumerate() {
+            if loc == PointLocation::Inside {
+                pairs.push((cand[i], l));
+            }
+        }
+    }
+    pairs.sort_unstable();
+    pairs
 }
 
 /// Exact orientation of a *simple* polygon: `1` counter-clockwise, `-1` clockwise, `0` when
@@ -438,36 +469,21 @@ impl Validator<'_> {
                 fmt_point(probes[k])
             )));
         }
-        // Probe points sorted by x, to pick those inside each hole's bounding box quickly.
-        let mut by_x: Vec<usize> = (0..probes.len()).collect();
-        by_x.sort_unstable_by(|&i, &j| probes[i].x.total_cmp(&probes[j].x));
-        let xs: Vec<f64> = by_x.iter().map(|&i| probes[i].x).collect();
-        for (g, other) in loops.iter().enumerate().skip(1) {
-            let b = BBox::of(other.points.iter().copied());
-            let (lo, hi) = (
-                xs.partition_point(|&x| x < b.min.x),
-                xs.partition_point(|&x| x <= b.max.x),
-            );
-            let cand: Vec<usize> = by_x[lo..hi]
-                .iter()
-                .copied()
-                .filter(|&k| k + 1 != g && within_box(b.min, b.max, probes[k]))
-                .collect();
-            if cand.is_empty() {
-                continue;
-            }
-            let q: Vec<Point> = cand.iter().map(|&k| probes[k]).collect();
-            let loc = locate_points(&q, &other.points);
-            if let Some(i) = loc.iter().position(|&l| l == PointLocation::Inside) {
-                let h = cand[i] + 1;
-                return Err(self.err(format!(
-                    "{} lies inside {} (its point 0 at {} is inside); nested holes are \
-                     not a valid domain: remove the inner one or mesh it separately",
-                    loop_name(h),
-                    loop_name(g),
-                    fmt_point(q[i])
-                )));
-            }
+        let holes: Vec<&[Point]> = loops
+            .iter()
+            .skip(1)
+            .map(|lp| lp.points.as_slice())
+            .collect();
+        let nested = points_inside_loops(&probes, &holes);
+        if let Some(&(k, g)) = nested.iter().find(|&&(k, g)| k != g) {
+            let (h, g) = (k + 1, g + 1);
+            return Err(self.err(format!(
+                "{} lies inside {} (its point 0 at {} is inside); nested holes are \
+                 not a valid domain: remove the inner one or mesh it separately",
+                loop_name(h),
+                loop_name(g),
+                fmt_point(probes[k])
+            )));
         }
         Ok(())
     }
@@ -806,6 +822,23 @@ mod tests {
         assert!(is_point_in_loop(p(0.25, 0.75), &cw));
         assert_eq!(loop_orientation(&sq), 1);
         assert_eq!(loop_orientation(&cw), -1);
+    }
+
+    #[test]
+    fn points_inside_many_loops() {
+        let a = square(p(0.0, 0.0), 2.0, 1);
+        let b = square(p(1.0, 1.0), 2.0, 2); // overlaps a
+        let c = square(p(10.0, 0.0), 1.0, 1);
+        let q = [
+            p(0.5, 0.5),
+            p(1.5, 1.5),
+            p(10.5, 0.5),
+            p(2.0, 2.5),
+            p(5.0, 5.0),
+            p(2.0, 0.0),
+        ];
+        let pairs = points_inside_loops(&q, &[&a, &b, &c]);
+        assert_eq!(pairs, vec![(0, 0), (1, 0), (1, 1), (2, 2), (3, 1)]);
     }
 
     #[test]

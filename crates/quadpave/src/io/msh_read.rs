@@ -21,7 +21,7 @@ use std::collections::HashMap;
 
 use crate::geom::{signed_area, Point};
 use crate::io::ReadMesh;
-use crate::validate::is_point_in_loop;
+use crate::validate::{locate_points, PointLocation};
 use crate::{BoundaryLoop, Domain, Error, Result, TagId};
 
 /// Gmsh element types we handle or recognize.
@@ -815,8 +815,11 @@ fn outer_loop(
                 .total_cmp(&signed_area(&pts[j]).abs())
         })
         .unwrap_or(0);
-    for l in (0..loops.len()).filter(|&l| l != outer) {
-        if !is_point_in_loop(pts[l][0], &pts[outer]) {
+    let inner: Vec<usize> = (0..loops.len()).filter(|&l| l != outer).collect();
+    let probes: Vec<Point> = inner.iter().map(|&l| pts[l][0]).collect();
+    let located = locate_points(&probes, &pts[outer]);
+    for (&l, &loc) in inner.iter().zip(&located) {
+        if loc != PointLocation::Inside {
             let line = edges[loops[l].edges[0]].line;
             let p = pts[l][0];
             return Err(err(

@@ -17,8 +17,8 @@
 //! - vertex attributes, vertex markers, regional attributes and area constraints are ignored;
 //!   vertices in a separate `.node` file (vertex count 0) are not supported.
 
-use crate::geom::{BBox, Point};
-use crate::validate::is_point_in_loop;
+use crate::geom::Point;
+use crate::validate::{is_point_in_loop, locate_points, points_inside_loops, PointLocation};
 use crate::{BoundaryLoop, Domain, Error, Result, TagId};
 
 /// One non-empty line: its 1-based number and its tokens (comments removed).
@@ -476,8 +476,11 @@ fn build_domain(
         })
         .unwrap_or(0);
     let first_seg_line = |c: usize| segs[chains[c].segs[0]].line;
-    for c in (0..chains.len()).filter(|&c| c != outer) {
-        if !is_point_in_loop(points[c][0], &points[outer]) {
+    let inner: Vec<usize> = (0..chains.len()).filter(|&c| c != outer).collect();
+    let probes: Vec<Point> = inner.iter().map(|&c| points[c][0]).collect();
+    let located = locate_points(&probes, &points[outer]);
+    for (&c, &loc) in inner.iter().zip(&located) {
+        if loc != PointLocation::Inside {
             return Err(r.err(
                 first_seg_line(c),
                 format!(
@@ -533,35 +536,27 @@ fn check_hole_points(
     holes: &[(Point, usize)],
     base: i64,
 ) -> Result<()> {
-    let boxes: Vec<BBox> = points.iter().map(|p| BBox::of(p.iter().copied())).collect();
-    let inside = |h: Point, c: usize| {
-        let b = &boxes[c];
-        h.x >= b.min.x
-            && h.x <= b.max.x
-            && h.y >= b.min.y
-            && h.y <= b.max.y
-            && is_point_in_loop(h, &points[c])
-    };
+    let inner: Vec<usize> = (0..chains.len()).filter(|&c| c != outer).collect();
+    let inner_pts: Vec<&[Point]> = inner.iter().map(|&c| points[c].as_slice()).collect();
+    let hole_pts: Vec<Point> = holes.iter().map(|h| h.0).collect();
+    let pairs = points_inside_loops(&hole_pts, &inner_pts);
     let mut has_hole = vec![false; chains.len()];
-    for &(h, line) in holes {
-        let mut any = false;
-        for c in (0..chains.len()).filter(|&c| c != outer) {
-            if inside(h, c) {
-                has_hole[c] = true;
-                any = true;
-            }
-        }
-        if !any {
-            let where_ = if inside(h, outer) {
-                "it is inside the meshed region, not inside any inner loop (it would eat the region)"
-            } else {
-                "it is outside the outer boundary"
-            };
-            return Err(r.err(
-                line,
-                format!("hole point ({}, {}) marks no hole: {where_}", h.x, h.y),
-            ));
-        }
+    let mut marks = vec![false; holes.len()];
+    for &(h, k) in &pairs {
+        has_hole[inner[k]] = true;
+        marks[h] = true;
+    }
+    if let Some(h) = marks.iter().position(|&m| !m) {
+        let (p, line) = holes[h];
+        let where_ = if is_point_in_loop(p, &points[outer]) {
+            "it is inside the meshed region, not inside any inner loop (it would eat the region)"
+        } else {
+            "it is outside the outer boundary"
+        };
+        return Err(r.err(
+            line,
+            format!("hole point ({}, {}) marks no hole: {where_}", p.x, p.y),
+        ));
     }
     if let Some(c) = (0..chains.len()).find(|&c| c != outer && !has_hole[c]) {
         return Err(r.err(
