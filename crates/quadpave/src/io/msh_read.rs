@@ -103,22 +103,78 @@ enum Version {
     V41,
 }
 
-/// One element as read: where it is in the file, its physical tag (0 = none) and nodes.
+/// One element as read: where it is in the file, its physical tag (0 = none) and its nodes
+/// (`MshFile::element_nodes[start..start + len]`, as indices into `MshFile::points`).
 struct Element {
     kind: ElementType,
     physical: i64,
-    nodes: Vec<u64>,
+    start: usize,
+    len: u8,
     line: usize,
 }
 
 /// Everything we need from a file.
 struct MshFile {
-    /// Node tag → index into `points`.
-    node_index: HashMap<u64, u32>,
+    node_index: NodeMap,
     points: Vec<Point>,
+    /// The file's tag of each node in `points`.
+    node_tags: Vec<u64>,
     elements: Vec<Element>,
+    element_nodes: Vec<u32>,
     /// (dimension, physical tag) → name.
     physical_names: HashMap<(i64, i64), String>,
+}
+
+impl MshFile {
+    fn nodes(&self, el: &Element) -> &[u32] {
+        &self.element_nodes[el.start..el.start + el.len as usize]
+    }
+}
+
+/// Node tag → index. Gmsh tags are usually dense (1..n): a vector then, a hash map for the
+/// rare far-out tags, so that a million-node file needs no hashing.
+#[derive(Default)]
+struct NodeMap {
+    dense: Vec<u32>,
+    sparse: HashMap<u64, u32>,
+    dense_limit: u64,
+}
+
+impl NodeMap {
+    /// Prepare for about `n` nodes (only before the first insertion: the limit must not move).
+    fn reserve(&mut self, n: usize) {
+        if self.dense.is_empty() && self.sparse.is_empty() {
+            self.dense_limit = 4 * n as u64 + 1024;
+        }
+    }
+
+    /// Insert; false if the tag was already there.
+    fn insert(&mut self, tag: u64, idx: u32) -> bool {
+        if tag < self.dense_limit {
+            let t = tag as usize;
+            if t >= self.dense.len() {
+                self.dense.resize(t + 1, u32::MAX);
+            }
+            let fresh = self.dense[t] == u32::MAX;
+            if fresh {
+                self.dense[t] = idx;
+            }
+            fresh
+        } else {
+            self.sparse.insert(tag, idx).is_none()
+        }
+    }
+
+    fn get(&self, tag: u64) -> Option<u32> {
+        if tag < self.dense_limit {
+            self.dense
+                .get(tag as usize)
+                .copied()
+                .filter(|&i| i != u32::MAX)
+        } else {
+            self.sparse.get(&tag).copied()
+        }
+    }
 }
 
 /// The error for a file that could not be read as text: a binary Gmsh file gets a message
@@ -281,9 +337,11 @@ fn read_file(text: &str, file: &str) -> Result<MshFile> {
     let mut t = Tokens::new(text, file);
     let mut version = None;
     let mut msh = MshFile {
-        node_index: HashMap::new(),
+        node_index: NodeMap::default(),
         points: Vec::new(),
+        node_tags: Vec::new(),
         elements: Vec::new(),
+        element_nodes: Vec::new(),
         physical_names: HashMap::new(),
     };
     // (dimension, entity tag) → physical tags (MSH 4.1).
@@ -449,10 +507,11 @@ fn add_node(
         ));
     }
     let idx = msh.points.len() as u32;
-    if msh.node_index.insert(tag, idx).is_some() {
+    if !msh.node_index.insert(tag, idx) {
         return Err(t.err_at(line, col, format!("node {tag} is defined twice")));
     }
     msh.points.push(p);
+    msh.node_tags.push(tag);
     Ok(())
 }
 
@@ -460,6 +519,7 @@ fn nodes_v22(t: &mut Tokens, msh: &mut MshFile) -> Result<()> {
     let n: usize = t.int("the number of nodes")?;
     msh.points.reserve(n);
     msh.node_index.reserve(n);
+    msh.node_tags.reserve(n);
     for _ in 0..n {
         let tag: u64 = t.int("a node number")?;
         let line = t.line;
@@ -478,6 +538,7 @@ fn nodes_v41(t: &mut Tokens, msh: &mut MshFile) -> Result<()> {
     let _max: u64 = t.int("the maximum node tag")?;
     msh.points.reserve(n);
     msh.node_index.reserve(n);
+    msh.node_tags.reserve(n);
     for _ in 0..blocks {
         let entity_dim: usize = t.int("the entity dimension of a node block")?;
         let _entity: i64 = t.int("the entity tag of a node block")?;
@@ -508,6 +569,30 @@ fn nodes_v41(t: &mut Tokens, msh: &mut MshFile) -> Result<()> {
     t.end_section("Nodes")
 }
 
+/// Read `nn` node tags of an element, resolved to indices; returns where they start.
+fn element_nodes(t: &mut Tokens, msh: &mut MshFile, nn: usize) -> Result<usize> {
+    let start = msh.element_nodes.len();
+    for _ in 0..nn {
+        let (tok, line, col) = t.token("an element node")?;
+        let tag: u64 = tok.parse().map_err(|_| {
+            t.err_at(
+                line,
+                col,
+                format!("expected an element node (an integer), found '{tok}'"),
+            )
+        })?;
+        let idx = msh.node_index.get(tag).ok_or_else(|| {
+            t.err_at(
+                line,
+                col,
+                format!("element uses node {tag}, which is not in $Nodes"),
+            )
+        })?;
+        msh.element_nodes.push(idx);
+    }
+    Ok(start)
+}
+
 fn elements_v22(t: &mut Tokens, msh: &mut MshFile) -> Result<()> {
     let n: usize = t.int("the number of elements")?;
     msh.elements.reserve(n);
@@ -532,14 +617,12 @@ fn elements_v22(t: &mut Tokens, msh: &mut MshFile) -> Result<()> {
         }
         let nn = ElementType::node_count(code)
             .ok_or_else(|| t.err_at(cl, cc, format!("unknown element type {code}")))?;
-        let mut nodes = Vec::with_capacity(nn);
-        for _ in 0..nn {
-            nodes.push(t.int::<u64>("an element node")?);
-        }
+        let start = element_nodes(t, msh, nn)?;
         msh.elements.push(Element {
             kind: ElementType::from_code(code),
             physical,
-            nodes,
+            start,
+            len: nn as u8,
             line,
         });
     }
@@ -577,14 +660,12 @@ fn elements_v41(
         for _ in 0..count {
             let _id: u64 = t.int("an element tag")?;
             let line = t.line;
-            let mut nodes = Vec::with_capacity(nn);
-            for _ in 0..nn {
-                nodes.push(t.int::<u64>("an element node")?);
-            }
+            let start = element_nodes(t, msh, nn)?;
             msh.elements.push(Element {
                 kind: ElementType::from_code(code),
                 physical,
-                nodes,
+                start,
+                len: nn as u8,
                 line,
             });
         }
@@ -661,20 +742,6 @@ struct Chain {
     edges: Vec<usize>,
 }
 
-fn node_of(
-    msh: &MshFile,
-    tag: u64,
-    line: usize,
-    err: &impl Fn(usize, String) -> Error,
-) -> Result<u32> {
-    msh.node_index.get(&tag).copied().ok_or_else(|| {
-        err(
-            line,
-            format!("element uses node {tag}, which is not in $Nodes"),
-        )
-    })
-}
-
 /// The distinct line elements as edges (an edge listed twice keeps its first physical tag).
 fn boundary_edges(msh: &MshFile, err: &impl Fn(usize, String) -> Error) -> Result<Vec<Edge>> {
     let mut edges = Vec::new();
@@ -682,12 +749,14 @@ fn boundary_edges(msh: &MshFile, err: &impl Fn(usize, String) -> Error) -> Resul
     for el in &msh.elements {
         match el.kind {
             ElementType::Line2 => {
-                let a = node_of(msh, el.nodes[0], el.line, err)?;
-                let b = node_of(msh, el.nodes[1], el.line, err)?;
+                let (a, b) = (msh.nodes(el)[0], msh.nodes(el)[1]);
                 if a == b {
                     return Err(err(
                         el.line,
-                        format!("line element joins node {} to itself", el.nodes[0]),
+                        format!(
+                            "line element joins node {} to itself",
+                            msh.node_tags[a as usize]
+                        ),
                     ));
                 }
                 if seen.insert((a.min(b), a.max(b)), edges.len()).is_none() {
@@ -728,8 +797,7 @@ fn chain_edges(
     edges: &[Edge],
     err: &impl Fn(usize, String) -> Error,
 ) -> Result<Vec<Chain>> {
-    let tag_of: HashMap<u32, u64> = msh.node_index.iter().map(|(&t, &i)| (i, t)).collect();
-    let tag = |n: u32| tag_of.get(&n).copied().unwrap_or(0);
+    let tag = |n: u32| msh.node_tags[n as usize];
     let mut incident: HashMap<u32, Vec<usize>> = HashMap::new();
     for (e, edge) in edges.iter().enumerate() {
         incident.entry(edge.a).or_default().push(e);
@@ -861,11 +929,8 @@ pub fn read_quads(text: &str, file: &str) -> Result<ReadMesh> {
     for el in &msh.elements {
         match el.kind {
             ElementType::Quad4 => {
-                let mut q = [0u32; 4];
-                for (k, &tag) in el.nodes.iter().enumerate() {
-                    q[k] = node_of(&msh, tag, el.line, &err)?;
-                }
-                quads_old.push(q);
+                let n = msh.nodes(el);
+                quads_old.push([n[0], n[1], n[2], n[3]]);
             }
             ElementType::Triangle3 => other += 1,
             ElementType::Other(code) if ElementType::dim(code) == Some(2) => other += 1,
