@@ -56,6 +56,9 @@ pub struct LoopInfo {
     /// start, of its boundary edges): the "average size of all elements in each boundary".
     pub size_sum: f64,
     pub size_count: usize,
+    /// Cached sign of the loop's area (0: not known); paving steps keep it, splits and
+    /// merges reset it.
+    pub orient: std::cell::Cell<i8>,
 }
 
 impl LoopInfo {
@@ -136,6 +139,7 @@ impl Front {
                 alive: true,
                 size_sum: sum,
                 size_count: m,
+                orient: std::cell::Cell::new(0),
             });
             if m % 2 == 1 {
                 front.odd.insert(lp);
@@ -375,7 +379,9 @@ impl Front {
             alive: true,
             size_sum: size.avg_size(),
             size_count: 1,
+            orient: std::cell::Cell::new(0),
         });
+        self.loops[lp.idx()].orient.set(0);
         let got = self.claim_loop(small, nl);
         debug_assert_eq!(got, small_len, "split sizes miscounted");
         self.loops[lp.idx()].head = big;
@@ -409,6 +415,7 @@ impl Front {
         b.size_sum += s.size_sum;
         b.size_count += s.size_count;
         b.head = start;
+        b.orient.set(0);
         self.set_loop_len(big, new_total);
         self.loops[small.idx()].alive = false;
         self.set_loop_len(small, 0);
@@ -443,14 +450,16 @@ impl Front {
         if self.odd.iter().all(|&o| o == lp) {
             return Some(0);
         }
-        let a = crate::geom::signed_area(part);
-        let b = self.loop_area(mesh, lp) - removed_area - a;
-        if a <= 0.0 || b <= 0.0 {
+        // A clockwise part is a hole of the other part's face: any parity will do. (When
+        // instead the other part is a hole of this one, the test below may refuse a split
+        // that was fine; it never accepts a bad one.)
+        let _ = removed_area;
+        if crate::geom::signed_area(part) <= 0.0 {
             return None;
         }
         let mut count = 0;
         for &o in &self.odd {
-            if o == lp || self.loop_area(mesh, o) >= 0.0 {
+            if o == lp || self.loop_sign(mesh, o) >= 0 {
                 continue;
             }
             let p = mesh.pos(self.node(self.loops[o.idx()].head));
@@ -459,6 +468,19 @@ impl Front {
             }
         }
         Some(count)
+    }
+
+    /// Sign of a loop's area (cached).
+    pub fn loop_sign(&self, mesh: &Mesh, lp: LoopId) -> i8 {
+        let c = &self.loops[lp.idx()].orient;
+        if c.get() == 0 {
+            let a = self.loop_area(mesh, lp);
+            c.set(if a > 0.0 { 1 } else if a < 0.0 { -1 } else { 2 });
+        }
+        match c.get() {
+            2 => 0,
+            v => v,
+        }
     }
 
     /// Positions of the entries from `a` forward to `b` inclusive.
