@@ -47,13 +47,19 @@ def quadpave_bin() -> Path:
     return ROOT / "target" / "debug" / "quadpave"
 
 
+# A mesher that loops must fail the test quickly, not hang the suite: `mesh` runs get a
+# time-out (exit code 3), and every run a hard limit.
+MESH_TIMEOUT_S = 120
+
+
 def run(binary: Path, *args: str | Path) -> subprocess.CompletedProcess:
+    extra = ["--timeout", str(MESH_TIMEOUT_S)] if args and args[0] == "mesh" else []
     return subprocess.run(
-        [str(binary), *map(str, args)],
+        [str(binary), *map(str, args), *extra],
         capture_output=True,
         text=True,
         stdin=subprocess.DEVNULL,
-        timeout=600,
+        timeout=MESH_TIMEOUT_S + 60,
     )
 
 

@@ -13,11 +13,15 @@ fn domain(name: &str) -> PathBuf {
     domains_dir().join(format!("{name}.json"))
 }
 
+/// Run the binary. `mesh` runs get a time-out so that a mesher that loops fails the test
+/// (exit code 3) instead of hanging the suite.
 fn run(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .output()
-        .expect("the quadpave binary runs")
+    let mut cmd = Command::new(BIN);
+    cmd.args(args);
+    if args.first() == Some(&"mesh") && !args.contains(&"--timeout") {
+        cmd.args(["--timeout", "120"]);
+    }
+    cmd.output().expect("the quadpave binary runs")
 }
 
 fn stdout(o: &Output) -> String {
@@ -365,7 +369,14 @@ fn ctrl_c_cancels_cleanly_and_writes_nothing() {
     let dir = scratch("ctrlc");
     let out = dir.join("big.msh");
     let child = Command::new(BIN)
-        .args(["mesh", s(&domain("scale_1e6")), "-o", s(&out)])
+        .args([
+            "mesh",
+            s(&domain("scale_1e6")),
+            "-o",
+            s(&out),
+            "--timeout",
+            "120",
+        ])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
