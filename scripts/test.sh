@@ -180,6 +180,7 @@ EOF
         # "No tests collected": a failure only if there are test files to collect.
         if compgen -G "tests/python/test_*.py" >/dev/null; then
             problem "pytest collected no tests although tests/python has test files"
+            failed=$((failed + 1))
         else
             echo "no Python tests yet"
         fi
@@ -190,12 +191,14 @@ EOF
 }
 
 if setup_venv; then
-    install_python_package || problem "building/installing the Python package"
+    # A failed build step counts as a failed test, so the closing line agrees with the exit code.
+    install_python_package || { problem "building/installing the Python package"; failed=$((failed + 1)); }
     t_rust=$SECONDS
     run_cargo_tests
     echo "(cargo test took $((SECONDS - t_rust)) s)"
     # Make sure the CLI binary exists for the Python CLI tests even if a test target failed.
-    cargo build -q -p quadpave-cli "${CARGO_PROFILE_FLAGS[@]}" || problem "building the quadpave CLI"
+    cargo build -q -p quadpave-cli "${CARGO_PROFILE_FLAGS[@]}" ||
+        { problem "building the quadpave CLI"; failed=$((failed + 1)); }
     t_py=$SECONDS
     run_pytest
     echo "(pytest took $((SECONDS - t_py)) s)"
