@@ -204,8 +204,9 @@ pub fn explain_read_error(path: &std::path::Path, e: std::io::Error) -> Error {
     Error::io(path, e)
 }
 
-const BINARY_MSH: &str = "binary .msh files are not supported: save the mesh as ASCII (gmsh \
-     option Mesh.Binary = 0, or File > Export with 'Save all' unchecked and ASCII format)";
+const BINARY_MSH: &str = "binary .msh files are not supported: save the mesh as ASCII (Gmsh \
+     option Mesh.Binary = 0, e.g. `gmsh -1 file.geo -setnumber Mesh.Binary 0`, or uncheck \
+     'Binary' in the File > Export options)";
 
 // ---------------------------------------------------------------------------------------
 // Tokens with positions.
