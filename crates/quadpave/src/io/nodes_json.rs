@@ -10,8 +10,8 @@
 //! }
 //! ```
 //!
-//! Loop 0 is the outer boundary, the others are holes; the last point joins the first (do not
-//! repeat it). Orientation is fixed as needed (outer counter-clockwise, holes clockwise), with
+//! Loop 0 is the outer boundary, the others are holes; the last point joins the first (a
+//! repeated first point at the end, as in GeoJSON, is accepted and dropped). Orientation is fixed as needed (outer counter-clockwise, holes clockwise), with
 //! each tag staying on its geometric edge. Coordinates are kept bit for bit.
 //!
 //! `tags` is optional; entry `k` tags loop `k` and is either one name for the whole loop or a
@@ -86,7 +86,13 @@ pub fn parse(text: &str, file: &str) -> Result<Domain> {
         loops: Vec::with_capacity(parsed.loops.len()),
         tags: Vec::new(),
     };
-    for (l, pts) in parsed.loops.into_iter().enumerate() {
+    for (l, mut pts) in parsed.loops.into_iter().enumerate() {
+        // Closed-polyline convention (GeoJSON and others): the first point repeated at the end.
+        if pts.len() > 3
+            && pts.first().map(|p| p.map(f64::to_bits)) == pts.last().map(|p| p.map(f64::to_bits))
+        {
+            pts.pop();
+        }
         let n = pts.len();
         let edge_tags = loop_tags(&mut domain, parsed.tags.get(l), l, n)
             .map_err(|m| parse_error(text, file, &[Seg::key("tags"), Seg::Index(l)], m))?;
@@ -407,6 +413,24 @@ mod tests {
             "unused default tag listed: {:?}",
             d.tags
         );
+    }
+
+    #[test]
+    fn repeated_closing_point_is_dropped() {
+        let d = parse(
+            r#"{"loops": [[[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]]]}"#,
+            "c.json",
+        )
+        .unwrap();
+        assert_eq!(d.loops[0].len(), 4);
+        crate::validate::validate(&d).unwrap();
+        // Not the same point (bit for bit): kept, and validation reports it.
+        let d = parse(
+            r#"{"loops": [[[0, 0], [1, 0], [1, 1], [0, 1], [0, 1e-300]]]}"#,
+            "c.json",
+        )
+        .unwrap();
+        assert_eq!(d.loops[0].len(), 5);
     }
 
     #[test]
