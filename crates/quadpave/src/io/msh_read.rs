@@ -141,10 +141,12 @@ struct NodeMap {
 }
 
 impl NodeMap {
-    /// Prepare for about `n` nodes (only before the first insertion: the limit must not move).
-    fn reserve(&mut self, n: usize) {
+    /// Prepare for about `n` nodes (only before the first insertion: the limit must not
+    /// move). `n` comes from the file: it is clamped by the text length so that a bogus count
+    /// cannot make us allocate more than a few times the file size.
+    fn reserve(&mut self, n: usize, text_len: usize) {
         if self.dense.is_empty() && self.sparse.is_empty() {
-            self.dense_limit = 4 * n as u64 + 1024;
+            self.dense_limit = (n.min(text_len / 4) as u64).saturating_mul(2) + 1024;
         }
     }
 
@@ -242,6 +244,12 @@ impl<'a> Tokens<'a> {
     /// An error at the current position.
     fn err(&self, message: String) -> Error {
         self.err_at(self.line, self.pos - self.line_start + 1, message)
+    }
+
+    /// `n` (a count read from the file) bounded by what the rest of the text can hold, for
+    /// reserving memory: a bogus count must give an error, not an allocation failure.
+    fn cap(&self, n: usize) -> usize {
+        n.min((self.text.len() - self.pos) / 2 + 1)
     }
 
     /// The next whitespace-separated token with its line and column, or None at the end.
@@ -474,7 +482,7 @@ fn read_entities(t: &mut Tokens) -> Result<HashMap<(i32, i64), Vec<i64>>> {
                 t.real("an entity coordinate")?;
             }
             let n_phys: usize = t.int("the number of physical tags")?;
-            let mut phys = Vec::with_capacity(n_phys);
+            let mut phys = Vec::with_capacity(t.cap(n_phys));
             for _ in 0..n_phys {
                 phys.push(t.int::<i64>("a physical tag")?);
             }
@@ -518,9 +526,10 @@ fn add_node(
 
 fn nodes_v22(t: &mut Tokens, msh: &mut MshFile) -> Result<()> {
     let n: usize = t.int("the number of nodes")?;
-    msh.points.reserve(n);
-    msh.node_index.reserve(n);
-    msh.node_tags.reserve(n);
+    msh.node_index.reserve(n, t.text.len());
+    let n_cap = t.cap(n);
+    msh.points.reserve(n_cap);
+    msh.node_tags.reserve(n_cap);
     for _ in 0..n {
         let tag: u64 = t.int("a node number")?;
         let line = t.line;
@@ -537,15 +546,16 @@ fn nodes_v41(t: &mut Tokens, msh: &mut MshFile) -> Result<()> {
     let n: usize = t.int("the number of nodes")?;
     let _min: u64 = t.int("the minimum node tag")?;
     let _max: u64 = t.int("the maximum node tag")?;
-    msh.points.reserve(n);
-    msh.node_index.reserve(n);
-    msh.node_tags.reserve(n);
+    msh.node_index.reserve(n, t.text.len());
+    let n_cap = t.cap(n);
+    msh.points.reserve(n_cap);
+    msh.node_tags.reserve(n_cap);
     for _ in 0..blocks {
         let entity_dim: usize = t.int("the entity dimension of a node block")?;
         let _entity: i64 = t.int("the entity tag of a node block")?;
         let parametric: u8 = t.int("the parametric flag of a node block")?;
         let count: usize = t.int("the number of nodes in the block")?;
-        let mut tags = Vec::with_capacity(count);
+        let mut tags = Vec::with_capacity(t.cap(count));
         for _ in 0..count {
             tags.push(t.int::<u64>("a node tag")?);
         }
@@ -596,7 +606,7 @@ fn element_nodes(t: &mut Tokens, msh: &mut MshFile, nn: usize) -> Result<usize> 
 
 fn elements_v22(t: &mut Tokens, msh: &mut MshFile) -> Result<()> {
     let n: usize = t.int("the number of elements")?;
-    msh.elements.reserve(n);
+    msh.elements.reserve(t.cap(n));
     for _ in 0..n {
         let _id: u64 = t.int("an element number")?;
         let line = t.line;
@@ -639,7 +649,7 @@ fn elements_v41(
     let n: usize = t.int("the number of elements")?;
     let _min: u64 = t.int("the minimum element tag")?;
     let _max: u64 = t.int("the maximum element tag")?;
-    msh.elements.reserve(n);
+    msh.elements.reserve(t.cap(n));
     for _ in 0..blocks {
         let dim: i32 = t.int("the entity dimension of an element block")?;
         let entity: i64 = t.int("the entity tag of an element block")?;
@@ -1286,6 +1296,45 @@ mod tests {
             "{msg}"
         );
         assert!(msg.contains("gmsh_binary_v41.msh:2"), "{msg}");
+    }
+
+    /// Truncated and corrupted files give errors, never panics (nor huge allocations).
+    #[test]
+    fn corrupted_files_never_panic() {
+        let mut state = 99u64;
+        let mut rnd = |n: usize| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 33) as usize) % n
+        };
+        let junk = [b'0', b'7', b'-', b' ', b'\n', b'$', b'"', b'x', b'9', b'.'];
+        for name in [
+            "gmsh_boundary_v22.msh",
+            "gmsh_boundary_v41.msh",
+            "gmsh_mixed_v41.msh",
+        ] {
+            let text = fixture(name);
+            for k in (0..text.len()).step_by(37) {
+                let _ = read_boundary(&text[..k], name);
+                let _ = read_quads(&text[..k], name);
+            }
+            for _ in 0..300 {
+                let mut bytes = text.clone().into_bytes();
+                for _ in 0..3 {
+                    let i = rnd(bytes.len());
+                    bytes[i] = junk[rnd(junk.len())];
+                }
+                let t = String::from_utf8(bytes).unwrap();
+                let _ = read_boundary(&t, name);
+                let _ = read_quads(&t, name);
+            }
+        }
+        // Absurd counts.
+        let huge = HAND_V22.replace("$Nodes\n5\n", "$Nodes\n999999999999999\n");
+        assert!(read_boundary(&huge, "h").is_err());
+        let far = HAND_V22.replace("10 0 0 0\n", "99999999999 0 0 0\n");
+        assert!(read_boundary(&far, "h").is_err()); // node 10 is now missing
     }
 
     #[test]

@@ -521,6 +521,34 @@ mod tests {
         assert!(n_files >= 11);
     }
 
+    /// Truncated and corrupted files give errors, never panics.
+    #[test]
+    fn corrupted_files_never_panic() {
+        let mut state = 17u64;
+        let mut rnd = |n: usize| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 33) as usize) % n
+        };
+        let junk = [
+            b'0', b'[', b']', b',', b' ', b'\n', b'"', b'\\', b'e', b'-', b'{', b'}',
+        ];
+        let text = r#"{"name": "a\"b", "loops": [[[0, 0], [1, 0], [1, 1], [0, 1]], [[0.2, 0.2], [0.2, 0.4], [0.4, 0.2]]],
+                       "tags": [["a", "b", "c", "d"], "h"]}"#;
+        for k in 0..text.len() {
+            let _ = parse(&text[..k], "t.json");
+        }
+        for _ in 0..3000 {
+            let mut bytes = text.as_bytes().to_vec();
+            for _ in 0..2 {
+                let i = rnd(bytes.len());
+                bytes[i] = junk[rnd(junk.len())];
+            }
+            let _ = parse(&String::from_utf8(bytes).unwrap(), "t.json");
+        }
+    }
+
     #[test]
     fn path_scanner() {
         let t = r#"{"a": 1, "loops": [[[0, 1], [2, "x"]]]}"#;

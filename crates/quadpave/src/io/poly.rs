@@ -107,6 +107,12 @@ impl<'a> Reader<'a> {
         Ok(())
     }
 
+    /// A count from the file bounded by the lines left, for reserving memory (a bogus
+    /// count must give an error, not an allocation failure).
+    fn cap(&self, n: usize) -> usize {
+        n.min(self.lines.len() - self.pos + 1)
+    }
+
     /// The line last moved to.
     fn cur(&self) -> &Line<'a> {
         &self.lines[self.pos - 1]
@@ -167,7 +173,7 @@ impl<'a> Reader<'a> {
                     .into(),
             ));
         }
-        let mut verts = Vec::with_capacity(n);
+        let mut verts = Vec::with_capacity(self.cap(n));
         let mut base = 0;
         for i in 0..n {
             self.advance(&format!("vertex {} of {n}", i + 1))?;
@@ -210,7 +216,7 @@ impl<'a> Reader<'a> {
         } else {
             false
         };
-        let mut segs = Vec::with_capacity(n);
+        let mut segs = Vec::with_capacity(self.cap(n));
         for i in 0..n {
             self.advance(&format!("segment {} of {n}", i + 1))?;
             let l = self.cur();
@@ -259,7 +265,7 @@ impl<'a> Reader<'a> {
         self.advance("the hole count")?;
         let h = self.cur();
         let n = self.count(h, 0, "the number of holes")?;
-        let mut holes = Vec::with_capacity(n);
+        let mut holes = Vec::with_capacity(self.cap(n));
         for i in 0..n {
             self.advance(&format!("hole {} of {n}", i + 1))?;
             let l = self.cur();
@@ -725,6 +731,32 @@ mod tests {
         let text = "6 2 0 0\n1 0 0\n2 1 0\n3 0 1\n4 5 5\n5 7 5\n6 5 7\n6 0\n1 1 2\n2 2 3\n3 3 1\n4 4 5\n5 5 6\n6 6 4\n1\n1 5.5 5.5\n";
         let (_, msg) = parse_err(text);
         assert!(msg.contains("is not inside the outer boundary"), "{msg}");
+    }
+
+    /// Truncated and corrupted files give errors, never panics.
+    #[test]
+    fn corrupted_files_never_panic() {
+        let mut state = 5u64;
+        let mut rnd = |n: usize| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 33) as usize) % n
+        };
+        let junk = [b'0', b'1', b'3', b'-', b' ', b'\n', b'#', b'x', b'9', b'.'];
+        let text = fixture("plate_hole.poly");
+        for k in 0..text.len() {
+            let _ = parse(&text[..k], "t.poly");
+        }
+        for _ in 0..2000 {
+            let mut bytes = text.clone().into_bytes();
+            for _ in 0..2 {
+                let i = rnd(bytes.len());
+                bytes[i] = junk[rnd(junk.len())];
+            }
+            let _ = parse(&String::from_utf8(bytes).unwrap(), "t.poly");
+        }
+        assert!(parse("99999999999999 2 0 0\n1 0 0\n", "t").is_err());
     }
 
     #[test]
