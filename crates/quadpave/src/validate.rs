@@ -6,7 +6,7 @@
 //! coordinates. In order:
 //!
 //! 1. there is a loop; tags are consistent (one per edge, each a known tag);
-//! 2. coordinates are finite;
+//! 2. coordinates are finite (and below [`MAX_COORDINATE`] in magnitude);
 //! 3. every loop has at least 3 nodes;
 //! 4. no zero-length edge (the same point twice in a row);
 //! 5. no point appears twice anywhere;
@@ -179,6 +179,10 @@ pub fn validate(domain: &Domain) -> Result<()> {
     v.check_even_count()
 }
 
+/// Largest coordinate magnitude accepted: products of coordinate differences in the
+/// orientation predicate must stay far from overflow.
+pub const MAX_COORDINATE: f64 = 1e100;
+
 struct Validator<'a> {
     domain: &'a Domain,
 }
@@ -258,6 +262,15 @@ impl Validator<'_> {
             if let Some(i) = lp.points.iter().position(|p| !p.is_finite()) {
                 return Err(self.err(format!(
                     "{} point {i} has a non-finite coordinate {}",
+                    loop_name(l),
+                    fmt_point(lp.points[i])
+                )));
+            }
+            let too_big = |v: f64| v.abs() > MAX_COORDINATE;
+            if let Some(i) = lp.points.iter().position(|p| too_big(p.x) || too_big(p.y)) {
+                return Err(self.err(format!(
+                    "{} point {i} at {} has a coordinate beyond ±{MAX_COORDINATE:e}, where the \
+                     exact geometric predicates overflow; rescale the model",
                     loop_name(l),
                     fmt_point(lp.points[i])
                 )));
@@ -578,6 +591,13 @@ mod tests {
         pts[3] = p(f64::NAN, 0.5);
         let msg = message(&domain(vec![pts]));
         assert_mentions(&msg, &["'t'", "loop 0", "point 3", "non-finite", "NaN"]);
+        let mut pts = square(p(0.0, 0.0), 1.0, 2);
+        pts[5].y = -1e200;
+        let msg = message(&domain(vec![pts]));
+        assert_mentions(
+            &msg,
+            &["loop 0 (outer loop) point", "beyond ±1e100", "rescale"],
+        );
     }
 
     #[test]
