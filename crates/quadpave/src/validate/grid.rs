@@ -89,7 +89,7 @@ impl SegmentGrid {
         } else {
             extent / target_cells as f64
         };
-        if !(cell > 0.0) || !cell.is_finite() {
+        if cell.is_nan() || cell <= 0.0 || !cell.is_finite() {
             cell = 1.0;
         }
         cell = cell
