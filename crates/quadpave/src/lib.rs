@@ -46,6 +46,7 @@ pub mod quality;
 pub mod seam;
 pub mod size;
 pub mod smooth;
+pub mod testing;
 pub mod trace;
 pub mod validate;
 
