@@ -25,8 +25,9 @@ use crate::mesh::{Mesh, NodeId};
 const MAX_RING: usize = 24;
 /// Comparison slack for badness values.
 const EPS: f64 = 1e-12;
-/// Badness below which a corner is left alone by the angle optimization (QEAS 0.05).
-const PERFECT: f64 = 0.006_155_829_702_134_9; // sin²(4.5°)
+/// Nodes whose corners are all below this badness are left alone by the angle optimization
+/// (QEAS 0.08: they are in Table 1's best bin already).
+const PERFECT: f64 = 0.015_708_419_435_684_5; // sin²(7.2°)
 
 /// Which average the Laplacian step moves a node to.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -361,7 +362,7 @@ fn laplace_step(
 /// node that minimises its [`Score`]; starts by trying the Laplacian target. `None` when no
 /// strictly better position was found.
 fn optimize_node(ring: &Ring, p: Point, kind: LaplaceKind, iterations: usize) -> Option<Point> {
-    search(ring, p, kind, iterations, |a, b| a.better_than(b))
+    search(ring, p, kind, iterations, 0.25, |a, b| a.better_than(b))
 }
 
 /// Pattern search minimising the ring's angle objective ([`Score::sum1`]), keeping the worst
@@ -378,7 +379,8 @@ fn optimize_node_sum(
         return None;
     }
     let cap = cap.max(start.worst);
-    search(ring, p, kind, iterations, move |a, b| {
+    // The node is near its optimum after the Laplacian sweeps: start with small steps.
+    search(ring, p, kind, iterations, 0.08, move |a, b| {
         if a.invalid != b.invalid {
             return a.invalid < b.invalid;
         }
@@ -391,6 +393,7 @@ fn search(
     p: Point,
     kind: LaplaceKind,
     iterations: usize,
+    first_step: f64,
     better: impl Fn(&Score, &Score) -> bool,
 ) -> Option<Point> {
     if ring.len < 2 {
@@ -406,7 +409,7 @@ fn search(
             x = target;
         }
     }
-    let h0 = 0.25 * ring.mean_edge(p);
+    let h0 = first_step * ring.mean_edge(p);
     if !(h0 > 0.0) {
         return (x != p).then_some(x);
     }
