@@ -17,7 +17,7 @@
 use crate::classify::{EndState, NodeClass};
 use crate::front::{EntryId, Front};
 use crate::geom::{interior_angle, orient, Point};
-use crate::intersect::{entries_near, front_node_inside, segment_hits_front};
+use crate::intersect::{edges_near, front_node_inside, segment_hits_front};
 use crate::mesh::{Mesh, NodeId};
 use crate::quality::quad_quality;
 use crate::size;
@@ -237,16 +237,18 @@ fn evaluate(front: &mut Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner
         return None;
     }
     let mut score = q.qeas;
-    // A new node crowding the front makes slivers later: prefer joining the front there.
+    // A new node crowding another part of the front makes slivers later: prefer joining
+    // the front there (the far candidates) when the gap is under a third of the size.
     for (corner, p) in [(left, pl), (right, pr)] {
         if let Corner::New(_) = corner {
             let mut near = Vec::new();
-            entries_near(front, mesh, p, 0.5 * h, &mut near);
-            if near.iter().any(|&x| {
-                let n = front.node(x);
-                n != ni && n != nj && Some(n) != nl && Some(n) != nr
+            edges_near(front, mesh, p, 0.35 * h, &mut near);
+            if near.iter().any(|&(x, _)| {
+                let (u, v) = (front.node(x), front.node(front.next(x)));
+                let ours = |n: NodeId| n == ni || n == nj || Some(n) == nl || Some(n) == nr;
+                !ours(u) && !ours(v)
             }) {
-                score += 0.5;
+                score += 0.6;
             }
         }
     }
@@ -330,9 +332,18 @@ pub fn best_candidate(front: &mut Front, mesh: &Mesh, e: EntryId, params: &GenPa
     let skip = [front.node(ei), front.node(ej), front.node(c.pi), front.node(c.nj)];
     let mut far_l = Vec::new();
     let mut far_r = Vec::new();
+    let mut near_edges = Vec::new();
     for (p, list) in [(new_l, &mut far_l), (new_r, &mut far_r)] {
-        entries_near(front, mesh, p, 0.9 * h, &mut near);
-        near.retain(|&x| !skip.contains(&front.node(x)));
+        // Far corners: the ends of front edges passing near the projected node.
+        edges_near(front, mesh, p, 0.9 * h, &mut near_edges);
+        near.clear();
+        for &(x, _) in &near_edges {
+            for y in [x, front.next(x)] {
+                if !skip.contains(&front.node(y)) && !near.contains(&y) {
+                    near.push(y);
+                }
+            }
+        }
         near.sort_by(|&a, &b| {
             let da = mesh.pos(front.node(a)).dist(p);
             let db = mesh.pos(front.node(b)).dist(p);

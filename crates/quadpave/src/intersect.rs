@@ -197,3 +197,31 @@ pub fn entries_near(front: &mut Front, mesh: &Mesh, p: Point, r: f64, out: &mut 
         }
     });
 }
+
+/// Distance from `p` to the segment `a-b`.
+#[inline]
+pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
+    let d = b - a;
+    let len2 = d.dot(d);
+    if len2 == 0.0 {
+        return p.dist(a);
+    }
+    let t = ((p - a).dot(d) / len2).clamp(0.0, 1.0);
+    p.dist(a + d * t)
+}
+
+/// Front edges passing within `r` of `p`, as `(entry, distance)` (unordered).
+pub fn edges_near(front: &mut Front, mesh: &Mesh, p: Point, r: f64, out: &mut Vec<(EntryId, f64)>) {
+    out.clear();
+    let lo = Point::new(p.x - r, p.y - r);
+    let hi = Point::new(p.x + r, p.y + r);
+    let n = front.entry_slots();
+    let (grid, entries) = front.grid_and_view();
+    grid.for_each_in_box(lo, hi, n, |e| {
+        let (u, v) = entries.edge_nodes(e);
+        let d = point_segment_distance(p, mesh.pos(u), mesh.pos(v));
+        if d <= r {
+            out.push((e, d));
+        }
+    });
+}

@@ -61,6 +61,10 @@ pub fn try_seam(front: &mut Front, mesh: &mut Mesh, x: EntryId) -> Option<Vec<En
         return None;
     }
     let (pa, pb, px) = (mesh.pos(na), mesh.pos(nb), mesh.pos(nx));
+    // The sliver being sewn shut must be empty of other front parts.
+    if crate::intersect::front_node_inside(front, mesh, &[px, pb, pa], &[Some(nx), Some(nb), Some(na)]) {
+        return None;
+    }
     let (la, lb) = (pa.dist(px), pb.dist(px));
     // Which node survives and where it goes.
     let (keep, drop, to) = if mesh.is_fixed(na) {

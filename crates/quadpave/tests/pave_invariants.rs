@@ -24,10 +24,7 @@ fn front_stays_valid_on_complex() {
     pave_checked("complex");
 }
 
-// Known failure: on the large-transition domain the fronts from the 0.08 and 1.0 spacings
-// collapse into thin slivers that neither an element nor a chord closes (see the issue note).
 #[test]
-#[ignore = "transition: paving gets stuck in thin slivers (open problem)"]
 fn front_stays_valid_on_transition() {
     pave_checked("transition");
 }
