@@ -184,6 +184,56 @@ pub fn domain_to_json(d: &Domain, description: &str) -> String {
     v.to_string()
 }
 
+/// A failure message with its numbers, coordinates and quoted names blanked out, so that
+/// failures of the same kind group together (`paving of '#' left a loop of # edges ...`).
+pub fn error_signature(message: &str) -> String {
+    let mut out = String::with_capacity(message.len());
+    let mut chars = message.chars().peekable();
+    let mut in_quote = false;
+    while let Some(c) = chars.next() {
+        if in_quote {
+            if c == '\'' {
+                in_quote = false;
+                out.push_str("#'");
+            }
+            continue;
+        }
+        match c {
+            '\'' => {
+                in_quote = true;
+                out.push('\'');
+            }
+            c if c.is_ascii_digit()
+                || (c == '-' && chars.peek().is_some_and(|d| d.is_ascii_digit())) =>
+            {
+                while chars
+                    .peek()
+                    .is_some_and(|d| d.is_ascii_alphanumeric() || matches!(d, '.' | '-' | '+'))
+                {
+                    chars.next();
+                }
+                out.push('#');
+            }
+            c => out.push(c),
+        }
+    }
+    // Lists of numbers ("#:(#, #) #:(#, #)") collapse to one.
+    let mut collapsed = out;
+    for pat in ["#:(#, #)", "(#, #)"] {
+        for sep in [" ", ", "] {
+            let twice = format!("{pat}{sep}{pat}");
+            while collapsed.contains(&twice) {
+                collapsed = collapsed.replace(&twice, pat);
+            }
+        }
+    }
+    // Cut at 160 characters (on a char boundary).
+    match collapsed.char_indices().nth(160) {
+        Some((i, _)) => format!("{}...", &collapsed[..i]),
+        None => collapsed,
+    }
+}
+
 /// A closed polygon of corners with the wanted spacing at each corner; the edges between
 /// corners are subdivided with the spacing graded linearly from one end to the other.
 #[derive(Clone, Debug)]
@@ -663,6 +713,18 @@ mod tests {
             let pts = |d: &Domain| d.loops.iter().map(|l| l.points.clone()).collect::<Vec<_>>();
             assert_eq!(pts(&back), pts(&d), "seed {seed}");
         }
+    }
+
+    #[test]
+    fn error_signatures_group_alike_messages() {
+        let a = "paving of 'random-3-star' left a loop of 10 edges: 15:(8.1, 7.05) 16:(8.0, -7.0) 17:(1e-3, 2)";
+        let b = "paving of 'random-97-gear' left a loop of 6 edges: 1:(0.5, 0.25) 2:(3, 4)";
+        assert_eq!(error_signature(a), error_signature(b));
+        assert_eq!(
+            error_signature(a),
+            "paving of '#' left a loop of # edges: #:(#, #)"
+        );
+        assert_ne!(error_signature(a), error_signature("quad 3 is inverted"));
     }
 
     #[test]

@@ -1,0 +1,273 @@
+//! Soak test: mesh many random domains ([`quadpave::testing::random_domain`]) and report
+//! failures, invalid meshes, times and the worst quality.
+//!
+//! `cargo run --release -p quadpave --example soak -- [--n 10000] [--start SEED]
+//!  [--timeout SECONDS] [--out DIR] [--quiet]`
+//!
+//! Every failing domain is written to `DIR/seed_N.json` (default `target/soak-failures`),
+//! in the `shared/domains` format, so it can be replayed with the CLI or `pave_domains`.
+//! Every mesh returned as `Ok` is re-checked with [`quadpave::mesh::check_mesh`]: an invalid
+//! mesh returned as `Ok` is a bug and makes the exit status non-zero, like any failure.
+use quadpave::testing::{
+    domain_to_json, error_signature, random_domain, shape_kind, RandomDomainOptions,
+};
+use quadpave::{mesh::check_mesh, quality, Domain, Error, MeshOptions};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::{mpsc, Mutex};
+use std::time::{Duration, Instant};
+
+struct Args {
+    n: u64,
+    start: u64,
+    timeout: Duration,
+    out: PathBuf,
+    quiet: bool,
+}
+
+fn usage() -> ! {
+    eprintln!("usage: soak [--n N] [--start SEED] [--timeout SECONDS] [--out DIR] [--quiet]");
+    std::process::exit(2)
+}
+
+fn parse_args() -> Args {
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../target")));
+    let mut a = Args {
+        n: 10_000,
+        start: 0,
+        timeout: Duration::from_secs(10),
+        out: target.join("soak-failures"),
+        quiet: false,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        let mut value = || it.next().unwrap_or_else(|| usage());
+        match flag.as_str() {
+            "--n" => a.n = value().parse().unwrap_or_else(|_| usage()),
+            "--start" => a.start = value().parse().unwrap_or_else(|_| usage()),
+            "--timeout" => {
+                let s: f64 = value().parse().unwrap_or_else(|_| usage());
+                a.timeout = Duration::from_secs_f64(s);
+            }
+            "--out" => a.out = value().into(),
+            "--quiet" => a.quiet = true,
+            _ => usage(),
+        }
+    }
+    a
+}
+
+/// What became of one domain.
+enum Outcome {
+    /// Meshed and independently re-checked.
+    Ok {
+        quads: usize,
+        max_qeas: f64,
+    },
+    /// `Ok` from the mesher but `check_mesh` rejects it: a bug.
+    Invalid(String),
+    Failed(Error),
+    /// The mesher panicked (a bug: it must return an error instead).
+    Panicked(String),
+    /// Neither a result nor the time-out error arrived in twice the time-out.
+    Hung,
+}
+
+/// Mesh on a worker thread, so that a mesher that never polls its time-out is reported as
+/// hung instead of stopping the soak (the stuck thread is left behind).
+fn run_one(d: Domain, timeout: Duration) -> (Outcome, Duration) {
+    let (tx, rx) = mpsc::channel();
+    let t = Instant::now();
+    let worker = std::thread::spawn(move || {
+        let mut opts = MeshOptions::default();
+        opts.timeout = Some(timeout);
+        let r = quadpave::mesh(&d, &opts).map(|m| {
+            let recheck = check_mesh(&m.points, &m.quads, Some(&d));
+            (m, recheck)
+        });
+        let _ = tx.send(r);
+    });
+    let outcome = match rx.recv_timeout(timeout * 2 + Duration::from_secs(1)) {
+        Ok(Ok((m, Ok(())))) => Outcome::Ok {
+            quads: m.quads.len(),
+            max_qeas: quality::report(&m.points, &m.quads).max_qeas,
+        },
+        Ok(Ok((_, Err(defects)))) => Outcome::Invalid(defects.to_string()),
+        Ok(Err(e)) => Outcome::Failed(e),
+        Err(mpsc::RecvTimeoutError::Disconnected) => {
+            let _ = worker.join();
+            Outcome::Panicked(take_panic())
+        }
+        Err(mpsc::RecvTimeoutError::Timeout) => Outcome::Hung,
+    };
+    (outcome, t.elapsed())
+}
+
+/// The last panic's message and place, recorded by the hook [`quiet_panics`] installs.
+static LAST_PANIC: Mutex<String> = Mutex::new(String::new());
+
+/// Record panics instead of printing them with a backtrace (the soak reports them).
+fn quiet_panics() {
+    std::panic::set_hook(Box::new(|info| {
+        if let Ok(mut p) = LAST_PANIC.lock() {
+            *p = info.to_string().replace('\n', " ");
+        }
+    }));
+}
+
+fn take_panic() -> String {
+    LAST_PANIC
+        .lock()
+        .map(|mut p| std::mem::take(&mut *p))
+        .unwrap_or_default()
+}
+
+#[derive(Default)]
+struct Tally {
+    ok: usize,
+    times: Vec<(Duration, u64)>,
+    quads: Vec<usize>,
+    worst_qeas: Option<(f64, u64)>,
+    invalid: Vec<(u64, String)>,
+    hung: Vec<u64>,
+    /// Shape family → (succeeded, tried).
+    kinds: BTreeMap<&'static str, (usize, usize)>,
+    /// Error signature → (kind, seeds, first message).
+    failures: BTreeMap<String, (&'static str, Vec<u64>, String)>,
+}
+
+fn error_kind(e: &Error) -> &'static str {
+    match e {
+        Error::Internal(_) => "internal",
+        Error::Cancelled(_) => "time-out",
+        Error::InvalidDomain(_) => "invalid domain (generator bug)",
+        Error::InvalidOption(_) => "invalid option",
+        _ => "other",
+    }
+}
+
+fn save(args: &Args, seed: u64, d: &Domain, why: &str) {
+    let path = args.out.join(format!("seed_{seed}.json"));
+    let text = domain_to_json(
+        d,
+        &format!("quadpave::testing::random_domain({seed}) — soak failure: {why}"),
+    );
+    if let Err(e) = std::fs::create_dir_all(&args.out).and_then(|_| std::fs::write(&path, text)) {
+        eprintln!("cannot write {}: {e}", path.display());
+    }
+}
+
+fn main() {
+    let args = parse_args();
+    quiet_panics();
+    let opts = RandomDomainOptions::default();
+    let mut t = Tally::default();
+    for seed in args.start..args.start + args.n {
+        let d = random_domain(seed, &opts);
+        let (outcome, time) = run_one(d.clone(), args.timeout);
+        t.times.push((time, seed));
+        let kind = t.kinds.entry(shape_kind(seed, &opts).name()).or_default();
+        kind.1 += 1;
+        if matches!(outcome, Outcome::Ok { .. }) {
+            kind.0 += 1;
+        }
+        match outcome {
+            Outcome::Ok { quads, max_qeas } => {
+                t.ok += 1;
+                t.quads.push(quads);
+                if t.worst_qeas.is_none_or(|(q, _)| max_qeas > q) {
+                    t.worst_qeas = Some((max_qeas, seed));
+                }
+            }
+            Outcome::Invalid(msg) => {
+                println!("seed {seed}: INVALID MESH returned as Ok: {msg}");
+                save(
+                    &args,
+                    seed,
+                    &d,
+                    &format!("invalid mesh returned as Ok: {msg}"),
+                );
+                t.invalid.push((seed, msg));
+            }
+            Outcome::Failed(e) => {
+                let msg = e.to_string();
+                if !args.quiet {
+                    println!("seed {seed} ({}): {msg}", d.name);
+                }
+                save(&args, seed, &d, &msg);
+                let entry = t
+                    .failures
+                    .entry(error_signature(&msg))
+                    .or_insert_with(|| (error_kind(&e), Vec::new(), msg.clone()));
+                entry.1.push(seed);
+            }
+            Outcome::Panicked(msg) => {
+                println!("seed {seed} ({}): PANIC {msg}", d.name);
+                save(&args, seed, &d, &format!("panic: {msg}"));
+                let entry = t
+                    .failures
+                    .entry(error_signature(&format!("panic: {msg}")))
+                    .or_insert_with(|| ("panic", Vec::new(), msg.clone()));
+                entry.1.push(seed);
+            }
+            Outcome::Hung => {
+                println!("seed {seed}: HUNG (no answer in twice the time-out)");
+                save(&args, seed, &d, "hung: the time-out was not honoured");
+                t.hung.push(seed);
+            }
+        }
+        if !args.quiet && (seed - args.start + 1) % 500 == 0 {
+            eprintln!("... {} domains", seed - args.start + 1);
+        }
+    }
+    let bad = print_summary(&args, &mut t);
+    std::process::exit(if bad { 1 } else { 0 });
+}
+
+/// Print the summary; true when anything failed.
+fn print_summary(args: &Args, t: &mut Tally) -> bool {
+    let failed: usize = t.failures.values().map(|f| f.1.len()).sum();
+    println!("\nsoak: seeds {}..{}", args.start, args.start + args.n);
+    println!("  succeeded      {}", t.ok);
+    println!("  failed         {failed}");
+    println!("  invalid meshes {} (must be 0)", t.invalid.len());
+    println!("  hung           {}", t.hung.len());
+    t.times.sort();
+    if let (Some(max), Some(med)) = (t.times.last(), t.times.get(t.times.len() / 2)) {
+        println!(
+            "  time           median {:.1?}, max {:.1?} (seed {})",
+            med.0, max.0, max.1
+        );
+    }
+    t.quads.sort_unstable();
+    if let (Some(lo), Some(hi)) = (t.quads.first(), t.quads.last()) {
+        println!(
+            "  quads          {lo}..{hi}, median {}",
+            t.quads[t.quads.len() / 2]
+        );
+    }
+    if let Some((q, s)) = t.worst_qeas {
+        println!("  worst QEAS     {q:.3} (seed {s})");
+    }
+    let kinds: Vec<String> = t
+        .kinds
+        .iter()
+        .map(|(k, (ok, n))| format!("{k} {ok}/{n}"))
+        .collect();
+    println!("  by shape       {}", kinds.join(", "));
+    for (sig, (kind, seeds, first)) in &t.failures {
+        let shown: Vec<String> = seeds.iter().take(20).map(|s| s.to_string()).collect();
+        let more = if seeds.len() > 20 { ", ..." } else { "" };
+        println!(
+            "  [{kind}] x{}: {sig}\n      seeds {}{more}\n      e.g. {first}",
+            seeds.len(),
+            shown.join(", ")
+        );
+    }
+    if failed + t.invalid.len() + t.hung.len() > 0 {
+        println!("  failing domains written to {}", args.out.display());
+    }
+    failed + t.invalid.len() + t.hung.len() > 0
+}
