@@ -34,7 +34,10 @@ QUICK_SKIP_GMSH = {"scale_1e5", "scale_1e6"}
 # Gmsh element type numbers (Gmsh reference manual, MSH format).
 GMSH_TRIANGLE, GMSH_QUAD = 2, 3
 
-TOOLS = ("quadpave", "gmsh", "triangle")
+TOOLS = ("quadpave", "gmsh", "triangle", "triangle_matched")
+LABEL = {"quadpave": "quadpave", "gmsh": "Gmsh", "triangle": "Triangle",
+         "triangle_matched": "Triangle, area-matched"}
+MAX_ERROR = 200  # characters of an error message kept in the table
 
 
 # --------------------------------------------------------------------------- domain geometry
@@ -203,7 +206,16 @@ def write_msh22_quads(path: Path, xy: dict, quads: list) -> None:
     path.write_text("\n".join(lines))
 
 
-def run_triangle(domain: Path, runs: int) -> dict:
+def polygon_area(loop) -> float:
+    """Signed (shoelace): outer loops counter-clockwise > 0, holes clockwise < 0."""
+    n = len(loop)
+    return 0.5 * sum(loop[i][0] * loop[(i + 1) % n][1] - loop[(i + 1) % n][0] * loop[i][1]
+                     for i in range(n))
+
+
+def run_triangle(domain: Path, runs: int, quads: int | None = None) -> dict:
+    """`pq30Y`; with `quads` (the quad count of quadpave, or Gmsh), also with a maximum
+    triangle area such that there are about two triangles per quad, a like-sized mesh."""
     import numpy as np
     import triangle
 
@@ -219,7 +231,14 @@ def run_triangle(domain: Path, runs: int) -> dict:
     if holes:
         pslg["holes"] = np.array(holes)
     # Y: no Steiner points on the boundary segments, so the boundary nodes are kept as given
-    opts = "pq30Y"
+    res = {"plain": triangulate_timed(triangle, pslg, "pq30Y", runs, loops)}
+    if quads:
+        area = sum(polygon_area(loop) for loop in loops) / (2 * quads)
+        res["matched"] = triangulate_timed(triangle, pslg, f"pq30Ya{area:.6g}", runs, loops)
+    return res
+
+
+def triangulate_timed(triangle, pslg: dict, opts: str, runs: int, loops) -> dict:
     times = []
     for _ in range(runs):
         t0 = time.perf_counter()
@@ -246,7 +265,7 @@ def worker_main(args) -> None:
         if args.worker == "gmsh":
             res = run_gmsh(domain, args.runs, workdir)
         else:
-            res = run_triangle(domain, args.runs)
+            res = run_triangle(domain, args.runs, args.quads)
     except Exception as exc:  # any failure is data for the table, not a crash of the benchmark
         res = {"error": f"{type(exc).__name__}: {exc}"}
     print(json.dumps(res))
@@ -255,9 +274,12 @@ def worker_main(args) -> None:
 # --------------------------------------------------------------------------- driver
 
 
-def run_worker(tool: str, domain: Path, runs: int, timeout: float, workdir: Path) -> dict:
+def run_worker(tool: str, domain: Path, runs: int, timeout: float, workdir: Path,
+               quads: int | None = None) -> dict:
     cmd = [sys.executable, __file__, "--worker", tool, "--domain", str(domain),
            "--workdir", str(workdir), "--runs", str(runs)]
+    if quads:
+        cmd += ["--quads", str(quads)]
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -305,11 +327,24 @@ def bench_domain(path: Path, args) -> dict:
             if "error" not in g:
                 g["quality"] = quality_of(g.get("mesh"))
             res["gmsh"] = g
-        res["triangle"] = run_worker("triangle", path, runs, args.timeout * runs + 60, work)
+        tri = run_worker("triangle", path, runs, args.timeout * runs + 60, work,
+                         quads=quad_count(qp) or quad_count(res["gmsh"]))
+        if "error" in tri:
+            res["triangle"] = res["triangle_matched"] = tri
+        else:
+            res["triangle"] = tri["plain"]
+            res["triangle_matched"] = tri.get("matched", {"skipped": "no quad mesh to match"})
     for tool in TOOLS:
         res[tool].pop("mesh", None)
         print(f"  {name:14s} {tool:9s} {summary(res[tool])}", flush=True)
     return res
+
+
+def quad_count(r: dict) -> int | None:
+    if "quads" in r:
+        return r["quads"] or None
+    q = r.get("quality") or {}
+    return q.get("elements")
 
 
 def summary(r: dict) -> str:
@@ -324,7 +359,7 @@ def summary(r: dict) -> str:
 
 
 def elements(tool: str, r: dict) -> int:
-    if tool == "triangle":
+    if tool.startswith("triangle"):
         return r["triangles"]
     if tool == "gmsh":
         return r["quads"] + r["triangles"]
@@ -350,23 +385,26 @@ def cell(r: dict, fmt) -> str:
 
 def overview_table(results: list[dict]) -> list[str]:
     """One line per domain: times and element counts side by side; details follow."""
-    out = ["| domain | quadpave ms | Gmsh ms | Triangle ms | quadpave quads | Gmsh quads + tris "
-           "| Triangle tris | quadpave max QEAS | Gmsh max QEAS |", "|" + "---|" * 9]
+    out = ["| domain | quadpave ms | Gmsh ms | Triangle ms (`pq30Y` / area-matched) "
+           "| quadpave quads | Gmsh quads + tris | Triangle tris (`pq30Y` / area-matched) "
+           "| quadpave max QEAS | Gmsh max QEAS |", "|" + "---|" * 9]
+
+    def ms(r):
+        return f"{1e3 * r['time_s']:.1f}"
+
+    def maxq(r):
+        q = r.get("quality") or {}
+        return f"{q['max_qeas']:.3f}" if "max_qeas" in q else "–"
+
     for res in results:
-        qp, gm, tr = res["quadpave"], res["gmsh"], res["triangle"]
-
-        def ms(r):
-            return f"{1e3 * r['time_s']:.1f}"
-
-        def maxq(r):
-            q = r.get("quality") or {}
-            return f"{q['max_qeas']:.3f}" if "max_qeas" in q else "–"
-
+        qp, gm, tr, tm = (res[t] for t in TOOLS)
         out.append(" | ".join([
-            f"| [{res['domain']}](#{res['domain']})", cell(qp, ms), cell(gm, ms), cell(tr, ms),
+            f"| [{res['domain']}](#{res['domain']})", cell(qp, ms), cell(gm, ms),
+            cell(tr, ms) + " / " + cell(tm, ms),
             cell(qp, lambda r: str(elements("quadpave", r))),
             cell(gm, lambda r: f"{r['quads']} + {r['triangles']}"),
-            cell(tr, lambda r: str(r["triangles"])), cell(qp, maxq), cell(gm, maxq),
+            cell(tr, lambda r: str(r["triangles"])) + " / " + cell(tm, lambda r: str(r["triangles"])),
+            cell(qp, maxq), cell(gm, maxq),
         ]) + " |")
     return out + [""]
 
@@ -380,8 +418,9 @@ def domain_table(res: dict) -> list[str]:
     for tool in TOOLS:
         r = res[tool]
         if "error" in r or "skipped" in r:
-            msg = ("failed: " + r["error"]) if "error" in r else "skipped (" + r["skipped"] + ")"
-            out.append(f"| {tool} | {msg.replace('|', '/')} |" + " |" * 8)
+            msg = ("failed: " + short(r["error"])) if "error" in r else \
+                "skipped (" + r["skipped"] + ")"
+            out.append(f"| {LABEL[tool]} | {msg.replace('|', '/')} |" + " |" * 8)
             continue
         n = elements(tool, r)
         t = r["time_s"]
@@ -395,16 +434,25 @@ def domain_table(res: dict) -> list[str]:
             cols = qeas_cols(r.get("quality"))
             if r.get("quality") and "error" in r["quality"]:
                 notes.append("quality: " + r["quality"]["error"])
+        elif tool == "triangle":
+            notes.append(f"triangles only (`{r['switches']}`: no size limit)")
+            cols = ["–"] * 4
         else:
-            notes.append(f"triangles only (`{r['switches']}`), a throughput bound")
+            notes.append(f"triangles only (`{r['switches']}`: area limit for about two "
+                         "triangles per quad of quadpave, of Gmsh where quadpave failed), "
+                         "a throughput bound")
             cols = ["–"] * 4
         if "boundary_exact" in r:
             notes.append("boundary nodes kept" if r["boundary_exact"] else
                          f"boundary NOT kept: {r['boundary_nodes']} mesh boundary nodes "
                          f"vs {r['given_boundary_nodes']} given")
-        out.append(f"| {tool} | {1e3 * t:.1f} | {n} | {n / t:,.0f} | {ratio} | "
+        out.append(f"| {LABEL[tool]} | {1e3 * t:.1f} | {n} | {n / t:,.0f} | {ratio} | "
                    + " | ".join(cols) + " | " + "; ".join(notes) + " |")
     return out + [""]
+
+
+def short(msg: str) -> str:
+    return msg if len(msg) <= MAX_ERROR else msg[:MAX_ERROR].rstrip() + " …"
 
 
 def machine_info() -> list[str]:
@@ -443,12 +491,12 @@ def plot(results: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 5))
-    for tool, marker in zip(TOOLS, "osd"):
+    for tool, marker in zip(TOOLS, "osd^"):
         pts = sorted((elements(tool, r[tool]), r[tool]["time_s"]) for r in results
                      if "time_s" in r[tool] and elements(tool, r[tool]) > 0)
         if pts:
             ax.loglog([p[0] for p in pts], [1e3 * p[1] for p in pts], marker=marker,
-                      linestyle="none", label=tool)
+                      linestyle="none", label=LABEL[tool])
         scale = sorted((elements(tool, r[tool]), r[tool]["time_s"]) for r in results
                        if r["domain"].startswith("scale_") and "time_s" in r[tool])
         if len(scale) > 1:
@@ -496,8 +544,10 @@ def write_report(results: list[dict], args, out: Path) -> None:
         "their defaults (including smoothing). Timed: `gmsh.model.mesh.generate(2)`. Leftover "
         "triangles are counted; the quality columns are of its quads only.",
         "- **Triangle**: quality triangulation of the same PSLG with switches `pq30Y` "
-        "(`Y` forbids Steiner points on the boundary so the given nodes are the boundary). No "
-        "quads: a bound on throughput, not a like-for-like mesher.",
+        "(`Y` forbids Steiner points on the boundary so the given nodes are the boundary), "
+        "which gives the coarsest mesh with angles ≥ 30°; and again with a maximum area "
+        "`a` = domain area / (2 × quadpave's quad count), about two triangles per quad, for a "
+        "like-sized mesh. No quads: a bound on throughput, not a like-for-like mesher.",
         "- Quality of both quad meshes is measured by the same code, `quadpave quality MESH "
         "--json`. QEAS is the equiangle skewness; \"irregular\" interior nodes have a valence "
         "other than 4.",
@@ -538,6 +588,7 @@ def main() -> None:
     ap.add_argument("--worker", choices=["gmsh", "triangle"], help=argparse.SUPPRESS)
     ap.add_argument("--domain", help=argparse.SUPPRESS)
     ap.add_argument("--workdir", help=argparse.SUPPRESS)
+    ap.add_argument("--quads", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     QUADPAVE = args.quadpave.resolve()
     if args.worker:
