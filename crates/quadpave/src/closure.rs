@@ -163,6 +163,16 @@ fn centre(a: &[Point; 3], b: &[Point; 3]) -> Point {
     ca.lerp(cb, 0.25)
 }
 
+/// Whether a loop of four nodes could be closed by one element later: strictly convex, or
+/// with a node the smoother may move.
+pub fn four_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>]) -> bool {
+    if pts.len() != 4 {
+        return true;
+    }
+    let p = [pts[0], pts[1], pts[2], pts[3]];
+    strictly_convex(&p) || nodes.iter().any(|n| n.map_or(true, |n| !mesh.is_fixed(n)))
+}
+
 /// A chord candidate: from entry `a` forward `k` steps to entry `b`.
 #[derive(Copy, Clone, Debug)]
 struct Chord {
@@ -220,6 +230,18 @@ fn chord_ok(front: &mut Front, mesh: &Mesh, a: EntryId, b: EntryId, clear: bool)
     })
 }
 
+/// A direct chord (odd `k`) that cuts off three edges leaves a 4-loop: it must be closable.
+fn chord_leaves_closable(front: &Front, mesh: &Mesh, ents: &[EntryId], ai: usize, k: usize) -> bool {
+    let n = ents.len();
+    let check = |start: usize, len: usize| {
+        let idx: Vec<usize> = (0..=len).map(|t| (start + t) % n).collect();
+        let pts: Vec<Point> = idx.iter().map(|&i| mesh.pos(front.node(ents[i]))).collect();
+        let nodes: Vec<Option<NodeId>> = idx.iter().map(|&i| Some(front.node(ents[i]))).collect();
+        four_loop_closable(mesh, &pts, &nodes)
+    };
+    (k != 3 || check(ai, 3)) && (n - k != 3 || check((ai + k) % n, 3))
+}
+
 /// Split loop `lp` along its best chord. `minimal` uses the fewest chord nodes (so the two
 /// loops are strictly smaller, which guarantees termination); otherwise the chord gets
 /// nodes at about the loop's mean spacing. Returns false if no chord exists.
@@ -250,7 +272,7 @@ pub fn split_by_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, minimal: b
             if best.map_or(false, |c| score >= c.score) {
                 continue;
             }
-            if chord_ok(front, mesh, a, b, clear) {
+            if chord_ok(front, mesh, a, b, clear) && chord_leaves_closable(front, mesh, &ents, ai, k) {
                 best = Some(Chord { a, b, k, score });
             }
         }

@@ -483,6 +483,17 @@ impl Front {
         }
     }
 
+    /// Mesh nodes of the entries from `a` forward to `b` inclusive.
+    pub fn path_nodes(&self, a: EntryId, b: EntryId) -> Vec<NodeId> {
+        let mut out = vec![self.node(a)];
+        let mut e = a;
+        while e != b {
+            e = self.next(e);
+            out.push(self.node(e));
+        }
+        out
+    }
+
     /// Positions of the entries from `a` forward to `b` inclusive.
     pub fn path_points(&self, mesh: &Mesh, a: EntryId, b: EntryId) -> Vec<Point> {
         let mut out = vec![mesh.pos(self.node(a))];

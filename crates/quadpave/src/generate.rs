@@ -261,13 +261,17 @@ fn split_parity_ok(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Cor
     let lp = front.loop_of(c.ei);
     // One of the new loops, made of existing entries only: (first entry, last entry, an
     // extra leading point, its entry count).
-    let (part, k) = match (left, right) {
+    let (part, nodes, k) = match (left, right) {
         (Corner::Far(fl), Corner::Far(_)) => {
             if front.loop_of(fl) != lp {
                 return true;
             }
             // Loop through fl after: fl → … → ei → fl.
-            (front.path_points(mesh, fl, c.ei), front.steps_between(fl, c.ei) + 1)
+            (
+                front.path_points(mesh, fl, c.ei),
+                front.path_nodes(fl, c.ei),
+                front.steps_between(fl, c.ei) + 1,
+            )
         }
         (_, Corner::Far(f)) => {
             if front.loop_of(f) != lp {
@@ -276,7 +280,9 @@ fn split_parity_ok(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Cor
             // Loop through f after: f → ej → … → prev(f) → f.
             let mut pts = vec![mesh.pos(front.node(f))];
             pts.extend(front.path_points(mesh, c.ej, front.prev(f)));
-            (pts, front.steps_between(c.ej, f) + 1)
+            let mut nodes = vec![front.node(f)];
+            nodes.extend(front.path_nodes(c.ej, front.prev(f)));
+            (pts, nodes, front.steps_between(c.ej, f) + 1)
         }
         (Corner::Far(f), _) => {
             if front.loop_of(f) != lp {
@@ -285,11 +291,18 @@ fn split_parity_ok(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Cor
             // Loop through the new copy of f: copy → next(f) → … → ei → copy.
             let mut pts = vec![mesh.pos(front.node(f))];
             pts.extend(front.path_points(mesh, front.next(f), c.ei));
-            (pts, front.steps_between(front.next(f), c.ei) + 2)
+            let mut nodes = vec![front.node(f)];
+            nodes.extend(front.path_nodes(front.next(f), c.ei));
+            (pts, nodes, front.steps_between(front.next(f), c.ei) + 2)
         }
         _ => return true,
     };
     if k < 2 {
+        return false;
+    }
+    // A 4-loop of boundary nodes that is not convex could never be closed.
+    let nodes: Vec<Option<NodeId>> = nodes.into_iter().map(Some).collect();
+    if k == 4 && !crate::closure::four_loop_closable(mesh, &part, &nodes) {
         return false;
     }
     match front.odd_holes_inside(mesh, lp, &part, crate::geom::signed_area(quad)) {
