@@ -305,10 +305,45 @@ fn split_parity_ok(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Cor
     if k == 4 && !crate::closure::four_loop_closable(mesh, &part, &nodes) {
         return false;
     }
+    if !other_side_closable(front, mesh, c, left, right, k) {
+        return false;
+    }
     match front.odd_holes_inside(mesh, lp, &part, crate::geom::signed_area(quad)) {
         None => true,
         Some(extra) => (k + extra) % 2 == 0,
     }
+}
+
+/// The loop on the other side of a split, when it has four entries all made of existing
+/// nodes, must be closable too.
+fn other_side_closable(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner, k: usize) -> bool {
+    let old = front.loop_len(front.loop_of(c.ei));
+    let (total, walk) = match (left, right) {
+        (Corner::Far(_), Corner::Far(fr)) => (old, Some((fr, c.ej, front.prev(fr)))),
+        (l, Corner::Far(f)) => {
+            let adj = matches!(l, Corner::Adjacent);
+            (old + 1 + !adj as usize - adj as usize, adj.then(|| (f, front.next(f), c.pi)))
+        }
+        (Corner::Far(f), r) => {
+            let adj = matches!(r, Corner::Adjacent);
+            (old + 1 + !adj as usize - adj as usize, adj.then(|| (f, c.nj, front.prev(f))))
+        }
+        _ => return true,
+    };
+    if total < k || total - k != 4 {
+        return true;
+    }
+    let Some((first, from, to)) = walk else {
+        return true; // holds a new node, which the smoother may move
+    };
+    let mut nodes = vec![front.node(first)];
+    nodes.extend(front.path_nodes(from, to));
+    if nodes.len() != 4 {
+        return true;
+    }
+    let pts: Vec<Point> = nodes.iter().map(|&n| mesh.pos(n)).collect();
+    let nodes: Vec<Option<NodeId>> = nodes.into_iter().map(Some).collect();
+    crate::closure::four_loop_closable(mesh, &pts, &nodes)
 }
 
 /// Find the best element for edge `e`, or `None` when no valid element exists there now.

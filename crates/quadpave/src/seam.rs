@@ -79,6 +79,17 @@ pub fn try_seam(front: &mut Front, mesh: &mut Mesh, x: EntryId) -> Option<Vec<En
     } else {
         (na, nb, pa.lerp(pb, 0.5))
     };
+    // A seam that leaves four edges must leave a loop one element can close.
+    if front.loop_len(lp) == 6 {
+        let (e_before, e_after) = (front.prev(ea), front.next(eb));
+        let mut nodes = vec![keep];
+        nodes.extend(front.path_nodes(e_after, e_before));
+        let pts: Vec<Point> = nodes.iter().map(|&n| if n == keep { to } else { mesh.pos(n) }).collect();
+        let nodes: Vec<Option<NodeId>> = nodes.into_iter().map(Some).collect();
+        if !crate::closure::four_loop_closable(mesh, &pts, &nodes) {
+            return None;
+        }
+    }
     // Every element at either node must stay strictly convex.
     let quads: Vec<QuadId> = mesh.quads_of(na).iter().chain(mesh.quads_of(nb)).copied().collect();
     if !quads.iter().all(|&q| quad_convex(mesh, q, keep, to, drop, keep)) {
