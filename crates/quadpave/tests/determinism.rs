@@ -1,0 +1,193 @@
+//! Determinism and invariance of the whole pipeline on the shared benchmark domains.
+//!
+//! - Determinism: meshing the same domain three times gives the same `QuadMesh`, bit for
+//!   bit, and the same MSH 4.1 text.
+//! - Exact invariance: scalings by 2^-10 and 2^10 are exact in floating point, so a mesher
+//!   without hidden absolute tolerances gives the same mesh scaled, bit for bit (asserted).
+//!   A 90° rotation ((x, y) → (-y, x)) is exact too: a mesher without axis-ordered
+//!   tie-breaks gives the same element count and valence histogram (asserted; ignored while
+//!   the mesher is not rotation-invariant, see the test).
+//! - Inexact transforms (translation by (1e3, -2e3), scalings by 1e-3 and 1e3) round the
+//!   coordinates, so the meshes may legitimately differ: they must mesh, and the differences
+//!   are printed (`--nocapture`).
+use quadpave::io::{mesh_to_string, OutputFormat};
+use quadpave::{quality, Domain, MeshOptions, Point, QuadMesh};
+
+const DOMAINS: [&str; 5] = ["pit", "three_circles", "complex", "perforated", "sliver"];
+
+fn domain(name: &str) -> Domain {
+    let p = format!(
+        "{}/../../../shared/domains/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    quadpave::io::read_domain(p.as_ref()).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn mesh(d: &Domain) -> QuadMesh {
+    quadpave::mesh(d, &MeshOptions::default()).unwrap_or_else(|e| panic!("{}: {e}", d.name))
+}
+
+/// Every coordinate's bits, so that -0.0 vs 0.0 or a NaN would show as a difference.
+fn point_bits(m: &QuadMesh) -> Vec<(u64, u64)> {
+    m.points
+        .iter()
+        .map(|p| (p.x.to_bits(), p.y.to_bits()))
+        .collect()
+}
+
+#[test]
+fn meshing_twice_gives_the_same_bits() {
+    for name in DOMAINS {
+        let d = domain(name);
+        let first = mesh(&d);
+        let text = mesh_to_string(&first, OutputFormat::Msh41);
+        for run in 1..3 {
+            let again = mesh(&d);
+            assert_eq!(
+                point_bits(&again),
+                point_bits(&first),
+                "{name}: run {run} moved nodes"
+            );
+            assert_eq!(again, first, "{name}: run {run} gave another mesh");
+            assert!(
+                mesh_to_string(&again, OutputFormat::Msh41) == text,
+                "{name}: run {run} gave another MSH text"
+            );
+        }
+    }
+}
+
+/// A geometric transform of a domain (orientation-preserving, so loops stay oriented).
+#[derive(Clone, Copy, Debug)]
+enum Transform {
+    Rotate90,
+    Scale(f64),
+    Translate(f64, f64),
+}
+
+impl Transform {
+    fn apply(self, p: Point) -> Point {
+        match self {
+            Transform::Rotate90 => Point::new(-p.y, p.x),
+            Transform::Scale(s) => Point::new(p.x * s, p.y * s),
+            Transform::Translate(dx, dy) => Point::new(p.x + dx, p.y + dy),
+        }
+    }
+
+    fn domain(self, d: &Domain) -> Domain {
+        let mut t = d.clone();
+        for l in &mut t.loops {
+            for p in &mut l.points {
+                *p = self.apply(*p);
+            }
+        }
+        t
+    }
+}
+
+/// What is compared between a mesh and the mesh of the transformed domain.
+#[derive(Clone, Debug, PartialEq)]
+struct Shape {
+    elements: usize,
+    valence: Vec<usize>,
+    qeas: Vec<usize>,
+}
+
+fn shape(m: &QuadMesh) -> Shape {
+    let r = quality::report(&m.points, &m.quads);
+    Shape {
+        elements: r.elements,
+        valence: r.valence_histogram.clone(),
+        qeas: r.qeas_histogram.iter().map(|b| b.count).collect(),
+    }
+}
+
+/// Mesh every domain and its transforms; the (domain, transform, original, transformed)
+/// whose shapes differ. Panics if a transformed domain does not mesh.
+fn differences(transforms: &[Transform]) -> Vec<(String, Transform, Shape, Shape)> {
+    let mut out = Vec::new();
+    for name in DOMAINS {
+        let d = domain(name);
+        let base = shape(&mesh(&d));
+        for &t in transforms {
+            let s = shape(&mesh(&t.domain(&d)));
+            if s != base {
+                println!("{name} {t:?}:\n  original    {base:?}\n  transformed {s:?}");
+                out.push((name.to_string(), t, base.clone(), s));
+            } else {
+                println!("{name} {t:?}: same element count, valence and QEAS histograms");
+            }
+        }
+    }
+    out
+}
+
+/// Differences of element count or valence histogram, one line each.
+fn topology_changes(diffs: &[(String, Transform, Shape, Shape)]) -> Vec<String> {
+    diffs
+        .iter()
+        .filter(|(_, _, a, b)| a.elements != b.elements || a.valence != b.valence)
+        .map(|(n, t, a, b)| {
+            format!(
+                "{n} {t:?}: {} -> {} elements, valence {:?} -> {:?}",
+                a.elements, b.elements, a.valence, b.valence
+            )
+        })
+        .collect()
+}
+
+/// Scaling by a power of two changes no mantissa, so a scale-free mesher must give the same
+/// mesh with every node scaled: asserted bit for bit (stronger than the histograms).
+#[test]
+fn power_of_two_scaling_scales_the_mesh_exactly() {
+    for name in DOMAINS {
+        let d = domain(name);
+        let base = mesh(&d);
+        for e in [-10, 10] {
+            let t = Transform::Scale(2f64.powi(e));
+            let m = mesh(&t.domain(&d));
+            assert_eq!(
+                m.quads.len(),
+                base.quads.len(),
+                "{name} scaled by 2^{e}: element count"
+            );
+            assert_eq!(m.quads, base.quads, "{name} scaled by 2^{e}: connectivity");
+            let moved = m
+                .points
+                .iter()
+                .zip(&base.points)
+                .filter(|(p, q)| **p != t.apply(**q))
+                .count();
+            assert_eq!(
+                moved, 0,
+                "{name} scaled by 2^{e}: {moved} nodes not scaled exactly"
+            );
+            assert_eq!(shape(&m), shape(&base), "{name} scaled by 2^{e}");
+        }
+    }
+}
+
+/// Found by this test: the mesher is not rotation-invariant (axis-ordered tie-breaks):
+/// under (x, y) -> (-y, x), `complex` changes its valence histogram (valence 3/4/5:
+/// 72/2088/86 -> 71/2090/85) and pit, three_circles, complex and perforated their QEAS
+/// histograms; element counts stay equal.
+#[test]
+#[ignore = "not rotation-invariant: complex's valence histogram changes under an exact 90° rotation"]
+fn exact_rotation_keeps_the_topology() {
+    let diffs = differences(&[Transform::Rotate90]);
+    let changes = topology_changes(&diffs);
+    assert!(changes.is_empty(), "not invariant:\n{}", changes.join("\n"));
+}
+
+#[test]
+fn inexact_transforms_still_mesh() {
+    let diffs = differences(&[
+        Transform::Translate(1e3, -2e3),
+        Transform::Scale(1e-3),
+        Transform::Scale(1e3),
+    ]);
+    println!(
+        "{} of 15 transformed meshes differ from the original",
+        diffs.len()
+    );
+}
