@@ -77,6 +77,12 @@ pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, force: bool) 
             if !distinct {
                 return None;
             }
+            if ok.is_none() && force {
+                convexify_four(front, mesh, &nodes);
+            }
+            let p: Vec<Point> = nodes.iter().map(|&n| mesh.pos(n)).collect();
+            let pos = [p[0], p[1], p[2], p[3]];
+            let ok = score_quads(front, mesh, &[q], &[pos]);
             match ok {
                 Some(s) if force || s <= TEMPLATE_MAX_QEAS => {}
                 None if force && !front_node_inside(front, mesh, &pos, &q) && (0..4).any(|k| !mesh.is_fixed(nodes[k])) => {}
@@ -151,6 +157,37 @@ pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, force: bool) 
             Some(new)
         }
         _ => None,
+    }
+}
+
+/// Try to make a non-convex 4-loop convex by moving its offending movable node across the
+/// diagonal of its neighbours, keeping every element at that node strictly convex.
+fn convexify_four(front: &Front, mesh: &mut Mesh, nodes: &[NodeId]) {
+    for k in 0..4 {
+        let (a, d, c) = (nodes[(k + 3) % 4], nodes[k], nodes[(k + 1) % 4]);
+        let b = nodes[(k + 2) % 4];
+        let (pa, pd, pc, pb) = (mesh.pos(a), mesh.pos(d), mesh.pos(c), mesh.pos(b));
+        if orient(pa, pd, pc) > 0.0 || mesh.is_fixed(d) || front.entries_at(d) != 1 {
+            continue;
+        }
+        let m = pa.lerp(pc, 0.5);
+        for t in [0.5, 0.3, 0.8, 0.15] {
+            let p = m + (m - pb) * t;
+            let quad = [pc, pb, pa, p]; // the loop's quad seen from d: c, b, a, d
+            let mut good = (0..4).all(|i| orient(quad[(i + 3) % 4], quad[i], quad[(i + 1) % 4]) > 0.0);
+            for &q in mesh.quads_of(d) {
+                if !good {
+                    break;
+                }
+                let pts = mesh.quad(q).map(|n| if n == d { p } else { mesh.pos(n) });
+                good = strictly_convex(&pts);
+            }
+            if good {
+                mesh.set_pos(d, p);
+                return;
+            }
+        }
+        let _ = pd;
     }
 }
 

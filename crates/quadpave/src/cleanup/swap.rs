@@ -72,7 +72,7 @@ pub(crate) fn try_edge(mesh: &mut Mesh, ctx: &mut Ctx, u: NodeId, v: NodeId) -> 
     if mesh.is_boundary_edge(u, v) || !can_lose(mesh, u) || !can_lose(mesh, v) {
         return false;
     }
-    let Some((q1, q2, [p1, p2, p3, p4])) = hexagon(mesh, u, v) else {
+    let Some((_, _, [p1, p2, p3, p4])) = hexagon(mesh, u, v) else {
         return false;
     };
     let base = ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1);
@@ -96,6 +96,10 @@ pub(crate) fn try_edge(mesh: &mut Mesh, ctx: &mut Ctx, u: NodeId, v: NodeId) -> 
     scored.sort_unstable();
     for (_, i) in scored {
         let quads = options[i].2;
+        // A refused option is undone by re-adding the quads under new ids: look them up again.
+        let Some((q1, q2, _)) = hexagon(mesh, u, v) else {
+            return false;
+        };
         let mut txn = Txn::begin(mesh, &[u, v, p1, p2, p3, p4]);
         txn.remove_quad(mesh, q1);
         txn.remove_quad(mesh, q2);
