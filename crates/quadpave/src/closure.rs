@@ -85,7 +85,10 @@ pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, force: bool) 
             let ok = score_quads(front, mesh, &[q], &[pos]);
             match ok {
                 Some(s) if force || s <= TEMPLATE_MAX_QEAS => {}
-                None if force && !front_node_inside(front, mesh, &pos, &q) && (0..4).any(|k| !mesh.is_fixed(nodes[k])) => {}
+                None if force
+                    && crate::geom::signed_area(&pos) > 0.0
+                    && !front_node_inside(front, mesh, &pos, &q)
+                    && (0..4).any(|k| !mesh.is_fixed(nodes[k])) => {}
                 _ => return None,
             }
             mesh.add_quad([nodes[0], nodes[1], nodes[2], nodes[3]]);
