@@ -65,6 +65,8 @@ enum Outcome {
     Ok {
         quads: usize,
         max_qeas: f64,
+        /// Smallest and largest angle of the mesh, degrees.
+        angles: (f64, f64),
     },
     /// `Ok` from the mesher but `check_mesh` rejects it: a bug.
     Invalid(String),
@@ -90,10 +92,14 @@ fn run_one(d: Domain, timeout: Duration) -> (Outcome, Duration) {
         let _ = tx.send(r);
     });
     let outcome = match rx.recv_timeout(timeout * 2 + Duration::from_secs(1)) {
-        Ok(Ok((m, Ok(())))) => Outcome::Ok {
-            quads: m.quads.len(),
-            max_qeas: quality::report(&m.points, &m.quads).max_qeas,
-        },
+        Ok(Ok((m, Ok(())))) => {
+            let r = quality::report(&m.points, &m.quads);
+            Outcome::Ok {
+                quads: m.quads.len(),
+                max_qeas: r.max_qeas,
+                angles: (r.min_angle, r.max_angle),
+            }
+        }
         Ok(Ok((_, Err(defects)))) => Outcome::Invalid(defects.to_string()),
         Ok(Err(e)) => Outcome::Failed(e),
         Err(mpsc::RecvTimeoutError::Disconnected) => {
@@ -129,7 +135,7 @@ struct Tally {
     ok: usize,
     times: Vec<(Duration, u64)>,
     quads: Vec<usize>,
-    worst_qeas: Option<(f64, u64)>,
+    worst_qeas: Option<(f64, u64, (f64, f64))>,
     invalid: Vec<(u64, String)>,
     hung: Vec<u64>,
     /// Shape family → (succeeded, tried).
@@ -174,11 +180,15 @@ fn main() {
             kind.0 += 1;
         }
         match outcome {
-            Outcome::Ok { quads, max_qeas } => {
+            Outcome::Ok {
+                quads,
+                max_qeas,
+                angles,
+            } => {
                 t.ok += 1;
                 t.quads.push(quads);
-                if t.worst_qeas.is_none_or(|(q, _)| max_qeas > q) {
-                    t.worst_qeas = Some((max_qeas, seed));
+                if t.worst_qeas.is_none_or(|(q, _, _)| max_qeas > q) {
+                    t.worst_qeas = Some((max_qeas, seed, angles));
                 }
             }
             Outcome::Invalid(msg) => {
@@ -248,8 +258,8 @@ fn print_summary(args: &Args, t: &mut Tally) -> bool {
             t.quads[t.quads.len() / 2]
         );
     }
-    if let Some((q, s)) = t.worst_qeas {
-        println!("  worst QEAS     {q:.3} (seed {s})");
+    if let Some((q, s, (lo, hi))) = t.worst_qeas {
+        println!("  worst QEAS     {q:.3} (seed {s}: angles {lo:.2}°..{hi:.2}°)");
     }
     let kinds: Vec<String> = t
         .kinds

@@ -134,7 +134,7 @@ pub fn shape_kind(seed: u64, opts: &RandomDomainOptions) -> ShapeKind {
         &opts.kinds
     };
     // A separate stream so that the kind does not shift the shape's random numbers.
-    let mut r = Rng::new(seed ^ 0x5EED_0F_5A4E);
+    let mut r = Rng::new(seed ^ 0x005E_ED0F_5A4E);
     kinds[r.below(kinds.len())]
 }
 
@@ -687,8 +687,10 @@ mod tests {
 
     #[test]
     fn sharp_tips_are_sharp() {
-        let mut opts = RandomDomainOptions::default();
-        opts.kinds = vec![ShapeKind::SharpTip];
+        let opts = RandomDomainOptions {
+            kinds: vec![ShapeKind::SharpTip],
+            ..Default::default()
+        };
         let mut sharpest = f64::INFINITY;
         for seed in 0..200 {
             let d = random_domain(seed, &opts);
