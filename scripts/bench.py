@@ -472,8 +472,21 @@ def machine_info() -> list[str]:
         f"- CPU: {cpu}, {os.cpu_count()} logical cores (`nproc`), shared with other work",
         f"- OS: {platform.platform()}; Python {platform.python_version()}",
         f"- Gmsh {gmsh.__version__} (PyPI `gmsh`), Triangle (PyPI `triangle` {version('triangle')}), "
-        f"quadpave {quadpave_version()} (release build)",
+        f"quadpave {quadpave_version()} (release build of {source_state()})",
     ]
+
+
+def source_state() -> str:
+    """The commit the binary was built from, and whether the tree had local changes."""
+    try:
+        rev = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"],
+                             capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(REPO), "status", "--porcelain",
+                                "--untracked-files=no", "--", "crates"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown commit"
+    return f"commit {rev}" + (" with uncommitted changes in crates/" if dirty else "")
 
 
 def quadpave_version() -> str:
@@ -559,6 +572,14 @@ def write_report(results: list[dict], args, out: Path) -> None:
         f"- Runs per domain: {args.runs} (3 on scale_1e5, 1 on scale_1e6); time-out "
         f"{args.timeout:.0f} s per run." + (" `--quick`: Gmsh skipped on scale_1e5 and "
                                              "scale_1e6." if args.quick else ""),
+        "",
+        "- A mesher that fails or times out on a domain is listed as failed with its "
+        "message; quadpave is still being improved, so such rows are expected to change.",
+        "",
+        "Per-stage timings of quadpave (validation, paving, clean-up, smoothing, quality, "
+        "whole pipeline) on pit, three_circles and scale_1e4 are Criterion benchmarks: "
+        "`cargo bench -p quadpave --bench pipeline` (a few minutes; reports in "
+        "`target/criterion/`).",
         "",
         "![time vs elements](img/bench_time.png)",
         "",
