@@ -79,7 +79,7 @@ impl Default for SmoothOptions {
             tolerance: 0.005,
             free_qeas: 0.05,
             optimize_above_qeas: 0.4,
-            optimize_passes: 3,
+            optimize_passes: 25,
             untangle_passes: 12,
             angle_passes: 2,
         }
