@@ -540,11 +540,14 @@ mod paper_domains {
         crate::io::read_domain(path.as_ref()).unwrap_or_else(|e| panic!("{name}: {e}"))
     }
 
+    /// Prints one line per domain and variant; fails if clean-up + smoothing breaks a
+    /// domain that smoothing alone meshes, or is worse than it on the worst element.
     #[test]
     #[ignore = "meshes the four paper domains; run in release with --nocapture"]
     fn paper_domains() {
         for name in ["pit", "transition", "three_circles", "complex"] {
             let d = domain(name);
+            let mut worst = Vec::new();
             for (cleanup, smooth) in [(false, false), (false, true), (true, true)] {
                 let mut o = MeshOptions::default();
                 o.cleanup = cleanup;
@@ -559,7 +562,8 @@ mod paper_domains {
                             .map(|b| format!("{:.1}", b.percent))
                             .collect();
                         println!(
-                            "{name:14} cleanup={cleanup:5} smooth={smooth:5} {:5} quads  bins% [{}]  max {:.3}  irregular {:.2}% ({})  cleanup {:?} smooth {:?} total {:?}",
+                            "{name:14} cleanup={cleanup:5} smooth={smooth:5} {:5} quads  bins% [{}]  max {:.3}  \
+                             irregular {:.2}% ({})  cleanup {:?} smooth {:?} total {:?}",
                             r.elements,
                             bins.join(" "),
                             r.max_qeas,
@@ -569,9 +573,23 @@ mod paper_domains {
                             st.smooth,
                             t.elapsed()
                         );
+                        assert_eq!(r.invalid_elements, 0);
+                        worst.push(Some(r.max_qeas));
                     }
-                    Err(e) => println!("{name:14} cleanup={cleanup} smooth={smooth}: {e}"),
+                    Err(e) => {
+                        println!("{name:14} cleanup={cleanup} smooth={smooth}: {e}");
+                        worst.push(None);
+                    }
                 }
+            }
+            if let Some(alone) = worst[1] {
+                let both = worst[2].unwrap_or_else(|| {
+                    panic!("{name}: clean-up broke a mesh that smoothing alone makes")
+                });
+                assert!(
+                    both <= alone + 0.05,
+                    "{name}: clean-up made the worst quad worse ({alone} -> {both})"
+                );
             }
         }
     }
