@@ -105,7 +105,7 @@ pub(crate) fn corner_badness(prev: Point, cur: Point, next: Point) -> f64 {
     let u = next - cur;
     let v = prev - cur;
     let l2 = u.dot(u) * v.dot(v);
-    if !(l2 > 0.0) || !l2.is_finite() {
+    if l2.is_nan() || l2 <= 0.0 || !l2.is_finite() {
         return 5.0;
     }
     let d = u.dot(v);
@@ -410,7 +410,7 @@ fn search(
         }
     }
     let h0 = first_step * ring.mean_edge(p);
-    if !(h0 > 0.0) {
+    if h0.is_nan() || h0 <= 0.0 {
         return (x != p).then_some(x);
     }
     const D: f64 = std::f64::consts::FRAC_1_SQRT_2;
@@ -688,7 +688,7 @@ pub fn smooth(mesh: &mut Mesh, opts: &SmoothOptions) -> SmoothStats {
     w.laplace(opts, &mut ring, &mut stats);
     w.optimize_all(opts, &mut ring, &mut stats);
     w.optimize(opts, &mut ring, &mut stats);
-    if w.invalid_quads().len() > 0 {
+    if !w.invalid_quads().is_empty() {
         // A last chance for tangles that only became fixable after the Laplacian moved
         // their neighbours.
         w.untangle(opts, &mut ring, &mut stats);
