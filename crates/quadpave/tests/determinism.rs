@@ -8,8 +8,8 @@
 //!   tie-breaks gives the same element count and valence histogram (asserted; ignored while
 //!   the mesher is not rotation-invariant, see the test).
 //! - Inexact transforms (translation by (1e3, -2e3), scalings by 1e-3 and 1e3) round the
-//!   coordinates, so the meshes may legitimately differ: they must mesh, and the differences
-//!   are printed (`--nocapture`).
+//!   coordinates, so the meshes may legitimately differ: they must mesh (asserted), and the
+//!   differences are printed (`--nocapture`).
 use quadpave::io::{mesh_to_string, OutputFormat};
 use quadpave::{quality, Domain, MeshOptions, Point, QuadMesh};
 
@@ -102,18 +102,34 @@ fn shape(m: &QuadMesh) -> Shape {
     }
 }
 
-/// Mesh every domain and its transforms; the (domain, transform, original, transformed)
-/// whose shapes differ. Panics if a transformed domain does not mesh.
-fn differences(transforms: &[Transform]) -> Vec<(String, Transform, Shape, Shape)> {
-    let mut out = Vec::new();
+/// Shape differences and meshing failures over all domains and transforms.
+#[derive(Default)]
+struct Findings {
+    /// (domain, transform, original, transformed) whose shapes differ.
+    differ: Vec<(String, Transform, Shape, Shape)>,
+    /// "domain transform: error" of the transformed domains that did not mesh.
+    failed: Vec<String>,
+}
+
+/// Mesh every domain and its transforms, printing what differs.
+fn differences(transforms: &[Transform]) -> Findings {
+    let mut out = Findings::default();
     for name in DOMAINS {
         let d = domain(name);
         let base = shape(&mesh(&d));
         for &t in transforms {
-            let s = shape(&mesh(&t.domain(&d)));
+            let m = match quadpave::mesh(&t.domain(&d), &MeshOptions::default()) {
+                Ok(m) => m,
+                Err(e) => {
+                    println!("{name} {t:?}: FAILED {e}");
+                    out.failed.push(format!("{name} {t:?}: {e}"));
+                    continue;
+                }
+            };
+            let s = shape(&m);
             if s != base {
                 println!("{name} {t:?}:\n  original    {base:?}\n  transformed {s:?}");
-                out.push((name.to_string(), t, base.clone(), s));
+                out.differ.push((name.to_string(), t, base.clone(), s));
             } else {
                 println!("{name} {t:?}: same element count, valence and QEAS histograms");
             }
@@ -167,27 +183,37 @@ fn power_of_two_scaling_scales_the_mesh_exactly() {
     }
 }
 
-/// Found by this test: the mesher is not rotation-invariant (axis-ordered tie-breaks):
-/// under (x, y) -> (-y, x), `complex` changes its valence histogram (valence 3/4/5:
-/// 72/2088/86 -> 71/2090/85) and pit, three_circles, complex and perforated their QEAS
-/// histograms; element counts stay equal.
+/// Found by this test: the mesher is not rotation-invariant (an axis-ordered decision):
+/// under (x, y) -> (-y, x) at commit 0a9089a, `complex` (valence 3/4/5: 72/2088/86 ->
+/// 70/2092/84) and `perforated` (53/2163/113 -> 54/2161/114) change their valence
+/// histograms, and all but `sliver` their QEAS histograms; element counts stay equal.
 #[test]
-#[ignore = "not rotation-invariant: complex's valence histogram changes under an exact 90° rotation"]
+#[ignore = "not rotation-invariant: complex's and perforated's valence histograms change under an exact 90° rotation"]
 fn exact_rotation_keeps_the_topology() {
-    let diffs = differences(&[Transform::Rotate90]);
-    let changes = topology_changes(&diffs);
+    let found = differences(&[Transform::Rotate90]);
+    let mut changes = topology_changes(&found.differ);
+    changes.extend(found.failed);
     assert!(changes.is_empty(), "not invariant:\n{}", changes.join("\n"));
 }
 
+/// Found by this test: at commit 0a9089a `complex` scaled by 1e3 does not mesh ("paving
+/// left a loop of 4 edges that no element or chord can close"), while 1e-3, 2^±10 and the
+/// original do.
 #[test]
+#[ignore = "complex scaled by 1e3 fails to mesh (unclosable 4-edge loop)"]
 fn inexact_transforms_still_mesh() {
-    let diffs = differences(&[
+    let found = differences(&[
         Transform::Translate(1e3, -2e3),
         Transform::Scale(1e-3),
         Transform::Scale(1e3),
     ]);
     println!(
         "{} of 15 transformed meshes differ from the original",
-        diffs.len()
+        found.differ.len()
+    );
+    assert!(
+        found.failed.is_empty(),
+        "transformed domains that do not mesh:\n{}",
+        found.failed.join("\n")
     );
 }

@@ -86,8 +86,8 @@ fn report(failures: &[(u64, String)]) -> String {
 }
 
 #[test]
-#[ignore = "the mesher fails on 143 of the 500 random domains (117 unclosable loops, \
-            13 panics in cleanup::swap, 12 inverted quads, 1 time-out); see docs/robustness.md"]
+#[ignore = "at commit 0a9089a the mesher fails on 102 of the 500 random domains (80 unclosable \
+            loops, 22 inverted quads); see docs/robustness.md"]
 fn five_hundred_random_domains_mesh() {
     let (ok, failures) = run(SEEDS);
     assert!(
@@ -139,7 +139,7 @@ fn regression_fixtures_match_the_generator() {
 }
 
 #[test]
-#[ignore = "the saved failing seeds still fail; un-ignore once the mesher handles them"]
+#[ignore = "6 of the 8 saved seeds still fail (0, 5, 14, 265, 310, 479); 49 and 196 pass since the swap fix"]
 fn regression_fixtures_mesh() {
     let failures: Vec<(u64, String)> = regressions()
         .into_iter()
