@@ -233,7 +233,7 @@ fn ccw(a: Point, b: Point) -> f64 {
 
 /// Whether the open segment from entry `a`'s node to `b`'s node lies in the unmeshed region
 /// (inside both sectors, crossing no front edge).
-fn chord_ok(front: &mut Front, mesh: &Mesh, a: EntryId, b: EntryId, clear: bool) -> bool {
+fn chord_ok(front: &mut Front, mesh: &Mesh, a: EntryId, b: EntryId, clear: f64) -> bool {
     let (na, nb) = (front.node(a), front.node(b));
     if na == nb {
         return false;
@@ -249,11 +249,8 @@ fn chord_ok(front: &mut Front, mesh: &Mesh, a: EntryId, b: EntryId, clear: bool)
     if segment_hits_front(front, mesh, (pa, Some(na)), (pb, Some(nb))) {
         return false;
     }
-    if !clear {
-        return true;
-    }
     // Keep clear of other front nodes: a chord grazing one leaves a sliver no element fits.
-    let clearance = 0.1 * pa.dist(pb);
+    let clearance = clear * pa.dist(pb);
     let mut near = Vec::new();
     let mid = pa.lerp(pb, 0.5);
     entries_near(front, mesh, mid, 0.5 * pa.dist(pb) + clearance, &mut near);
@@ -295,7 +292,7 @@ pub fn split_by_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, minimal: b
     // Consider every pair on small loops; on large ones, a spread of start entries.
     let stride = (n / 120).max(1);
     let mut best: Option<Chord> = None;
-    for clear in [true, false] {
+    for clear in [0.1, 0.0] {
     if best.is_some() {
         break;
     }

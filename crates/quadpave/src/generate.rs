@@ -346,6 +346,45 @@ fn other_side_closable(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right:
     crate::closure::four_loop_closable(mesh, &pts, &nodes)
 }
 
+/// A bridging element for a stuck hole loop (§3.2.2, Figure 8b): the best single quad
+/// joining edge `e` of one loop to an opposing edge of another loop, searched in widening
+/// circles. Merging loops always keeps the parity.
+pub fn bridge_candidate(front: &mut Front, mesh: &Mesh, e: EntryId, max_radius: f64) -> Option<Candidate> {
+    let ei = e;
+    let ej = front.next(e);
+    let c = Ctx {
+        ei,
+        ej,
+        pi: front.prev(ei),
+        nj: front.next(ej),
+        p_i: mesh.pos(front.node(ei)),
+        p_j: mesh.pos(front.node(ej)),
+    };
+    let lp = front.loop_of(e);
+    let len = c.p_i.dist(c.p_j);
+    let mid = c.p_i.lerp(c.p_j, 0.5);
+    let mut near = Vec::new();
+    let mut r = 2.0 * len;
+    while r <= 2.0 * max_radius {
+        edges_near(front, mesh, mid, r, &mut near);
+        let others: Vec<EntryId> = near.iter().map(|&(x, _)| x).filter(|&x| front.loop_of(x) != lp).collect();
+        let mut best: Option<Candidate> = None;
+        for fr in others {
+            let fl = front.next(fr);
+            if let Some(s) = evaluate(front, mesh, &c, Corner::Far(fl), Corner::Far(fr), len) {
+                if best.map_or(true, |b| s < b.score) {
+                    best = Some(Candidate { e, left: Corner::Far(fl), right: Corner::Far(fr), score: s });
+                }
+            }
+        }
+        if best.is_some() {
+            return best;
+        }
+        r *= 2.0;
+    }
+    None
+}
+
 /// Find the best element for edge `e`, or `None` when no valid element exists there now.
 pub fn best_candidate(front: &mut Front, mesh: &Mesh, e: EntryId, params: &GenParams) -> Option<Candidate> {
     let ei = e;

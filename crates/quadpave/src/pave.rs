@@ -197,6 +197,49 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
         }
         trace.front("stuck", &front, &mesh);
         let minimal = rounds > 4;
+        // Hole loops first: a stuck hole is joined to the loop around it by one element.
+        let diag = {
+            let b = crate::geom::BBox::of(domain.boundary_points());
+            b.width().hypot(b.height())
+        };
+        let mut bridged = false;
+        for &lp in &left {
+            if !front.loop_info(lp).alive || front.loop_sign(&mesh, lp) >= 0 {
+                continue;
+            }
+            let mut best: Option<generate::Candidate> = None;
+            for e in front.loop_entries(lp) {
+                if let Some(c) = generate::bridge_candidate(&mut front, &mesh, e, diag) {
+                    if best.map_or(true, |b| c.score < b.score) {
+                        best = Some(c);
+                    }
+                }
+            }
+            if let Some(c) = best {
+                generate::apply(&mut front, &mut mesh, &c);
+                trace.event("bridge", serde_json::json!({"loop": lp.0}));
+                bridged = true;
+            }
+        }
+        // Slivers: sew up every small angle left on the stuck loops.
+        for &lp in &left {
+            if !front.loop_info(lp).alive {
+                continue;
+            }
+            for e in front.loop_entries(lp) {
+                if front.alive(e) && front.loop_len(front.loop_of(e)) > 4 && seam::wants_seam(&front, &mesh, e) {
+                    if seam::try_seam(&mut front, &mut mesh, e).is_some() {
+                        trace.event("seam", serde_json::json!({"entry": e.0}));
+                        bridged = true;
+                    }
+                }
+            }
+        }
+        if bridged {
+            let all: Vec<EntryId> = front.loop_ids().collect::<Vec<_>>().into_iter().flat_map(|l| front.loop_entries(l)).collect();
+            requeue(&mut front, &mesh, &mut q, &all);
+            continue;
+        }
         for lp in left {
             if !front.loop_info(lp).alive {
                 continue;
