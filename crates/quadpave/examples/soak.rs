@@ -5,7 +5,8 @@
 //!  [--timeout SECONDS] [--out DIR] [--quiet]`
 //!
 //! Every failing domain is written to `DIR/seed_N.json` (default `target/soak-failures`),
-//! in the `shared/domains` format, so it can be replayed with the CLI or `pave_domains`.
+//! in the `shared/domains` format, so it can be replayed with the CLI or `pave_domains`; the
+//! file of a seed that now meshes is removed.
 //! Every mesh returned as `Ok` is re-checked with [`quadpave::mesh::check_mesh`]: an invalid
 //! mesh returned as `Ok` is a bug and makes the exit status non-zero, like any failure.
 use quadpave::testing::{
@@ -185,6 +186,8 @@ fn main() {
                 max_qeas,
                 angles,
             } => {
+                // A file left by an earlier soak for a seed that now meshes would mislead.
+                let _ = std::fs::remove_file(args.out.join(format!("seed_{seed}.json")));
                 t.ok += 1;
                 t.quads.push(quads);
                 if t.worst_qeas.is_none_or(|(q, _, _)| max_qeas > q) {
