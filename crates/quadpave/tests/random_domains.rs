@@ -139,7 +139,7 @@ fn regression_fixtures_match_the_generator() {
 }
 
 #[test]
-#[ignore = "6 of the 8 saved seeds still fail (0, 5, 14, 265, 310, 479); 49 and 196 pass since the swap fix"]
+#[ignore = "7 of the 9 saved seeds still fail (0, 5, 14, 265, 310, 440, 479); 49 and 196 pass since the swap fix"]
 fn regression_fixtures_mesh() {
     let failures: Vec<(u64, String)> = regressions()
         .into_iter()
