@@ -309,7 +309,10 @@ pub fn split_by_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, minimal: b
             if best.map_or(false, |c| score >= c.score) {
                 continue;
             }
-            if chord_ok(front, mesh, a, b, clear) && chord_leaves_closable(front, mesh, &ents, ai, k) {
+            if chord_ok(front, mesh, a, b, clear)
+                && chord_leaves_closable(front, mesh, &ents, ai, k)
+                && crate::geom::signed_area(&front.path_points(mesh, a, b)) > 0.0
+            {
                 best = Some(Chord { a, b, k, score });
             }
         }

@@ -300,6 +300,11 @@ fn split_parity_ok(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Cor
     if k < 2 {
         return false;
     }
+    // A split-off loop bounds its region on the left: a clockwise one would enclose
+    // nothing of the unmeshed region (the element reached outside it).
+    if crate::geom::signed_area(&part) <= 0.0 {
+        return false;
+    }
     // A 4-loop of boundary nodes that is not convex could never be closed.
     let nodes: Vec<Option<NodeId>> = nodes.into_iter().map(Some).collect();
     if k == 4 && !crate::closure::four_loop_closable(mesh, &part, &nodes) {
