@@ -244,12 +244,7 @@ def test_boundary_node_json_written_here(tmp_path):
     "name",
     [
         "pit",
-        pytest.param(
-            "transition",
-            marks=pytest.mark.xfail(
-                strict=True, reason="known mesher failure (issue 3): one inverted element is left"
-            ),
-        ),
+        "transition",
         "three_circles",
         "complex",
         "perforated",

@@ -538,6 +538,28 @@ impl Front {
         if self.odd.len() % 2 != 0 {
             return Err(format!("an odd number of loops have odd length: {:?}", self.odd));
         }
+        // Every face (a counter-clockwise loop and the clockwise loops inside it) is even.
+        if !self.odd.is_empty() {
+            let ids: Vec<LoopId> = self.loop_ids().collect();
+            for &l in &ids {
+                if self.loop_sign(mesh, l) <= 0 {
+                    continue;
+                }
+                let pts: Vec<Point> = self.loop_entries(l).iter().map(|&e| mesh.pos(self.node(e))).collect();
+                let mut parity = self.loop_len(l) % 2;
+                for &o in &self.odd {
+                    if o != l && self.loop_sign(mesh, o) < 0 {
+                        let p = mesh.pos(self.node(self.loops[o.idx()].head));
+                        if crate::geom::point_in_polygon(p, &pts) {
+                            parity ^= 1;
+                        }
+                    }
+                }
+                if parity != 0 {
+                    return Err(format!("face of loop {} ({} edges) has odd parity; odd loops {:?}", l.0, self.loop_len(l), self.odd));
+                }
+            }
+        }
         // Crossings: every live edge against the grid.
         let live: Vec<EntryId> = (0..self.entries.v.len() as u32)
             .map(EntryId)

@@ -86,8 +86,8 @@ fn report(failures: &[(u64, String)]) -> String {
 }
 
 #[test]
-#[ignore = "at commit 0a9089a the mesher fails on 102 of the 500 random domains (80 unclosable \
-            loops, 22 inverted quads); see docs/robustness.md"]
+#[ignore = "the mesher still fails on 71 of the 500 random domains (46 unclosable loops, \
+            25 inverted quads); see docs/robustness.md"]
 fn five_hundred_random_domains_mesh() {
     let (ok, failures) = run(SEEDS);
     assert!(
@@ -139,7 +139,7 @@ fn regression_fixtures_match_the_generator() {
 }
 
 #[test]
-#[ignore = "7 of the 9 saved seeds still fail (0, 5, 14, 265, 310, 440, 479); 49 and 196 pass since the swap fix"]
+#[ignore = "5 of the 9 saved seeds still fail (3 unclosable loops, 2 inverted quads); 440 passes since the clockwise-split fix"]
 fn regression_fixtures_mesh() {
     let failures: Vec<(u64, String)> = regressions()
         .into_iter()
