@@ -50,7 +50,13 @@ fn main() {
             m.quads.len(),
             tp,
             tt,
-            ok.as_ref().map(|_| "yes".to_string()).unwrap_or_else(|e| format!("NO ({} defects: {})", e.0.len(), e.0.first().cloned().unwrap_or_default())),
+            ok.as_ref()
+                .map(|_| "yes".to_string())
+                .unwrap_or_else(|e| format!(
+                    "NO ({} defects: {})",
+                    e.0.len(),
+                    e.0.first().cloned().unwrap_or_default()
+                )),
             r.summary()
         );
     }

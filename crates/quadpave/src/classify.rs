@@ -113,7 +113,10 @@ mod tests {
         assert_eq!(NodeClass::of_angle(r(330.0)), NodeClass::Reversal);
         assert_eq!(EndState::of_angle(r(100.0)), EndState::Closed);
         assert_eq!(EndState::of_angle(r(180.0)), EndState::Open);
-        let s = EdgeState { left: EndState::Closed, right: EndState::Open };
+        let s = EdgeState {
+            left: EndState::Closed,
+            right: EndState::Open,
+        };
         assert_eq!(s.to_string(), "1-0");
         assert_eq!(s.rank(), 1);
     }

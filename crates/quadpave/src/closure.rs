@@ -23,7 +23,12 @@ fn strictly_convex(p: &[Point; 4]) -> bool {
 
 /// Score of a set of quads (worst QEAS), or `None` if one is not strictly convex or would
 /// cover a front node.
-fn score_quads(front: &mut Front, mesh: &Mesh, quads: &[[Option<NodeId>; 4]], pos: &[[Point; 4]]) -> Option<f64> {
+fn score_quads(
+    front: &mut Front,
+    mesh: &Mesh,
+    quads: &[[Option<NodeId>; 4]],
+    pos: &[[Point; 4]],
+) -> Option<f64> {
     let mut worst: f64 = 0.0;
     for (q, p) in quads.iter().zip(pos) {
         if !strictly_convex(p) {
@@ -40,7 +45,12 @@ fn score_quads(front: &mut Front, mesh: &Mesh, quads: &[[Option<NodeId>; 4]], po
 /// Lenient score for forced closures: every quad must have positive area and a movable
 /// node, and cover no front node; non-convex ones are left for the smoother to untangle.
 /// Lower is better.
-fn score_quads_lenient(front: &mut Front, mesh: &Mesh, quads: &[[Option<NodeId>; 4]], pos: &[[Point; 4]]) -> Option<f64> {
+fn score_quads_lenient(
+    front: &mut Front,
+    mesh: &Mesh,
+    quads: &[[Option<NodeId>; 4]],
+    pos: &[[Point; 4]],
+) -> Option<f64> {
     let mut worst: f64 = 0.0;
     for (q, p) in quads.iter().zip(pos) {
         if crate::geom::signed_area(p) <= 0.0 {
@@ -60,7 +70,12 @@ fn score_quads_lenient(front: &mut Front, mesh: &Mesh, quads: &[[Option<NodeId>;
 /// Close loop `lp` if it has 2, 4 or 6 edges and a template fits (always for 2; for 4 and
 /// 6 when the elements are valid and, unless `force`, good enough). Returns the new nodes
 /// (for local smoothing) or `None` when the loop was left open.
-pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, force: bool) -> Option<Vec<NodeId>> {
+pub fn close_small(
+    front: &mut Front,
+    mesh: &mut Mesh,
+    lp: LoopId,
+    force: bool,
+) -> Option<Vec<NodeId>> {
     let ents = front.loop_entries(lp);
     let nodes: Vec<NodeId> = ents.iter().map(|&e| front.node(e)).collect();
     let p: Vec<Point> = nodes.iter().map(|&n| mesh.pos(n)).collect();
@@ -71,7 +86,12 @@ pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, force: bool) 
         }
         4 => {
             let pos = [p[0], p[1], p[2], p[3]];
-            let q = [Some(nodes[0]), Some(nodes[1]), Some(nodes[2]), Some(nodes[3])];
+            let q = [
+                Some(nodes[0]),
+                Some(nodes[1]),
+                Some(nodes[2]),
+                Some(nodes[3]),
+            ];
             let ok = score_quads(front, mesh, &[q], &[pos]);
             let distinct = (0..4).all(|a| (a + 1..4).all(|b| nodes[a] != nodes[b]));
             if !distinct {
@@ -104,12 +124,30 @@ pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, force: bool) 
             for k in 0..3 {
                 let i = |d: usize| (k + d) % 6;
                 let qs = [
-                    [Some(nodes[i(0)]), Some(nodes[i(1)]), Some(nodes[i(2)]), Some(nodes[i(3)])],
-                    [Some(nodes[i(3)]), Some(nodes[i(4)]), Some(nodes[i(5)]), Some(nodes[i(0)])],
+                    [
+                        Some(nodes[i(0)]),
+                        Some(nodes[i(1)]),
+                        Some(nodes[i(2)]),
+                        Some(nodes[i(3)]),
+                    ],
+                    [
+                        Some(nodes[i(3)]),
+                        Some(nodes[i(4)]),
+                        Some(nodes[i(5)]),
+                        Some(nodes[i(0)]),
+                    ],
                 ];
-                let ps = [[p[i(0)], p[i(1)], p[i(2)], p[i(3)]], [p[i(3)], p[i(4)], p[i(5)], p[i(0)]]];
-                let s = score_quads(front, mesh, &qs, &ps)
-                    .or_else(|| if force { score_quads_lenient(front, mesh, &qs, &ps) } else { None });
+                let ps = [
+                    [p[i(0)], p[i(1)], p[i(2)], p[i(3)]],
+                    [p[i(3)], p[i(4)], p[i(5)], p[i(0)]],
+                ];
+                let s = score_quads(front, mesh, &qs, &ps).or_else(|| {
+                    if force {
+                        score_quads_lenient(front, mesh, &qs, &ps)
+                    } else {
+                        None
+                    }
+                });
                 if let Some(s) = s {
                     if best.map_or(true, |b| s < b.0) {
                         best = Some((s, k, false));
@@ -120,17 +158,37 @@ pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, force: bool) 
                 let i = |d: usize| (k + d) % 6;
                 let c = centre(&[p[i(0)], p[i(2)], p[i(4)]], &[p[i(1)], p[i(3)], p[i(5)]]);
                 let qs = [
-                    [Some(nodes[i(0)]), Some(nodes[i(1)]), Some(nodes[i(2)]), None],
-                    [Some(nodes[i(2)]), Some(nodes[i(3)]), Some(nodes[i(4)]), None],
-                    [Some(nodes[i(4)]), Some(nodes[i(5)]), Some(nodes[i(0)]), None],
+                    [
+                        Some(nodes[i(0)]),
+                        Some(nodes[i(1)]),
+                        Some(nodes[i(2)]),
+                        None,
+                    ],
+                    [
+                        Some(nodes[i(2)]),
+                        Some(nodes[i(3)]),
+                        Some(nodes[i(4)]),
+                        None,
+                    ],
+                    [
+                        Some(nodes[i(4)]),
+                        Some(nodes[i(5)]),
+                        Some(nodes[i(0)]),
+                        None,
+                    ],
                 ];
                 let ps = [
                     [p[i(0)], p[i(1)], p[i(2)], c],
                     [p[i(2)], p[i(3)], p[i(4)], c],
                     [p[i(4)], p[i(5)], p[i(0)], c],
                 ];
-                let s = score_quads(front, mesh, &qs, &ps)
-                    .or_else(|| if force { score_quads_lenient(front, mesh, &qs, &ps) } else { None });
+                let s = score_quads(front, mesh, &qs, &ps).or_else(|| {
+                    if force {
+                        score_quads_lenient(front, mesh, &qs, &ps)
+                    } else {
+                        None
+                    }
+                });
                 if let Some(s) = s {
                     // A centre node adds an irregular node: only when clearly better.
                     let s = s + 0.1;
@@ -177,7 +235,8 @@ fn convexify_four(front: &Front, mesh: &mut Mesh, nodes: &[NodeId]) {
         for t in [0.5, 0.3, 0.8, 0.15] {
             let p = m + (m - pb) * t;
             let quad = [pc, pb, pa, p]; // the loop's quad seen from d: c, b, a, d
-            let mut good = (0..4).all(|i| orient(quad[(i + 3) % 4], quad[i], quad[(i + 1) % 4]) > 0.0);
+            let mut good =
+                (0..4).all(|i| orient(quad[(i + 3) % 4], quad[i], quad[(i + 1) % 4]) > 0.0);
             for &q in mesh.quads_of(d) {
                 if !good {
                     break;
@@ -268,7 +327,13 @@ fn chord_ok(front: &mut Front, mesh: &Mesh, a: EntryId, b: EntryId, clear: f64) 
 }
 
 /// A direct chord (odd `k`) that cuts off three edges leaves a 4-loop: it must be closable.
-fn chord_leaves_closable(front: &Front, mesh: &Mesh, ents: &[EntryId], ai: usize, k: usize) -> bool {
+fn chord_leaves_closable(
+    front: &Front,
+    mesh: &Mesh,
+    ents: &[EntryId],
+    ai: usize,
+    k: usize,
+) -> bool {
     let n = ents.len();
     let check = |start: usize, len: usize| {
         let idx: Vec<usize> = (0..=len).map(|t| (start + t) % n).collect();
@@ -293,30 +358,30 @@ pub fn split_by_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, minimal: b
     let stride = (n / 120).max(1);
     let mut best: Option<Chord> = None;
     for clear in [0.1, 0.0] {
-    if best.is_some() {
-        break;
-    }
-    for ai in (0..n).step_by(stride) {
-        for k in 3..=n - 3 {
-            let bi = (ai + k) % n;
-            if bi < ai && k <= n - k && stride == 1 {
-                // Each unordered pair once on small loops.
-            }
-            let (a, b) = (ents[ai], ents[bi]);
-            let len = mesh.pos(front.node(a)).dist(mesh.pos(front.node(b)));
-            let span = k.min(n - k) as f64;
-            let score = len / (span * mean);
-            if best.map_or(false, |c| score >= c.score) {
-                continue;
-            }
-            if chord_ok(front, mesh, a, b, clear)
-                && chord_leaves_closable(front, mesh, &ents, ai, k)
-                && crate::geom::signed_area(&front.path_points(mesh, a, b)) > 0.0
-            {
-                best = Some(Chord { a, b, k, score });
+        if best.is_some() {
+            break;
+        }
+        for ai in (0..n).step_by(stride) {
+            for k in 3..=n - 3 {
+                let bi = (ai + k) % n;
+                if bi < ai && k <= n - k && stride == 1 {
+                    // Each unordered pair once on small loops.
+                }
+                let (a, b) = (ents[ai], ents[bi]);
+                let len = mesh.pos(front.node(a)).dist(mesh.pos(front.node(b)));
+                let span = k.min(n - k) as f64;
+                let score = len / (span * mean);
+                if best.map_or(false, |c| score >= c.score) {
+                    continue;
+                }
+                if chord_ok(front, mesh, a, b, clear)
+                    && chord_leaves_closable(front, mesh, &ents, ai, k)
+                    && crate::geom::signed_area(&front.path_points(mesh, a, b)) > 0.0
+                {
+                    best = Some(Chord { a, b, k, score });
+                }
             }
         }
-    }
     }
     let Some(ch) = best else {
         return false;
@@ -325,7 +390,15 @@ pub fn split_by_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, minimal: b
     true
 }
 
-fn apply_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, ch: Chord, mean: f64, minimal: bool, n: usize) {
+fn apply_chord(
+    front: &mut Front,
+    mesh: &mut Mesh,
+    lp: LoopId,
+    ch: Chord,
+    mean: f64,
+    minimal: bool,
+    n: usize,
+) {
     let (pa, pb) = (mesh.pos(front.node(ch.a)), mesh.pos(front.node(ch.b)));
     let len = pa.dist(pb);
     // The loop a → … → b gets k + s entries; with the odd holes it encloses that must be
@@ -333,7 +406,11 @@ fn apply_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, ch: Chord, mean: 
     let part = front.path_points(mesh, ch.a, ch.b);
     let extra = front.odd_holes_inside(mesh, lp, &part, 0.0);
     let want = (ch.k + extra.unwrap_or(ch.k)) % 2; // parity s must have
-    let mut s = if minimal { 1 } else { ((len / mean).round() as usize).max(1) };
+    let mut s = if minimal {
+        1
+    } else {
+        ((len / mean).round() as usize).max(1)
+    };
     if s % 2 != want {
         s += 1;
     }
@@ -341,7 +418,9 @@ fn apply_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, ch: Chord, mean: 
         s = if want == 1 { 1 } else { 2 };
     }
     let row = front.row(ch.a).max(front.row(ch.b)) + 1;
-    let inner: Vec<NodeId> = (1..s).map(|t| mesh.add_node(pa.lerp(pb, t as f64 / s as f64))).collect();
+    let inner: Vec<NodeId> = (1..s)
+        .map(|t| mesh.add_node(pa.lerp(pb, t as f64 / s as f64)))
+        .collect();
     let prev_a = front.prev(ch.a);
     let next_b = front.next(ch.b);
     let a2 = front.new_entry(front.node(ch.a), lp, front.row(ch.a));

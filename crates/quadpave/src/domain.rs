@@ -140,7 +140,11 @@ mod tests {
         assert!((d.area() - 96.0).abs() < 1e-12);
 
         let mut l = BoundaryLoop {
-            points: vec![Point::new(0.0, 0.0), Point::new(1.0, 0.0), Point::new(0.0, 1.0)],
+            points: vec![
+                Point::new(0.0, 0.0),
+                Point::new(1.0, 0.0),
+                Point::new(0.0, 1.0),
+            ],
             edge_tags: vec![0, 1, 2],
         };
         // edge (0,0)-(1,0) has tag 0; after reversing it must still.

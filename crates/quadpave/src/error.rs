@@ -42,7 +42,10 @@ impl Error {
     pub fn is_input_error(&self) -> bool {
         matches!(
             self,
-            Error::Io { .. } | Error::Parse { .. } | Error::InvalidDomain(_) | Error::InvalidOption(_)
+            Error::Io { .. }
+                | Error::Parse { .. }
+                | Error::InvalidDomain(_)
+                | Error::InvalidOption(_)
         )
     }
 

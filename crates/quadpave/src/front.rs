@@ -109,7 +109,9 @@ impl Front {
         }
         let mean = total_len / n.max(1) as f64;
         let mut front = Front {
-            entries: Entries { v: Vec::with_capacity(n * 4) },
+            entries: Entries {
+                v: Vec::with_capacity(n * 4),
+            },
             loops: Vec::new(),
             grid: EdgeGrid::new(bbox, 2.0 * mean, n * 8),
             per_node: vec![1; n],
@@ -131,7 +133,9 @@ impl Front {
                     stamp: 0,
                     cells: CellRange::default(),
                 });
-                sum += mesh.pos(NodeId(id)).dist(mesh.pos(mesh.boundary_next(NodeId(id))));
+                sum += mesh
+                    .pos(NodeId(id))
+                    .dist(mesh.pos(mesh.boundary_next(NodeId(id))));
             }
             front.loops.push(LoopInfo {
                 head: EntryId(base),
@@ -290,7 +294,12 @@ impl Front {
             cells: CellRange::default(),
         });
         // A self-loop edge of zero length is filed nowhere until linked.
-        self.entries.v[id.idx()].cells = CellRange { x0: 1, y0: 1, x1: 0, y1: 0 };
+        self.entries.v[id.idx()].cells = CellRange {
+            x0: 1,
+            y0: 1,
+            x1: 0,
+            y1: 0,
+        };
         id
     }
 
@@ -301,7 +310,12 @@ impl Front {
         self.per_node[node.idx()] -= 1;
         let x = &mut self.entries.v[e.idx()];
         x.alive = false;
-        x.cells = CellRange { x0: 1, y0: 1, x1: 0, y1: 0 };
+        x.cells = CellRange {
+            x0: 1,
+            y0: 1,
+            x1: 0,
+            y1: 0,
+        };
         x.stamp = x.stamp.wrapping_add(1);
     }
 
@@ -367,10 +381,21 @@ impl Front {
     /// After an edit that may have split loop `lp` into the loops through `a` and `b`
     /// (or left it whole): fix loop ids and lengths. `len_a` is the known length of the
     /// loop through `a` when the caller counted it.
-    pub fn resolve_split(&mut self, lp: LoopId, a: EntryId, b: EntryId, len_a: usize, total: usize) {
+    pub fn resolve_split(
+        &mut self,
+        lp: LoopId,
+        a: EntryId,
+        b: EntryId,
+        len_a: usize,
+        total: usize,
+    ) {
         // Walk the smaller side only.
         let len_b = total - len_a;
-        let (small, big, small_len) = if len_a <= len_b { (a, b, len_a) } else { (b, a, len_b) };
+        let (small, big, small_len) = if len_a <= len_b {
+            (a, b, len_a)
+        } else {
+            (b, a, len_b)
+        };
         let size = self.loops[lp.idx()].clone();
         let nl = LoopId(self.loops.len() as u32);
         self.loops.push(LoopInfo {
@@ -397,7 +422,11 @@ impl Front {
             (other, keep)
         };
         let start = self.loops[small.idx()].head;
-        let start = if self.alive(start) { start } else { self.loops[big.idx()].head };
+        let start = if self.alive(start) {
+            start
+        } else {
+            self.loops[big.idx()].head
+        };
         let s = self.loops[small.idx()].clone();
         {
             let mut e = start;
@@ -438,7 +467,11 @@ impl Front {
 
     /// Signed area enclosed by a loop (positive: the loop bounds a region from outside).
     pub fn loop_area(&self, mesh: &Mesh, lp: LoopId) -> f64 {
-        let pts: Vec<Point> = self.loop_entries(lp).iter().map(|&e| mesh.pos(self.node(e))).collect();
+        let pts: Vec<Point> = self
+            .loop_entries(lp)
+            .iter()
+            .map(|&e| mesh.pos(self.node(e)))
+            .collect();
         crate::geom::signed_area(&pts)
     }
 
@@ -446,7 +479,13 @@ impl Front {
     /// the two new loops) on one side and removes `removed_area` of region: the number of
     /// odd-length hole loops inside `part`, or `None` when either new loop is a hole of the
     /// other's face (then the face keeps its parity whatever the split).
-    pub fn odd_holes_inside(&self, mesh: &Mesh, lp: LoopId, part: &[Point], removed_area: f64) -> Option<usize> {
+    pub fn odd_holes_inside(
+        &self,
+        mesh: &Mesh,
+        lp: LoopId,
+        part: &[Point],
+        removed_area: f64,
+    ) -> Option<usize> {
         if self.odd.iter().all(|&o| o == lp) {
             return Some(0);
         }
@@ -475,7 +514,13 @@ impl Front {
         let c = &self.loops[lp.idx()].orient;
         if c.get() == 0 {
             let a = self.loop_area(mesh, lp);
-            c.set(if a > 0.0 { 1 } else if a < 0.0 { -1 } else { 2 });
+            c.set(if a > 0.0 {
+                1
+            } else if a < 0.0 {
+                -1
+            } else {
+                2
+            });
         }
         match c.get() {
             2 => 0,
@@ -524,7 +569,10 @@ impl Front {
             let mut e = info.head;
             for _ in 0..info.len {
                 if !self.alive(e) || self.loop_of(e) != l {
-                    return Err(format!("entry {} in loop {} is dead or mislabelled", e.0, l.0));
+                    return Err(format!(
+                        "entry {} in loop {} is dead or mislabelled",
+                        e.0, l.0
+                    ));
                 }
                 if self.prev(self.next(e)) != e {
                     return Err(format!("entry {} has a broken link", e.0));
@@ -532,11 +580,17 @@ impl Front {
                 e = self.next(e);
             }
             if e != info.head {
-                return Err(format!("front loop {} does not close after {} entries", l.0, info.len));
+                return Err(format!(
+                    "front loop {} does not close after {} entries",
+                    l.0, info.len
+                ));
             }
         }
         if self.odd.len() % 2 != 0 {
-            return Err(format!("an odd number of loops have odd length: {:?}", self.odd));
+            return Err(format!(
+                "an odd number of loops have odd length: {:?}",
+                self.odd
+            ));
         }
         // Every face (a counter-clockwise loop and the clockwise loops inside it) is even.
         if !self.odd.is_empty() {
@@ -545,7 +599,11 @@ impl Front {
                 if self.loop_sign(mesh, l) <= 0 {
                     continue;
                 }
-                let pts: Vec<Point> = self.loop_entries(l).iter().map(|&e| mesh.pos(self.node(e))).collect();
+                let pts: Vec<Point> = self
+                    .loop_entries(l)
+                    .iter()
+                    .map(|&e| mesh.pos(self.node(e)))
+                    .collect();
                 let mut parity = self.loop_len(l) % 2;
                 for &o in &self.odd {
                     if o != l && self.loop_sign(mesh, o) < 0 {
@@ -556,7 +614,12 @@ impl Front {
                     }
                 }
                 if parity != 0 {
-                    return Err(format!("face of loop {} ({} edges) has odd parity; odd loops {:?}", l.0, self.loop_len(l), self.odd));
+                    return Err(format!(
+                        "face of loop {} ({} edges) has odd parity; odd loops {:?}",
+                        l.0,
+                        self.loop_len(l),
+                        self.odd
+                    ));
                 }
             }
         }
@@ -567,7 +630,12 @@ impl Front {
             .collect();
         for e in live {
             let (u, v) = self.entries.edge_nodes(e);
-            if crate::intersect::segment_hits_front(self, mesh, (mesh.pos(u), Some(u)), (mesh.pos(v), Some(v))) {
+            if crate::intersect::segment_hits_front(
+                self,
+                mesh,
+                (mesh.pos(u), Some(u)),
+                (mesh.pos(v), Some(v)),
+            ) {
                 return Err(format!(
                     "front edge {}-{} at ({}, {}) crosses another front edge",
                     u.0,

@@ -70,7 +70,14 @@ impl Default for GenParams {
 
 /// Position of a new node projected from entry `x` (an end of edge `e`), `left` telling
 /// whether `x` is the left end (`i`) or the right end (`j`).
-pub fn project(front: &Front, mesh: &Mesh, e: EntryId, x: EntryId, left: bool, params: &GenParams) -> Point {
+pub fn project(
+    front: &Front,
+    mesh: &Mesh,
+    e: EntryId,
+    x: EntryId,
+    left: bool,
+    params: &GenParams,
+) -> Point {
     let alpha = front.angle(mesh, x);
     let k = NodeClass::of_angle(alpha).divisions().max(2) as f64;
     let theta = alpha / k;
@@ -80,7 +87,11 @@ pub fn project(front: &Front, mesh: &Mesh, e: EntryId, x: EntryId, left: bool, p
     let u = (mesh.pos(front.node(other)) - px).normalized();
     // Rotate into the region: counter-clockwise from i→j at the left end, clockwise from
     // j→i at the right end.
-    let (s, c) = if left { theta.sin_cos() } else { (-theta).sin_cos() };
+    let (s, c) = if left {
+        theta.sin_cos()
+    } else {
+        (-theta).sin_cos()
+    };
     let dir = Point::new(u.x * c - u.y * s, u.x * s + u.y * c);
     let h = size::side_length(front, mesh, e, x) * params.growth;
     let dist = if theta < std::f64::consts::FRAC_PI_2 {
@@ -104,9 +115,15 @@ fn preferred_state(front: &Front, mesh: &Mesh, x: EntryId, left: bool, far_new: 
         let nn = if left { front.prev(n) } else { front.next(n) };
         let (pn, pnn) = (mesh.pos(front.node(n)), mesh.pos(front.node(nn)));
         let (a_n, a_new) = if left {
-            (interior_angle(pnn, pn, far_new), interior_angle(pn, far_new, mesh.pos(front.node(front.next(x)))))
+            (
+                interior_angle(pnn, pn, far_new),
+                interior_angle(pn, far_new, mesh.pos(front.node(front.next(x)))),
+            )
         } else {
-            (interior_angle(far_new, pn, pnn), interior_angle(mesh.pos(front.node(front.prev(x))), far_new, pn))
+            (
+                interior_angle(far_new, pn, pnn),
+                interior_angle(mesh.pos(front.node(front.prev(x))), far_new, pn),
+            )
         };
         let open = |a: f64| NodeClass::of_angle(a) != NodeClass::End;
         if open(a_n) && open(a_new) {
@@ -166,7 +183,14 @@ fn fits_sector(front: &Front, mesh: &Mesh, f: EntryId, first: Point, second: Poi
 }
 
 /// Check a candidate; returns its score (lower is better) or `None` when invalid.
-fn evaluate(front: &mut Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner, h: f64) -> Option<f64> {
+fn evaluate(
+    front: &mut Front,
+    mesh: &Mesh,
+    c: &Ctx,
+    left: Corner,
+    right: Corner,
+    h: f64,
+) -> Option<f64> {
     let pl = corner_pos(front, mesh, c, left, true);
     let pr = corner_pos(front, mesh, c, right, false);
     let nl = corner_node(front, c, left, true);
@@ -207,7 +231,8 @@ fn evaluate(front: &mut Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner
             return None;
         }
     }
-    let far_pair = matches!((left, right), (Corner::Far(fl), Corner::Far(fr)) if front.next(fr) == fl);
+    let far_pair =
+        matches!((left, right), (Corner::Far(fl), Corner::Far(fr)) if front.next(fr) == fl);
     if let Corner::Far(f) = right {
         if !fits_sector(front, mesh, f, pl, c.p_j) {
             return None;
@@ -219,13 +244,17 @@ fn evaluate(front: &mut Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner
         }
     }
     // New edges must not touch the front.
-    if !matches!(right, Corner::Adjacent) && segment_hits_front(front, mesh, (c.p_j, Some(nj)), (pr, nr)) {
+    if !matches!(right, Corner::Adjacent)
+        && segment_hits_front(front, mesh, (c.p_j, Some(nj)), (pr, nr))
+    {
         return None;
     }
     if !far_pair && segment_hits_front(front, mesh, (pr, nr), (pl, nl)) {
         return None;
     }
-    if !matches!(left, Corner::Adjacent) && segment_hits_front(front, mesh, (pl, nl), (c.p_i, Some(ni))) {
+    if !matches!(left, Corner::Adjacent)
+        && segment_hits_front(front, mesh, (pl, nl), (c.p_i, Some(ni)))
+    {
         return None;
     }
     let corners = [Some(ni), Some(nj), nr, nl];
@@ -257,7 +286,14 @@ fn evaluate(front: &mut Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner
 
 /// The loop parity rule for splits (§3.2.2): every face the split leaves must have an even
 /// number of front edges (its loop plus the odd holes inside it).
-fn split_parity_ok(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner, quad: &[Point; 4]) -> bool {
+fn split_parity_ok(
+    front: &Front,
+    mesh: &Mesh,
+    c: &Ctx,
+    left: Corner,
+    right: Corner,
+    quad: &[Point; 4],
+) -> bool {
     let lp = front.loop_of(c.ei);
     // One of the new loops, made of existing entries only: (first entry, last entry, an
     // extra leading point, its entry count).
@@ -321,17 +357,30 @@ fn split_parity_ok(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Cor
 
 /// The loop on the other side of a split, when it has four entries all made of existing
 /// nodes, must be closable too.
-fn other_side_closable(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner, k: usize) -> bool {
+fn other_side_closable(
+    front: &Front,
+    mesh: &Mesh,
+    c: &Ctx,
+    left: Corner,
+    right: Corner,
+    k: usize,
+) -> bool {
     let old = front.loop_len(front.loop_of(c.ei));
     let (total, walk) = match (left, right) {
         (Corner::Far(_), Corner::Far(fr)) => (old, Some((fr, c.ej, front.prev(fr)))),
         (l, Corner::Far(f)) => {
             let adj = matches!(l, Corner::Adjacent);
-            (old + 1 + !adj as usize - adj as usize, adj.then(|| (f, front.next(f), c.pi)))
+            (
+                old + 1 + !adj as usize - adj as usize,
+                adj.then(|| (f, front.next(f), c.pi)),
+            )
         }
         (Corner::Far(f), r) => {
             let adj = matches!(r, Corner::Adjacent);
-            (old + 1 + !adj as usize - adj as usize, adj.then(|| (f, c.nj, front.prev(f))))
+            (
+                old + 1 + !adj as usize - adj as usize,
+                adj.then(|| (f, c.nj, front.prev(f))),
+            )
         }
         _ => return true,
     };
@@ -354,7 +403,12 @@ fn other_side_closable(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right:
 /// A bridging element for a stuck hole loop (§3.2.2, Figure 8b): the best single quad
 /// joining edge `e` of one loop to an opposing edge of another loop, searched in widening
 /// circles. Merging loops always keeps the parity.
-pub fn bridge_candidate(front: &mut Front, mesh: &Mesh, e: EntryId, max_radius: f64) -> Option<Candidate> {
+pub fn bridge_candidate(
+    front: &mut Front,
+    mesh: &Mesh,
+    e: EntryId,
+    max_radius: f64,
+) -> Option<Candidate> {
     let ei = e;
     let ej = front.next(e);
     let c = Ctx {
@@ -372,13 +426,22 @@ pub fn bridge_candidate(front: &mut Front, mesh: &Mesh, e: EntryId, max_radius: 
     let mut r = 2.0 * len;
     while r <= 2.0 * max_radius {
         edges_near(front, mesh, mid, r, &mut near);
-        let others: Vec<EntryId> = near.iter().map(|&(x, _)| x).filter(|&x| front.loop_of(x) != lp).collect();
+        let others: Vec<EntryId> = near
+            .iter()
+            .map(|&(x, _)| x)
+            .filter(|&x| front.loop_of(x) != lp)
+            .collect();
         let mut best: Option<Candidate> = None;
         for fr in others {
             let fl = front.next(fr);
             if let Some(s) = evaluate(front, mesh, &c, Corner::Far(fl), Corner::Far(fr), len) {
                 if best.map_or(true, |b| s < b.score) {
-                    best = Some(Candidate { e, left: Corner::Far(fl), right: Corner::Far(fr), score: s });
+                    best = Some(Candidate {
+                        e,
+                        left: Corner::Far(fl),
+                        right: Corner::Far(fr),
+                        score: s,
+                    });
                 }
             }
         }
@@ -391,7 +454,12 @@ pub fn bridge_candidate(front: &mut Front, mesh: &Mesh, e: EntryId, max_radius: 
 }
 
 /// Find the best element for edge `e`, or `None` when no valid element exists there now.
-pub fn best_candidate(front: &mut Front, mesh: &Mesh, e: EntryId, params: &GenParams) -> Option<Candidate> {
+pub fn best_candidate(
+    front: &mut Front,
+    mesh: &Mesh,
+    e: EntryId,
+    params: &GenParams,
+) -> Option<Candidate> {
     let ei = e;
     let ej = front.next(e);
     let c = Ctx {
@@ -407,21 +475,42 @@ pub fn best_candidate(front: &mut Front, mesh: &Mesh, e: EntryId, params: &GenPa
     let h = 0.5 * (new_l.dist(c.p_i) + new_r.dist(c.p_j));
     let want_l = preferred_state(front, mesh, ei, true, new_r);
     let want_r = preferred_state(front, mesh, ej, false, new_l);
-    let pref_l = if want_l == EndState::Closed { Corner::Adjacent } else { Corner::New(new_l) };
-    let pref_r = if want_r == EndState::Closed { Corner::Adjacent } else { Corner::New(new_r) };
-    if front.loop_len(front.loop_of(e)) == 4 && pref_l == Corner::Adjacent && pref_r == Corner::Adjacent {
+    let pref_l = if want_l == EndState::Closed {
+        Corner::Adjacent
+    } else {
+        Corner::New(new_l)
+    };
+    let pref_r = if want_r == EndState::Closed {
+        Corner::Adjacent
+    } else {
+        Corner::New(new_r)
+    };
+    if front.loop_len(front.loop_of(e)) == 4
+        && pref_l == Corner::Adjacent
+        && pref_r == Corner::Adjacent
+    {
         // Closing a 4-loop: handled by closure.
     }
     if let Some(s) = evaluate(front, mesh, &c, pref_l, pref_r, h) {
         if s < 0.55 {
-            return Some(Candidate { e, left: pref_l, right: pref_r, score: s });
+            return Some(Candidate {
+                e,
+                left: pref_l,
+                right: pref_r,
+                score: s,
+            });
         }
     }
     // Alternatives: every combination of adjacent / new / far corners.
     let mut lefts = vec![Corner::Adjacent, Corner::New(new_l)];
     let mut rights = vec![Corner::Adjacent, Corner::New(new_r)];
     let mut near = Vec::new();
-    let skip = [front.node(ei), front.node(ej), front.node(c.pi), front.node(c.nj)];
+    let skip = [
+        front.node(ei),
+        front.node(ej),
+        front.node(c.pi),
+        front.node(c.nj),
+    ];
     let mut far_l = Vec::new();
     let mut far_r = Vec::new();
     let mut near_edges = Vec::new();
@@ -455,7 +544,12 @@ pub fn best_candidate(front: &mut Front, mesh: &Mesh, e: EntryId, params: &GenPa
         if let Some(s) = evaluate(front, mesh, &c, l, r, h) {
             let s = s + extra;
             if best.map_or(true, |b| s < b.score) {
-                best = Some(Candidate { e, left: l, right: r, score: s });
+                best = Some(Candidate {
+                    e,
+                    left: l,
+                    right: r,
+                    score: s,
+                });
             }
         }
     };
@@ -521,7 +615,11 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
     match (cand.left, cand.right) {
         (Corner::Far(fl), Corner::Far(fr)) => {
             let other = front.loop_of(fl);
-            let len_a = if other == lp { front.steps_between(fl, ei) + 1 } else { 0 };
+            let len_a = if other == lp {
+                front.steps_between(fl, ei) + 1
+            } else {
+                0
+            };
             front.link(mesh, ei, fl);
             front.link(mesh, fr, ej);
             touched.extend([fl, fr]);
@@ -534,7 +632,11 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
         }
         (l, Corner::Far(f)) => {
             let other = front.loop_of(f);
-            let len_b = if other == lp { front.steps_between(ej, f) + 1 } else { 0 };
+            let len_b = if other == lp {
+                front.steps_between(ej, f) + 1
+            } else {
+                0
+            };
             let nf = front.next(f);
             let copy = front.new_entry(node_r, lp, front.row(f));
             let start = match l {
@@ -565,7 +667,11 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
         }
         (Corner::Far(f), r) => {
             let other = front.loop_of(f);
-            let len_a = if other == lp { front.steps_between(front.next(f), ei) + 2 } else { 0 };
+            let len_a = if other == lp {
+                front.steps_between(front.next(f), ei) + 2
+            } else {
+                0
+            };
             let nf = front.next(f);
             let copy = front.new_entry(node_l, lp, front.row(f));
             let end = match r {
@@ -597,7 +703,11 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
         (l, r) => {
             // The plain cases: 1-1, 1-0, 0-1, 0-0.
             let mut seq = Vec::with_capacity(4);
-            seq.push(if matches!(l, Corner::Adjacent) { pi } else { ei });
+            seq.push(if matches!(l, Corner::Adjacent) {
+                pi
+            } else {
+                ei
+            });
             if !matches!(l, Corner::Adjacent) {
                 let le = front.new_entry(node_l, lp, row);
                 seq.push(le);
@@ -608,7 +718,11 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
                 seq.push(re);
                 touched.push(re);
             }
-            seq.push(if matches!(r, Corner::Adjacent) { nj } else { ej });
+            seq.push(if matches!(r, Corner::Adjacent) {
+                nj
+            } else {
+                ej
+            });
             for w in seq.windows(2) {
                 front.link(mesh, w[0], w[1]);
             }

@@ -268,8 +268,18 @@ mod tests {
         assert!(segments_intersect(a, b, b, Point::new(2.0, 1.0)));
         assert!(!segments_cross_properly(a, b, b, Point::new(2.0, 1.0)));
         // Collinear overlap.
-        assert!(segments_intersect(a, b, Point::new(0.5, 0.0), Point::new(3.0, 0.0)));
-        assert!(!segments_intersect(a, b, Point::new(1.5, 0.0), Point::new(3.0, 0.0)));
+        assert!(segments_intersect(
+            a,
+            b,
+            Point::new(0.5, 0.0),
+            Point::new(3.0, 0.0)
+        ));
+        assert!(!segments_intersect(
+            a,
+            b,
+            Point::new(1.5, 0.0),
+            Point::new(3.0, 0.0)
+        ));
     }
 
     #[test]

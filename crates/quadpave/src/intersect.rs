@@ -91,7 +91,13 @@ impl EdgeGrid {
     }
 
     /// Call `f` once for every edge filed in a cell overlapping the box `[lo, hi]`.
-    pub fn for_each_in_box(&mut self, lo: Point, hi: Point, n_entries: usize, mut f: impl FnMut(EntryId)) {
+    pub fn for_each_in_box(
+        &mut self,
+        lo: Point,
+        hi: Point,
+        n_entries: usize,
+        mut f: impl FnMut(EntryId),
+    ) {
         if self.stamp.len() < n_entries {
             self.stamp.resize(n_entries, 0);
         }
@@ -144,7 +150,11 @@ pub fn segment_hits_front(
         if shared_a || shared_b {
             // Two segments from one common end meet elsewhere only if they overlap.
             let (s, far) = if shared_a { (pa, pb) } else { (pb, pa) };
-            let other = if (shared_a && at_a(u)) || (shared_b && at_b(u)) { pv } else { pu };
+            let other = if (shared_a && at_a(u)) || (shared_b && at_b(u)) {
+                pv
+            } else {
+                pu
+            };
             if orient(s, far, other) == 0.0 && (other - s).dot(far - s) > 0.0 {
                 hit = true;
             }
@@ -157,7 +167,12 @@ pub fn segment_hits_front(
 
 /// Whether any front node lies strictly inside, or on the boundary of, the convex CCW
 /// polygon `poly` without being one of its `corners`.
-pub fn front_node_inside(front: &mut Front, mesh: &Mesh, poly: &[Point], corners: &[Option<NodeId>]) -> bool {
+pub fn front_node_inside(
+    front: &mut Front,
+    mesh: &Mesh,
+    poly: &[Point],
+    corners: &[Option<NodeId>],
+) -> bool {
     let bb = BBox::of(poly.iter().copied());
     let mut found = false;
     let n = front.entry_slots();

@@ -149,8 +149,12 @@ pub fn mesh_with_stats(domain: &Domain, opts: &MeshOptions) -> Result<(QuadMesh,
 
     let t = Instant::now();
     let out = work.compact();
-    out.sanity_check(domain)
-        .map_err(|d| Error::Internal(format!("the finished mesh of '{}' is invalid: {d}", domain.name)))?;
+    out.sanity_check(domain).map_err(|d| {
+        Error::Internal(format!(
+            "the finished mesh of '{}' is invalid: {d}",
+            domain.name
+        ))
+    })?;
     stats.check = t.elapsed();
     stats.total = t0.elapsed();
     Ok((out, stats))

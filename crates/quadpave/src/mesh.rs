@@ -214,9 +214,7 @@ impl Mesh {
     pub fn edge_quads(&self, a: NodeId, b: NodeId) -> impl Iterator<Item = QuadId> + '_ {
         self.node_quads[a.idx()].iter().copied().filter(move |&q| {
             let n = self.quads[q.idx()];
-            (0..4).any(|i| {
-                (n[i] == a && n[(i + 1) % 4] == b) || (n[i] == b && n[(i + 1) % 4] == a)
-            })
+            (0..4).any(|i| (n[i] == a && n[(i + 1) % 4] == b) || (n[i] == b && n[(i + 1) % 4] == a))
         })
     }
 
@@ -308,7 +306,12 @@ pub struct MeshDefects(pub Vec<String>);
 impl std::fmt::Display for MeshDefects {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let shown = self.0.len().min(10);
-        write!(f, "{} defect(s): {}", self.0.len(), self.0[..shown].join("; "))?;
+        write!(
+            f,
+            "{} defect(s): {}",
+            self.0.len(),
+            self.0[..shown].join("; ")
+        )?;
         if self.0.len() > shown {
             write!(f, "; ...")?;
         }
@@ -325,7 +328,11 @@ impl std::error::Error for MeshDefects {}
 ///   boundary edge is used exactly once;
 /// - the first nodes are the domain's boundary nodes, bit for bit;
 /// - the quads' total area equals the domain area (relative 1e-9).
-pub fn check_mesh(points: &[Point], quads: &[[u32; 4]], domain: Option<&Domain>) -> Result<(), MeshDefects> {
+pub fn check_mesh(
+    points: &[Point],
+    quads: &[[u32; 4]],
+    domain: Option<&Domain>,
+) -> Result<(), MeshDefects> {
     let mut defects = Vec::new();
     let np = points.len() as u32;
     let mut edges: HashMap<(u32, u32), u32> = HashMap::with_capacity(quads.len() * 4);
@@ -373,7 +380,10 @@ pub fn check_mesh(points: &[Point], quads: &[[u32; 4]], domain: Option<&Domain>)
         }
         for e in boundary.keys() {
             if edges.get(e).copied().unwrap_or(0) != 1 {
-                defects.push(format!("boundary edge {}-{} is not used by exactly one quad", e.0, e.1));
+                defects.push(format!(
+                    "boundary edge {}-{} is not used by exactly one quad",
+                    e.0, e.1
+                ));
             }
         }
         let want = d.area();
@@ -383,7 +393,9 @@ pub fn check_mesh(points: &[Point], quads: &[[u32; 4]], domain: Option<&Domain>)
     }
     for (&(a, b), &c) in &edges {
         if c > 1 {
-            defects.push(format!("edge {a}-{b} is used {c} times in the same direction"));
+            defects.push(format!(
+                "edge {a}-{b} is used {c} times in the same direction"
+            ));
         }
         let twin = edges.contains_key(&(b, a));
         if !twin && domain.is_some() && !boundary.contains_key(&(a, b)) {

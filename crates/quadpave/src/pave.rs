@@ -79,7 +79,9 @@ fn paused(front: &mut Front, mesh: &Mesh, e: EntryId, near: &mut Vec<EntryId>) -
     let lp = front.loop_of(e);
     let mine = front.loop_info(lp).avg_size();
     let len = front.edge_len(mesh, e);
-    let mid = mesh.pos(front.node(e)).lerp(mesh.pos(front.node(front.next(e))), 0.5);
+    let mid = mesh
+        .pos(front.node(e))
+        .lerp(mesh.pos(front.node(front.next(e))), 0.5);
     entries_near(front, mesh, mid, 3.0 * len, near);
     near.iter().any(|&x| {
         let other = front.loop_of(x);
@@ -131,7 +133,9 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
                 opts.checkpoint(started)?;
             }
             let lp = front.loop_of(e);
-            if front.loop_len(lp) <= 6 && closure::close_small(&mut front, &mut mesh, lp, false).is_some() {
+            if front.loop_len(lp) <= 6
+                && closure::close_small(&mut front, &mut mesh, lp, false).is_some()
+            {
                 trace.event("close", serde_json::json!({"loop": lp.0}));
                 continue;
             }
@@ -182,7 +186,10 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
             requeue(&mut front, &mesh, &mut q, &touched);
             if cfg!(debug_assertions) && opts.check_front {
                 front.sanity_check(&mesh).map_err(|m| {
-                    Error::Internal(format!("front invariant broken after step {steps} of '{}': {m}", domain.name))
+                    Error::Internal(format!(
+                        "front invariant broken after step {steps} of '{}': {m}",
+                        domain.name
+                    ))
                 })?;
             }
         }
@@ -193,7 +200,10 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
         }
         rounds += 1;
         if rounds > 10_000 {
-            return Err(Error::Internal(format!("closure of '{}' did not converge", domain.name)));
+            return Err(Error::Internal(format!(
+                "closure of '{}' did not converge",
+                domain.name
+            )));
         }
         trace.front("stuck", &front, &mesh);
         let minimal = rounds > 4;
@@ -227,7 +237,10 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
                 continue;
             }
             for e in front.loop_entries(lp) {
-                if front.alive(e) && front.loop_len(front.loop_of(e)) > 4 && seam::wants_seam(&front, &mesh, e) {
+                if front.alive(e)
+                    && front.loop_len(front.loop_of(e)) > 4
+                    && seam::wants_seam(&front, &mesh, e)
+                {
                     if seam::try_seam(&mut front, &mut mesh, e).is_some() {
                         trace.event("seam", serde_json::json!({"entry": e.0}));
                         bridged = true;
@@ -236,7 +249,12 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
             }
         }
         if bridged {
-            let all: Vec<EntryId> = front.loop_ids().collect::<Vec<_>>().into_iter().flat_map(|l| front.loop_entries(l)).collect();
+            let all: Vec<EntryId> = front
+                .loop_ids()
+                .collect::<Vec<_>>()
+                .into_iter()
+                .flat_map(|l| front.loop_entries(l))
+                .collect();
             requeue(&mut front, &mesh, &mut q, &all);
             continue;
         }
@@ -244,7 +262,9 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
             if !front.loop_info(lp).alive {
                 continue;
             }
-            if front.loop_len(lp) <= 6 && closure::close_small(&mut front, &mut mesh, lp, true).is_some() {
+            if front.loop_len(lp) <= 6
+                && closure::close_small(&mut front, &mut mesh, lp, true).is_some()
+            {
                 continue;
             }
             if !closure::split_by_chord(&mut front, &mut mesh, lp, minimal) {
@@ -269,10 +289,18 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
         }
         if cfg!(debug_assertions) && opts.check_front {
             front.sanity_check(&mesh).map_err(|m| {
-                Error::Internal(format!("front invariant broken after closure round {rounds} of '{}': {m}", domain.name))
+                Error::Internal(format!(
+                    "front invariant broken after closure round {rounds} of '{}': {m}",
+                    domain.name
+                ))
             })?;
         }
-        let all: Vec<EntryId> = front.loop_ids().collect::<Vec<_>>().into_iter().flat_map(|l| front.loop_entries(l)).collect();
+        let all: Vec<EntryId> = front
+            .loop_ids()
+            .collect::<Vec<_>>()
+            .into_iter()
+            .flat_map(|l| front.loop_entries(l))
+            .collect();
         requeue(&mut front, &mesh, &mut q, &all);
     }
     trace.front("done", &front, &mesh);

@@ -29,7 +29,14 @@ pub fn wants_seam(front: &Front, mesh: &Mesh, x: EntryId) -> bool {
     deg < SEAM_ANGLE_CROWDED_DEG && mesh.valence(front.node(x)) >= 5
 }
 
-fn quad_convex(mesh: &Mesh, q: QuadId, moved: NodeId, to: Point, drop: NodeId, keep: NodeId) -> bool {
+fn quad_convex(
+    mesh: &Mesh,
+    q: QuadId,
+    moved: NodeId,
+    to: Point,
+    drop: NodeId,
+    keep: NodeId,
+) -> bool {
     let n = mesh.quad(q).map(|v| if v == drop { keep } else { v });
     // A quad that would hold the merged node twice collapses.
     for i in 0..4 {
@@ -50,19 +57,32 @@ pub fn try_seam(front: &mut Front, mesh: &mut Mesh, x: EntryId) -> Option<Vec<En
     let ea = front.prev(x);
     let eb = front.next(x);
     let (na, nb, nx) = (front.node(ea), front.node(eb), front.node(x));
-    if na == nb || front.entries_at(na) != 1 || front.entries_at(nb) != 1 || front.entries_at(nx) != 1 {
+    if na == nb
+        || front.entries_at(na) != 1
+        || front.entries_at(nb) != 1
+        || front.entries_at(nx) != 1
+    {
         return None;
     }
     if mesh.is_fixed(na) && mesh.is_fixed(nb) {
         return None;
     }
     // Already joined in the mesh: merging would collapse an element.
-    if mesh.quads_of(na).iter().any(|q| mesh.quad(*q).contains(&nb)) {
+    if mesh
+        .quads_of(na)
+        .iter()
+        .any(|q| mesh.quad(*q).contains(&nb))
+    {
         return None;
     }
     let (pa, pb, px) = (mesh.pos(na), mesh.pos(nb), mesh.pos(nx));
     // The sliver being sewn shut must be empty of other front parts.
-    if crate::intersect::front_node_inside(front, mesh, &[px, pb, pa], &[Some(nx), Some(nb), Some(na)]) {
+    if crate::intersect::front_node_inside(
+        front,
+        mesh,
+        &[px, pb, pa],
+        &[Some(nx), Some(nb), Some(na)],
+    ) {
         return None;
     }
     let (la, lb) = (pa.dist(px), pb.dist(px));
@@ -84,26 +104,49 @@ pub fn try_seam(front: &mut Front, mesh: &mut Mesh, x: EntryId) -> Option<Vec<En
         let (e_before, e_after) = (front.prev(ea), front.next(eb));
         let mut nodes = vec![keep];
         nodes.extend(front.path_nodes(e_after, e_before));
-        let pts: Vec<Point> = nodes.iter().map(|&n| if n == keep { to } else { mesh.pos(n) }).collect();
+        let pts: Vec<Point> = nodes
+            .iter()
+            .map(|&n| if n == keep { to } else { mesh.pos(n) })
+            .collect();
         let nodes: Vec<Option<NodeId>> = nodes.into_iter().map(Some).collect();
         if !crate::closure::four_loop_closable(mesh, &pts, &nodes) {
             return None;
         }
     }
     // Every element at either node must stay strictly convex.
-    let quads: Vec<QuadId> = mesh.quads_of(na).iter().chain(mesh.quads_of(nb)).copied().collect();
-    if !quads.iter().all(|&q| quad_convex(mesh, q, keep, to, drop, keep)) {
+    let quads: Vec<QuadId> = mesh
+        .quads_of(na)
+        .iter()
+        .chain(mesh.quads_of(nb))
+        .copied()
+        .collect();
+    if !quads
+        .iter()
+        .all(|&q| quad_convex(mesh, q, keep, to, drop, keep))
+    {
         return None;
     }
     // The front edges at the merged node must not cross the front.
     let (e_before, e_after) = (front.prev(ea), front.next(eb));
-    let (pbefore, pafter) = (mesh.pos(front.node(e_before)), mesh.pos(front.node(e_after)));
+    let (pbefore, pafter) = (
+        mesh.pos(front.node(e_before)),
+        mesh.pos(front.node(e_after)),
+    );
     let old = mesh.pos(keep);
     if !mesh.is_fixed(keep) {
         mesh.set_pos(keep, to);
     }
-    let crossing = segment_hits_front(front, mesh, (pbefore, Some(front.node(e_before))), (to, Some(keep)))
-        || segment_hits_front(front, mesh, (to, Some(keep)), (pafter, Some(front.node(e_after))));
+    let crossing = segment_hits_front(
+        front,
+        mesh,
+        (pbefore, Some(front.node(e_before))),
+        (to, Some(keep)),
+    ) || segment_hits_front(
+        front,
+        mesh,
+        (to, Some(keep)),
+        (pafter, Some(front.node(e_after))),
+    );
     // (Stale edges at x are still filed, so this may refuse a good seam, never pass a bad one.)
     if crossing {
         if !mesh.is_fixed(keep) {

@@ -9,7 +9,7 @@
 //! When L/L0 or L0/L exceeds 1.5 the mean of the two is used, otherwise L0. With no such edge
 //! found (a loop without end nodes) L0 alone decides.
 
-use crate::classify::{NodeClass};
+use crate::classify::NodeClass;
 use crate::front::{EntryId, Front};
 use crate::mesh::Mesh;
 
@@ -20,7 +20,12 @@ pub const SEARCH_LIMIT: usize = 40;
 
 /// The nearest edge, walking from `start` in one direction, with an end node at either end:
 /// its length and the front distance to it.
-fn nearest_end_edge(front: &Front, mesh: &Mesh, start: EntryId, upstream: bool) -> Option<(f64, f64)> {
+fn nearest_end_edge(
+    front: &Front,
+    mesh: &Mesh,
+    start: EntryId,
+    upstream: bool,
+) -> Option<(f64, f64)> {
     let mut dist = 0.0;
     let mut e = start;
     let n = front.loop_len(front.loop_of(start));
@@ -34,7 +39,11 @@ fn nearest_end_edge(front: &Front, mesh: &Mesh, start: EntryId, upstream: bool) 
             return Some((len, dist + 0.5 * len));
         }
         dist += len;
-        e = if upstream { front.prev(e) } else { front.next(e) };
+        e = if upstream {
+            front.prev(e)
+        } else {
+            front.next(e)
+        };
     }
     None
 }
@@ -65,7 +74,9 @@ pub fn reference_l0(front: &Front, mesh: &Mesh, x: EntryId) -> f64 {
 /// Combine L and L0 by the 1.5 rule.
 pub fn combine(l: Option<f64>, l0: f64) -> f64 {
     match l {
-        Some(l) if l > 0.0 && l0 > 0.0 && (l / l0 > RATIO_LIMIT || l0 / l > RATIO_LIMIT) => 0.5 * (l + l0),
+        Some(l) if l > 0.0 && l0 > 0.0 && (l / l0 > RATIO_LIMIT || l0 / l > RATIO_LIMIT) => {
+            0.5 * (l + l0)
+        }
         _ => l0,
     }
 }

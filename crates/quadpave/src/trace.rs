@@ -54,6 +54,9 @@ impl Trace {
                 serde_json::json!({"loop": l.0, "points": pts})
             })
             .collect();
-        self.event("front", serde_json::json!({"label": label, "loops": loops, "quads": mesh.quad_count()}));
+        self.event(
+            "front",
+            serde_json::json!({"label": label, "loops": loops, "quads": mesh.quad_count()}),
+        );
     }
 }

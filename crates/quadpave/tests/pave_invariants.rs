@@ -2,7 +2,10 @@
 use quadpave::{io, MeshOptions};
 
 fn domain(name: &str) -> quadpave::Domain {
-    let p = format!("{}/../../../shared/domains/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let p = format!(
+        "{}/../../../shared/domains/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
     io::read_domain(p.as_ref()).unwrap()
 }
 

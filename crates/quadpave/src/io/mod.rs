@@ -106,7 +106,10 @@ pub struct ReadMesh {
 
 /// Read a quad mesh written by any mesher: Gmsh `.msh` (2.2 or 4.1, ASCII) or VTK `.vtu`.
 pub fn read_quad_mesh(path: &Path) -> Result<ReadMesh> {
-    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("vtu")) {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("vtu"))
+    {
         // Raw appended VTU data (ParaView's default) is binary, not UTF-8 text.
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
         return vtu::read_quads_bytes(&bytes, &file_label(path));
@@ -188,7 +191,10 @@ pub fn write_mesh(mesh: &QuadMesh, path: &Path, msh22: bool) -> Result<()> {
 /// Write bytes to `path` via a temporary file in the same folder, so that a failure never
 /// leaves a partial file behind.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
