@@ -249,7 +249,6 @@ fn convexify_four(front: &Front, mesh: &mut Mesh, nodes: &[NodeId]) {
                 return;
             }
         }
-        let _ = pd;
     }
 }
 
@@ -364,9 +363,6 @@ pub fn split_by_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, minimal: b
         for ai in (0..n).step_by(stride) {
             for k in 3..=n - 3 {
                 let bi = (ai + k) % n;
-                if bi < ai && k <= n - k && stride == 1 {
-                    // Each unordered pair once on small loops.
-                }
                 let (a, b) = (ents[ai], ents[bi]);
                 let len = mesh.pos(front.node(a)).dist(mesh.pos(front.node(b)));
                 let span = k.min(n - k) as f64;
@@ -401,11 +397,10 @@ fn apply_chord(
 ) {
     let (pa, pb) = (mesh.pos(front.node(ch.a)), mesh.pos(front.node(ch.b)));
     let len = pa.dist(pb);
-    // The loop a → … → b gets k + s entries; with the odd holes it encloses that must be
-    // even (when one side is a hole of the other, any s will do).
+    // The loop a → … → b (counter-clockwise: checked when the chord was chosen) gets k + s
+    // entries; with the odd holes it encloses that must be even.
     let part = front.path_points(mesh, ch.a, ch.b);
-    let extra = front.odd_holes_inside(mesh, lp, &part, 0.0);
-    let want = (ch.k + extra.unwrap_or(ch.k)) % 2; // parity s must have
+    let want = (ch.k + front.odd_holes_inside(mesh, lp, &part)) % 2; // parity s must have
     let mut s = if minimal {
         1
     } else {

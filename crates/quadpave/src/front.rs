@@ -475,27 +475,10 @@ impl Front {
         crate::geom::signed_area(&pts)
     }
 
-    /// Parity bookkeeping for a split of loop `lp` that leaves `part` (the polygon of one of
-    /// the two new loops) on one side and removes `removed_area` of region: the number of
-    /// odd-length hole loops inside `part`, or `None` when either new loop is a hole of the
-    /// other's face (then the face keeps its parity whatever the split).
-    pub fn odd_holes_inside(
-        &self,
-        mesh: &Mesh,
-        lp: LoopId,
-        part: &[Point],
-        removed_area: f64,
-    ) -> Option<usize> {
-        if self.odd.iter().all(|&o| o == lp) {
-            return Some(0);
-        }
-        // A clockwise part is a hole of the other part's face: any parity will do. (When
-        // instead the other part is a hole of this one, the test below may refuse a split
-        // that was fine; it never accepts a bad one.)
-        let _ = removed_area;
-        if crate::geom::signed_area(part) <= 0.0 {
-            return None;
-        }
+    /// Parity bookkeeping for a split of loop `lp` that leaves `part` (the counter-clockwise
+    /// polygon of one of the two new loops) on one side: the number of odd-length hole loops
+    /// inside `part`. The new loop's face is even when its length plus this is even.
+    pub fn odd_holes_inside(&self, mesh: &Mesh, lp: LoopId, part: &[Point]) -> usize {
         let mut count = 0;
         for &o in &self.odd {
             if o == lp || self.loop_sign(mesh, o) >= 0 {
@@ -506,7 +489,7 @@ impl Front {
                 count += 1;
             }
         }
-        Some(count)
+        count
     }
 
     /// Sign of a loop's area (cached).

@@ -262,7 +262,7 @@ fn evaluate(
         return None;
     }
     // A far corner on the same loop splits it: both parts must stay even.
-    if !split_parity_ok(front, mesh, c, left, right, &quad) {
+    if !split_parity_ok(front, mesh, c, left, right) {
         return None;
     }
     let mut score = q.qeas;
@@ -286,17 +286,9 @@ fn evaluate(
 
 /// The loop parity rule for splits (§3.2.2): every face the split leaves must have an even
 /// number of front edges (its loop plus the odd holes inside it).
-fn split_parity_ok(
-    front: &Front,
-    mesh: &Mesh,
-    c: &Ctx,
-    left: Corner,
-    right: Corner,
-    quad: &[Point; 4],
-) -> bool {
+fn split_parity_ok(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner) -> bool {
     let lp = front.loop_of(c.ei);
-    // One of the new loops, made of existing entries only: (first entry, last entry, an
-    // extra leading point, its entry count).
+    // One of the new loops, made of existing entries only: its points, nodes and length.
     let (part, nodes, k) = match (left, right) {
         (Corner::Far(fl), Corner::Far(_)) => {
             if front.loop_of(fl) != lp {
@@ -349,10 +341,7 @@ fn split_parity_ok(
     if !other_side_closable(front, mesh, c, left, right, k) {
         return false;
     }
-    match front.odd_holes_inside(mesh, lp, &part, crate::geom::signed_area(quad)) {
-        None => true,
-        Some(extra) => (k + extra) % 2 == 0,
-    }
+    (k + front.odd_holes_inside(mesh, lp, &part)) % 2 == 0
 }
 
 /// The loop on the other side of a split, when it has four entries all made of existing
@@ -485,12 +474,6 @@ pub fn best_candidate(
     } else {
         Corner::New(new_r)
     };
-    if front.loop_len(front.loop_of(e)) == 4
-        && pref_l == Corner::Adjacent
-        && pref_r == Corner::Adjacent
-    {
-        // Closing a 4-loop: handled by closure.
-    }
     if let Some(s) = evaluate(front, mesh, &c, pref_l, pref_r, h) {
         if s < 0.55 {
             return Some(Candidate {
