@@ -89,6 +89,21 @@ fn paused(front: &mut Front, mesh: &Mesh, e: EntryId, near: &mut Vec<EntryId>) -
     })
 }
 
+/// With `check_front` in debug builds: the front's invariants, or where they broke.
+fn check_front(
+    opts: &MeshOptions,
+    front: &mut Front,
+    mesh: &Mesh,
+    when: impl Fn() -> String,
+) -> Result<()> {
+    if cfg!(debug_assertions) && opts.check_front {
+        front.sanity_check(mesh).map_err(|m| {
+            Error::Internal(format!("front invariant broken after {}: {m}", when()))
+        })?;
+    }
+    Ok(())
+}
+
 /// Pave the domain with quads; the result is complete (every loop closed) or an error.
 pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
     let mut mesh = Mesh::from_domain(domain);
@@ -184,14 +199,9 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
             }
             touched.retain(|&x| front.alive(x));
             requeue(&mut front, &mesh, &mut q, &touched);
-            if cfg!(debug_assertions) && opts.check_front {
-                front.sanity_check(&mesh).map_err(|m| {
-                    Error::Internal(format!(
-                        "front invariant broken after step {steps} of '{}': {m}",
-                        domain.name
-                    ))
-                })?;
-            }
+            check_front(opts, &mut front, &mesh, || {
+                format!("step {steps} of '{}'", domain.name)
+            })?;
         }
         // Nothing can advance: close or split what is left.
         let left: Vec<LoopId> = front.loop_ids().collect();
@@ -287,14 +297,9 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
                 )));
             }
         }
-        if cfg!(debug_assertions) && opts.check_front {
-            front.sanity_check(&mesh).map_err(|m| {
-                Error::Internal(format!(
-                    "front invariant broken after closure round {rounds} of '{}': {m}",
-                    domain.name
-                ))
-            })?;
-        }
+        check_front(opts, &mut front, &mesh, || {
+            format!("closure round {rounds} of '{}'", domain.name)
+        })?;
         let all: Vec<EntryId> = front
             .loop_ids()
             .collect::<Vec<_>>()
