@@ -9,17 +9,13 @@
 //! domain: repeated splitting ends in 4- and 6-loops.
 
 use crate::front::{EntryId, Front, LoopId};
-use crate::geom::{orient, Point};
+use crate::geom::{is_strictly_convex, orient, Point};
 use crate::intersect::{entries_near, front_node_inside, segment_hits_front};
 use crate::mesh::{Mesh, NodeId};
 use crate::quality::quad_quality;
 
 /// Worst QEAS accepted for a template closure when not forced.
 const TEMPLATE_MAX_QEAS: f64 = 0.75;
-
-fn strictly_convex(p: &[Point; 4]) -> bool {
-    (0..4).all(|k| orient(p[(k + 3) % 4], p[k], p[(k + 1) % 4]) > 0.0)
-}
 
 /// Score of a set of quads (worst QEAS), or `None` if one is not strictly convex or would
 /// cover a front node.
@@ -31,7 +27,7 @@ fn score_quads(
 ) -> Option<f64> {
     let mut worst: f64 = 0.0;
     for (q, p) in quads.iter().zip(pos) {
-        if !strictly_convex(p) {
+        if !is_strictly_convex(p) {
             return None;
         }
         if front_node_inside(front, mesh, p, q) {
@@ -56,7 +52,7 @@ fn score_quads_lenient(
         if crate::geom::signed_area(p) <= 0.0 {
             return None;
         }
-        if q.iter().all(|n| n.map_or(false, |n| mesh.is_fixed(n))) && !strictly_convex(p) {
+        if q.iter().all(|n| n.map_or(false, |n| mesh.is_fixed(n))) && !is_strictly_convex(p) {
             return None;
         }
         if front_node_inside(front, mesh, p, q) {
@@ -235,14 +231,13 @@ fn convexify_four(front: &Front, mesh: &mut Mesh, nodes: &[NodeId]) {
         for t in [0.5, 0.3, 0.8, 0.15] {
             let p = m + (m - pb) * t;
             let quad = [pc, pb, pa, p]; // the loop's quad seen from d: c, b, a, d
-            let mut good =
-                (0..4).all(|i| orient(quad[(i + 3) % 4], quad[i], quad[(i + 1) % 4]) > 0.0);
+            let mut good = is_strictly_convex(&quad);
             for &q in mesh.quads_of(d) {
                 if !good {
                     break;
                 }
                 let pts = mesh.quad(q).map(|n| if n == d { p } else { mesh.pos(n) });
-                good = strictly_convex(&pts);
+                good = is_strictly_convex(&pts);
             }
             if good {
                 mesh.set_pos(d, p);
@@ -268,7 +263,7 @@ pub fn four_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>]) 
         return true;
     }
     let p = [pts[0], pts[1], pts[2], pts[3]];
-    strictly_convex(&p) || nodes.iter().any(|n| n.map_or(true, |n| !mesh.is_fixed(n)))
+    is_strictly_convex(&p) || nodes.iter().any(|n| n.map_or(true, |n| !mesh.is_fixed(n)))
 }
 
 /// A chord candidate: from entry `a` forward `k` steps to entry `b`.

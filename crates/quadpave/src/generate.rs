@@ -16,7 +16,7 @@
 
 use crate::classify::{EndState, NodeClass};
 use crate::front::{EntryId, Front};
-use crate::geom::{interior_angle, orient, Point};
+use crate::geom::{interior_angle, is_strictly_convex, Point};
 use crate::intersect::{edges_near, front_node_inside, segment_hits_front};
 use crate::mesh::{Mesh, NodeId};
 use crate::quality::quad_quality;
@@ -209,10 +209,8 @@ fn evaluate(
         }
     }
     let quad = [c.p_i, c.p_j, pr, pl];
-    for k in 0..4 {
-        if orient(quad[(k + 3) % 4], quad[k], quad[(k + 1) % 4]) <= 0.0 {
-            return None;
-        }
+    if !is_strictly_convex(&quad) {
+        return None;
     }
     let q = quad_quality(quad);
     if q.min_angle < MIN_ANGLE_DEG {

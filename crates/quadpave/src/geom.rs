@@ -195,6 +195,13 @@ pub fn interior_angle(a: Point, b: Point, c: Point) -> f64 {
     }
 }
 
+/// Whether the quad `p` (counter-clockwise) turns left at every corner, decided exactly:
+/// the validity test of every element quadpave makes.
+#[inline]
+pub fn is_strictly_convex(p: &[Point; 4]) -> bool {
+    (0..4).all(|k| orient(p[(k + 3) % 4], p[k], p[(k + 1) % 4]) > 0.0)
+}
+
 /// Whether `p` is inside the closed polygon `poly` (crossing rule, exact sidedness; a point
 /// on the boundary may go either way).
 pub fn point_in_polygon(p: Point, poly: &[Point]) -> bool {

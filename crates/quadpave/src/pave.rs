@@ -73,6 +73,17 @@ fn requeue(front: &mut Front, mesh: &Mesh, q: &mut Queue, entries: &[EntryId]) {
     }
 }
 
+/// Requeue every edge of every live loop (after a closure round).
+fn requeue_all(front: &mut Front, mesh: &Mesh, q: &mut Queue) {
+    let all: Vec<EntryId> = front
+        .loop_ids()
+        .collect::<Vec<_>>()
+        .into_iter()
+        .flat_map(|l| front.loop_entries(l))
+        .collect();
+    requeue(front, mesh, q, &all);
+}
+
 /// §3.1.2: whether edge `e`'s loop makes elements over 1.5× larger than a nearby loop's,
 /// so it should wait while the other loop advances.
 fn paused(front: &mut Front, mesh: &Mesh, e: EntryId, near: &mut Vec<EntryId>) -> bool {
@@ -259,13 +270,7 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
             }
         }
         if bridged {
-            let all: Vec<EntryId> = front
-                .loop_ids()
-                .collect::<Vec<_>>()
-                .into_iter()
-                .flat_map(|l| front.loop_entries(l))
-                .collect();
-            requeue(&mut front, &mesh, &mut q, &all);
+            requeue_all(&mut front, &mesh, &mut q);
             continue;
         }
         for lp in left {
@@ -300,13 +305,7 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
         check_front(opts, &mut front, &mesh, || {
             format!("closure round {rounds} of '{}'", domain.name)
         })?;
-        let all: Vec<EntryId> = front
-            .loop_ids()
-            .collect::<Vec<_>>()
-            .into_iter()
-            .flat_map(|l| front.loop_entries(l))
-            .collect();
-        requeue(&mut front, &mesh, &mut q, &all);
+        requeue_all(&mut front, &mesh, &mut q);
     }
     trace.front("done", &front, &mesh);
     Ok(mesh)

@@ -9,7 +9,7 @@
 //! non-convex or make the front cross itself.
 
 use crate::front::{EntryId, Front};
-use crate::geom::{orient, Point};
+use crate::geom::{is_strictly_convex, Point};
 use crate::intersect::segment_hits_front;
 use crate::mesh::{Mesh, NodeId, QuadId};
 
@@ -45,7 +45,7 @@ fn quad_convex(
         }
     }
     let p = n.map(|v| if v == moved { to } else { mesh.pos(v) });
-    (0..4).all(|k| orient(p[(k + 3) % 4], p[k], p[(k + 1) % 4]) > 0.0)
+    is_strictly_convex(&p)
 }
 
 /// Try to seam at entry `x`. Returns the entries to re-queue, or `None` if refused.
