@@ -1,0 +1,22 @@
+#!/bin/sh
+# Run one fuzz target gently (lowest priority, one job) for SECONDS (default 600):
+#   fuzz/run.sh TARGET [SECONDS] [extra libFuzzer flags...]
+# Targets: geometry_toml geometry_json nodes_json poly msh mesh_polygon.
+# Crashes land in fuzz/artifacts/TARGET/; the corpus grows in fuzz/corpus/TARGET/.
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+target=$1
+secs=${2:-600}
+shift; [ $# -gt 0 ] && shift
+cd "$here"
+[ -d "corpus/$target" ] || ./seed_corpus.sh
+case $target in
+    geometry_toml|geometry_json) dict=dict/geometry.dict ;;
+    mesh_polygon) dict= ;;
+    *) dict=dict/$target.dict ;;
+esac
+# mesh_polygon gives the mesher a 5 s time-out: 30 s means the time-out was ignored.
+case $target in mesh_polygon) timeout=30 ;; *) timeout=10 ;; esac
+CARGO_BUILD_JOBS=1 exec nice -n 19 cargo +nightly fuzz run -s none "$target" "corpus/$target" -- \
+    -jobs=1 -workers=1 -max_total_time="$secs" -timeout="$timeout" -rss_limit_mb=2048 \
+    -max_len=65536 -print_final_stats=1 ${dict:+-dict=$dict} "$@"
