@@ -25,9 +25,9 @@ use crate::mesh::{Mesh, NodeId};
 const MAX_RING: usize = 24;
 /// Comparison slack for badness values.
 const EPS: f64 = 1e-12;
-/// Nodes whose corners are all below this badness are left alone by the angle optimization
-/// (QEAS 0.08: they are in Table 1's best bin already).
-const PERFECT: f64 = 0.015_708_419_435_684_5; // sin²(7.2°)
+/// Badness of a corner at QEAS 0.1: a quad whose corners are all below it is in Table 1's
+/// best bin.
+const GOOD: f64 = 0.024_471_741_852_423_214; // sin²(9°)
 
 /// Which average the Laplacian step moves a node to.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -66,9 +66,22 @@ pub struct SmoothOptions {
     pub optimize_passes: usize,
     /// Passes of untangling (only when the mesh has invalid quads on entry).
     pub untangle_passes: usize,
-    /// Passes of optimization of every node for right angles (sum of `|cos θ|` of the corners
-    /// around it), after the Laplacian sweeps.
+    /// Passes of the quality-guarded optimization of every node (see [`Guard`]-ordered
+    /// objective: invalid quads, worst corner above `cap_qeas`, quads outside the best bin,
+    /// sum of `|cos θ|`), after the Laplacian sweeps. Later passes visit only the neighbours
+    /// of nodes that moved.
     pub angle_passes: usize,
+    /// Below this QEAS the worst corner around a node may grow if that brings more quads
+    /// into Table 1's best bin or straightens the corners overall; above it, it only falls.
+    pub cap_qeas: f64,
+}
+
+impl SmoothOptions {
+    fn guard(&self) -> Guard {
+        Guard {
+            cap: badness_of_qeas(self.cap_qeas),
+        }
+    }
 }
 
 impl Default for SmoothOptions {
@@ -81,7 +94,8 @@ impl Default for SmoothOptions {
             optimize_above_qeas: 0.4,
             optimize_passes: 25,
             untangle_passes: 12,
-            angle_passes: 2,
+            angle_passes: 30,
+            cap_qeas: 0.4,
         }
     }
 }
@@ -160,6 +174,9 @@ pub(crate) fn quad_badness(p: [Point; 4]) -> (f64, bool) {
 pub(crate) struct Ring {
     len: usize,
     q: [[Point; 3]; MAX_RING],
+    /// Badness of each quad's corner opposite the node (at `b`), which the node cannot change
+    /// but which decides, with the others, whether the quad is in Table 1's best bin.
+    fixed: [f64; MAX_RING],
 }
 
 /// Quality of a node's surroundings: number of quads invalid at a corner that depends on the
@@ -174,6 +191,8 @@ pub(crate) struct Score {
     /// concentrates distortion at the irregular nodes, where it cannot be avoided, instead of
     /// spreading it into the regular rows around them).
     pub sum1: f64,
+    /// Quads of the ring outside Table 1's best bin (QEAS ≥ 0.1, all four corners counted).
+    pub nbad: u32,
 }
 
 impl Score {
@@ -189,11 +208,57 @@ impl Score {
     }
 }
 
+/// The objective of the quality-guarded smoothing, lexicographic: fewer invalid quads; then a
+/// lower worst corner where it is above `cap`; then fewer quads outside Table 1's best bin;
+/// then a lower angle sum ([`Score::sum1`]). A move is made only if it is strictly better,
+/// so the number of best-bin quads never drops and the worst corner never rises above
+/// `max(cap, where it was)`: smoothing cannot undo what the paver got right.
+#[derive(Copy, Clone, Debug)]
+pub(crate) struct Guard {
+    /// Corner badness up to which the worst corner may trade places with the other terms.
+    pub cap: f64,
+}
+
+impl Guard {
+    #[inline]
+    fn over(&self, s: &Score) -> f64 {
+        (s.worst - self.cap).max(0.0)
+    }
+
+    /// Whether `a` is strictly better than `b`.
+    #[inline]
+    pub(crate) fn better(&self, a: &Score, b: &Score) -> bool {
+        if a.invalid != b.invalid {
+            return a.invalid < b.invalid;
+        }
+        let (oa, ob) = (self.over(a), self.over(b));
+        if oa < ob - EPS {
+            return true;
+        }
+        if oa > ob + EPS {
+            return false;
+        }
+        if a.nbad != b.nbad {
+            return a.nbad < b.nbad;
+        }
+        a.sum1 < b.sum1 * (1.0 - 1e-9) - EPS
+    }
+
+    /// Whether `a` is at least as good as `b` in everything but the angle sum (what a
+    /// Laplacian move must keep).
+    #[inline]
+    fn no_worse(&self, a: &Score, b: &Score) -> bool {
+        a.invalid <= b.invalid
+            && (a.invalid < b.invalid || (self.over(a) <= self.over(b) + EPS && a.nbad <= b.nbad))
+    }
+}
+
 impl Ring {
     pub(crate) fn new() -> Self {
         Ring {
             len: 0,
             q: [[Point::default(); 3]; MAX_RING],
+            fixed: [0.0; MAX_RING],
         }
     }
     #[inline]
@@ -207,6 +272,7 @@ impl Ring {
             return false;
         }
         self.q[self.len] = [a, b, c];
+        self.fixed[self.len] = corner_badness(a, b, c);
         self.len += 1;
         true
     }
@@ -223,19 +289,23 @@ impl Ring {
             worst: 0.0,
             sum: 0.0,
             sum1: 0.0,
+            nbad: 0,
         };
-        for &[a, b, c] in self.quads() {
+        for (&[a, b, c], &fixed) in self.quads().iter().zip(&self.fixed) {
             let ok = orient(c, p, a) > 0.0 && orient(p, a, b) > 0.0 && orient(b, c, p) > 0.0;
             s.invalid += u32::from(!ok);
+            let mut quad_worst = fixed;
             for bad in [
                 corner_badness(c, p, a),
                 corner_badness(p, a, b),
                 corner_badness(b, c, p),
             ] {
+                quad_worst = quad_worst.max(bad);
                 s.worst = s.worst.max(bad);
                 s.sum += bad;
                 s.sum1 += corner_penalty(bad);
             }
+            s.nbad += u32::from(!ok || quad_worst >= GOOD);
         }
         s
     }
@@ -329,6 +399,7 @@ fn laplace_step(
     p: Point,
     opts: &SmoothOptions,
     free_bad: f64,
+    guard: Guard,
 ) -> Option<(Point, f64)> {
     if ring.len < 2 {
         return None;
@@ -338,18 +409,19 @@ fn laplace_step(
         return None;
     }
     let len = ring.mean_edge(p);
-    // The old score is needed only when the new position is not good enough by itself.
-    let mut old: Option<Score> = None;
+    let old = ring.score(p);
     for frac in [1.0, 0.5, 0.25] {
         let q = p + (target - p) * frac;
         if q == p {
             return None;
         }
         let new = ring.score(q);
-        let acceptable = (new.invalid == 0 && new.worst <= free_bad) || {
-            let o = *old.get_or_insert_with(|| ring.score(p));
-            new.invalid < o.invalid || (new.invalid == o.invalid && new.worst <= o.worst + EPS)
-        };
+        // Never fewer best-bin quads or a worse worst corner above the cap; below
+        // `free_bad` the worst corner may grow (the Laplacian evens out sizes).
+        let acceptable = guard.no_worse(&new, &old)
+            && (new.invalid < old.invalid
+                || new.worst <= old.worst + EPS
+                || (new.invalid == 0 && new.worst <= free_bad));
         if acceptable {
             let rel = if len > 0.0 { q.dist(p) / len } else { 0.0 };
             return Some((q, rel));
@@ -362,29 +434,28 @@ fn laplace_step(
 /// node that minimises its [`Score`]; starts by trying the Laplacian target. `None` when no
 /// strictly better position was found.
 fn optimize_node(ring: &Ring, p: Point, kind: LaplaceKind, iterations: usize) -> Option<Point> {
-    search(ring, p, kind, iterations, 0.25, |a, b| a.better_than(b))
+    search(ring, p, kind, iterations, 0.25, 1e-2, |a, b| {
+        a.better_than(b)
+    })
 }
 
-/// Pattern search minimising the ring's angle objective ([`Score::sum1`]), keeping the worst
-/// corner below `cap` (or below where it started) and never adding an invalid quad.
-fn optimize_node_sum(
+/// Pattern search for a strictly better position under the quality guard ([`Guard`]).
+/// Rings already all in the best bin are left alone (nothing measurable to gain).
+fn optimize_node_guarded(
     ring: &Ring,
     p: Point,
     kind: LaplaceKind,
     iterations: usize,
-    cap: f64,
+    guard: Guard,
 ) -> Option<Point> {
     let start = ring.score(p);
-    if start.invalid == 0 && start.worst <= PERFECT {
+    if start.invalid == 0 && start.nbad == 0 {
         return None;
     }
-    let cap = cap.max(start.worst);
-    // The node is near its optimum after the Laplacian sweeps: start with small steps.
-    search(ring, p, kind, iterations, 0.08, move |a, b| {
-        if a.invalid != b.invalid {
-            return a.invalid < b.invalid;
-        }
-        a.worst <= cap + EPS && a.sum1 < b.sum1 * (1.0 - 1e-9) - EPS
+    // The node is near its optimum after the Laplacian sweeps: start with small steps and
+    // stop at a hundredth of an edge (finer moves change no bin).
+    search(ring, p, kind, iterations, 0.08, 0.125, move |a, b| {
+        guard.better(a, b)
     })
 }
 
@@ -394,6 +465,7 @@ fn search(
     kind: LaplaceKind,
     iterations: usize,
     first_step: f64,
+    last_step: f64,
     better: impl Fn(&Score, &Score) -> bool,
 ) -> Option<Point> {
     if ring.len < 2 {
@@ -438,7 +510,7 @@ fn search(
         }
         if !improved {
             h *= 0.5;
-            if h < h0 * 1e-2 {
+            if h < h0 * last_step {
                 break;
             }
         }
@@ -581,6 +653,7 @@ impl Work {
 
     fn laplace(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         let free_bad = badness_of_qeas(opts.free_qeas);
+        let guard = opts.guard();
         // Only nodes next to a node that moved noticeably in the last sweep are visited:
         // after the first sweeps most of a paved mesh is at rest.
         let mut active = self.movable.clone();
@@ -592,7 +665,7 @@ impl Work {
                 if !active[v] || !self.gather(v, ring) {
                     continue;
                 }
-                if let Some((p, rel)) = laplace_step(ring, self.pos[v], opts, free_bad) {
+                if let Some((p, rel)) = laplace_step(ring, self.pos[v], opts, free_bad, guard) {
                     self.pos[v] = p;
                     stats.laplace_moves += 1;
                     if rel >= opts.tolerance {
@@ -641,25 +714,30 @@ impl Work {
         }
     }
 
-    /// Passes of the angle optimization over every node whose corners are not yet near
-    /// right angles (the worst corner may grow only up to QEAS 0.4).
+    /// Passes of the quality-guarded optimization: every node first, then only the nodes
+    /// next to one that moved.
     fn optimize_all(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
-        let cap = CAP_COS * CAP_COS;
+        let guard = opts.guard();
+        let mut active = self.movable.clone();
+        let mut next = vec![false; active.len()];
         for _ in 0..opts.angle_passes {
             let mut moved = 0;
             for v in 0..self.movable.len() {
-                if !self.movable[v] || !self.gather(v, ring) {
+                if !active[v] || !self.gather(v, ring) {
                     continue;
                 }
-                if let Some(p) = optimize_node_sum(ring, self.pos[v], opts.laplace, 20, cap) {
+                if let Some(p) = optimize_node_guarded(ring, self.pos[v], opts.laplace, 20, guard) {
                     self.pos[v] = p;
                     moved += 1;
+                    self.mark_around(v, &mut next);
                 }
             }
             stats.optimized_moves += moved;
             if moved == 0 {
                 return;
             }
+            std::mem::swap(&mut active, &mut next);
+            next.iter_mut().for_each(|x| *x = false);
         }
     }
 
@@ -723,6 +801,7 @@ pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usi
     let opts = SmoothOptions::default();
     let free_bad = badness_of_qeas(opts.free_qeas);
     let thr = badness_of_qeas(opts.optimize_above_qeas);
+    let guard = opts.guard();
     let mut ring = Ring::new();
     let mut moves = 0;
     let movable = |mesh: &Mesh, n: NodeId| {
@@ -734,7 +813,7 @@ pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usi
             if !movable(mesh, n) || !gather_mesh(mesh, n, &mut ring) {
                 continue;
             }
-            if let Some((p, rel)) = laplace_step(&ring, mesh.pos(n), &opts, free_bad) {
+            if let Some((p, rel)) = laplace_step(&ring, mesh.pos(n), &opts, free_bad, guard) {
                 mesh.set_pos(n, p);
                 moves += 1;
                 max_rel = max_rel.max(rel);
