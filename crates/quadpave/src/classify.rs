@@ -2,6 +2,7 @@
 //! edges by state (Q-Morph's 1-1 / 1-0 / 0-1 / 0-0, Figure 1).
 
 use crate::front::{EntryId, Front};
+use crate::geom::{interior_angle, Point};
 use crate::mesh::Mesh;
 
 /// Node classes of the paper (angle thresholds in degrees).
@@ -33,6 +34,57 @@ impl NodeClass {
         } else {
             NodeClass::Reversal
         }
+    }
+
+    /// The class of the interior angle at `b` of `a → b → c` (region on the left), without
+    /// a trigonometric call: the angle is placed against the thresholds by the signs of
+    /// `sin α ± cos α` (`α` = 135°, 225°, 315° are where `sin α = ∓cos α`). Within a relative
+    /// margin of a threshold or of 0°/360° the result is taken from [`NodeClass::of_angle`]
+    /// of [`interior_angle`], so this always agrees with `of_angle(interior_angle(a, b, c))`.
+    #[inline]
+    pub fn at(a: Point, b: Point, c: Point) -> NodeClass {
+        let u = a - b;
+        let v = c - b;
+        // Unnormalised sin and cos of the angle from (c - b) counter-clockwise to (a - b),
+        // exactly as `interior_angle` computes them.
+        let s = v.cross(u);
+        let co = v.dot(u);
+        let margin = 1e-9 * (s.abs() + co.abs());
+        let (plus, minus) = (co + s, co - s);
+        if !(plus.abs() > margin && minus.abs() > margin) {
+            // Near a threshold, degenerate (a or c on b) or NaN.
+            return NodeClass::of_angle(interior_angle(a, b, c));
+        }
+        // On or near the cos axis the signs decide alone, as in `interior_angle`: sin ≤ 0
+        // (also −0) with cos > 0 is 360° (Reversal), sin > 0 is a small angle (End), and
+        // around 180° it is Side either way.
+        if s > 0.0 {
+            // α in (0°, 180°): ≤ 135° while cos α > −sin α.
+            if plus > 0.0 {
+                NodeClass::End
+            } else {
+                NodeClass::Side
+            }
+        } else if minus < 0.0 {
+            // α in (180°, 225°): cos α < sin α.
+            NodeClass::Side
+        } else if plus < 0.0 {
+            // α in (225°, 315°).
+            NodeClass::Corner
+        } else {
+            NodeClass::Reversal
+        }
+    }
+
+    /// The class of front entry `e` (its node with the previous and next front nodes); equal
+    /// to `NodeClass::of_angle(front.angle(mesh, e))`, several times cheaper.
+    #[inline]
+    pub fn of_entry(front: &Front, mesh: &Mesh, e: EntryId) -> NodeClass {
+        NodeClass::at(
+            mesh.pos(front.node(front.prev(e))),
+            mesh.pos(front.node(e)),
+            mesh.pos(front.node(front.next(e))),
+        )
     }
 
     /// Number of elements this node's angle is divided into when it is turned.
@@ -74,9 +126,16 @@ pub struct EdgeState {
 
 impl EdgeState {
     pub fn of(front: &Front, mesh: &Mesh, e: EntryId) -> EdgeState {
+        let end = |x: EntryId| {
+            if NodeClass::of_entry(front, mesh, x) == NodeClass::End {
+                EndState::Closed
+            } else {
+                EndState::Open
+            }
+        };
         EdgeState {
-            left: EndState::of_angle(front.angle(mesh, e)),
-            right: EndState::of_angle(front.angle(mesh, front.next(e))),
+            left: end(e),
+            right: end(front.next(e)),
         }
     }
 
@@ -119,5 +178,71 @@ mod tests {
         };
         assert_eq!(s.to_string(), "1-0");
         assert_eq!(s.rank(), 1);
+    }
+
+    /// `NodeClass::at` must agree with the trigonometric classification everywhere,
+    /// including exactly on and within rounding of the thresholds.
+    #[test]
+    fn fast_class_agrees_with_atan2() {
+        let b = Point::new(0.3, -0.7);
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut checked = 0;
+        let mut angles: Vec<f64> = (0..=3600).map(|k| (k as f64 * 0.1).to_radians()).collect();
+        for t in [0.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0, 360.0] {
+            for k in -40..=40 {
+                let r: f64 = t;
+                angles.push(r.to_radians() + k as f64 * 1e-15);
+                angles.push(r.to_radians() + k as f64 * 1e-10);
+            }
+        }
+        for _ in 0..20_000 {
+            angles.push(rnd() * std::f64::consts::TAU);
+        }
+        for &alpha in &angles {
+            let r1 = 0.01 + 10.0 * rnd();
+            let r2 = 0.01 + 10.0 * rnd();
+            let phi = rnd() * std::f64::consts::TAU;
+            let c = b + Point::new(phi.cos(), phi.sin()) * r1;
+            let a = b + Point::new((phi + alpha).cos(), (phi + alpha).sin()) * r2;
+            assert_eq!(
+                NodeClass::at(a, b, c),
+                NodeClass::of_angle(interior_angle(a, b, c)),
+                "angle {alpha} rad"
+            );
+            checked += 1;
+        }
+        // Exact threshold directions and degenerate input.
+        let o = Point::new(0.0, 0.0);
+        let x = Point::new(1.0, 0.0);
+        for a in [
+            Point::new(-1.0, 1.0),
+            Point::new(-1.0, -1.0),
+            Point::new(1.0, -1.0),
+            Point::new(1.0, 0.0),
+            Point::new(1.0, -0.0),
+            Point::new(1.0, 1e-300),
+            Point::new(1.0, -1e-300),
+            Point::new(-1.0, 0.0),
+            Point::new(-1.0, -0.0),
+            Point::new(-1.0, 1e-300),
+            Point::new(-1.0, -1e-300),
+            Point::new(0.0, 1.0),
+            Point::new(0.0, -1.0),
+            Point::new(0.0, 0.0),
+            Point::new(f64::NAN, 0.0),
+        ] {
+            assert_eq!(
+                NodeClass::at(a, o, x),
+                NodeClass::of_angle(interior_angle(a, o, x))
+            );
+            checked += 1;
+        }
+        assert!(checked > 20_000);
     }
 }

@@ -6,8 +6,6 @@
 //! [`Mesh::compact`] turns it into a plain-array [`QuadMesh`], which is what users, writers
 //! and the quality report see.
 
-use std::collections::HashMap;
-
 use crate::domain::{Domain, TagId};
 use crate::geom::{orient, signed_area, Point};
 
@@ -320,6 +318,100 @@ impl std::fmt::Display for MeshDefects {
 }
 impl std::error::Error for MeshDefects {}
 
+/// Edges of a quad mesh grouped by a node (compressed rows): `of(a)` lists, sorted, the other
+/// node of every quad edge filed under `a`, repeated once per quad using it. Built in O(n)
+/// without hashing; used by [`check_mesh`] and the quality report.
+pub(crate) struct EdgeLists {
+    start: Vec<usize>,
+    to: Vec<u32>,
+}
+
+impl EdgeLists {
+    /// Directed edges `a → b` (filed under `a`) or, with `undirected`, each edge filed under
+    /// its smaller node. Quads for which `skip` is true are left out. Panics on a node index
+    /// `>= n_points` in a quad not skipped.
+    pub(crate) fn build(
+        n_points: usize,
+        quads: &[[u32; 4]],
+        undirected: bool,
+        skip: impl Fn(&[u32; 4]) -> bool,
+    ) -> Self {
+        let key = |a: u32, b: u32| {
+            if undirected {
+                (a.min(b), a.max(b))
+            } else {
+                (a, b)
+            }
+        };
+        let mut start = vec![0usize; n_points + 1];
+        for q in quads {
+            if skip(q) {
+                continue;
+            }
+            for i in 0..4 {
+                start[key(q[i], q[(i + 1) % 4]).0 as usize + 1] += 1;
+            }
+        }
+        for i in 0..n_points {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start[..n_points].to_vec();
+        let mut to = vec![0u32; start[n_points]];
+        for q in quads {
+            if skip(q) {
+                continue;
+            }
+            for i in 0..4 {
+                let (a, b) = key(q[i], q[(i + 1) % 4]);
+                let f = &mut fill[a as usize];
+                to[*f] = b;
+                *f += 1;
+            }
+        }
+        for a in 0..n_points {
+            to[start[a]..start[a + 1]].sort_unstable();
+        }
+        EdgeLists { start, to }
+    }
+
+    /// The sorted list filed under node `a` (empty for an index out of range).
+    #[inline]
+    pub(crate) fn of(&self, a: u32) -> &[u32] {
+        let a = a as usize;
+        if a + 1 >= self.start.len() {
+            return &[];
+        }
+        &self.to[self.start[a]..self.start[a + 1]]
+    }
+
+    /// How many times `b` is filed under `a`.
+    #[inline]
+    pub(crate) fn count(&self, a: u32, b: u32) -> usize {
+        let l = self.of(a);
+        let lo = l.partition_point(|&x| x < b);
+        l[lo..].iter().take_while(|&&x| x == b).count()
+    }
+
+    /// Call `f(a, b, multiplicity)` for every distinct filed pair, in order of `a` then `b`.
+    pub(crate) fn for_each_run(&self, mut f: impl FnMut(u32, u32, usize)) {
+        for a in 0..self.start.len().saturating_sub(1) {
+            let l = &self.to[self.start[a]..self.start[a + 1]];
+            let mut i = 0;
+            while i < l.len() {
+                let mut j = i + 1;
+                while j < l.len() && l[j] == l[i] {
+                    j += 1;
+                }
+                f(a as u32, l[i], j - i);
+                i = j;
+            }
+        }
+    }
+}
+
+/// Quads per parallel task: below a few such chunks the work stays on the calling thread.
+pub(crate) const PAR_CHUNK: usize = 4096;
+
 /// Independent validity check of a quad mesh:
 /// - every quad strictly convex and counter-clockwise (positive Jacobian at all four
 ///   corners, decided with exact predicates);
@@ -328,40 +420,69 @@ impl std::error::Error for MeshDefects {}
 ///   boundary edge is used exactly once;
 /// - the first nodes are the domain's boundary nodes, bit for bit;
 /// - the quads' total area equals the domain area (relative 1e-9).
+///
+/// The per-quad geometry runs on the rayon pool for large meshes; the result (the sorted
+/// defect list, the area sum taken in quad order) does not depend on the thread count.
 pub fn check_mesh(
     points: &[Point],
     quads: &[[u32; 4]],
     domain: Option<&Domain>,
 ) -> Result<(), MeshDefects> {
+    use rayon::prelude::*;
     let mut defects = Vec::new();
     let np = points.len() as u32;
-    let mut edges: HashMap<(u32, u32), u32> = HashMap::with_capacity(quads.len() * 4);
+    let out_of_range = |q: &[u32; 4]| q.iter().any(|&n| n >= np);
+    // Per quad: its signed area and the first corner that is not strictly convex (4: none).
+    let geometry = |q: &[u32; 4]| -> (f64, u8) {
+        if out_of_range(q) {
+            return (0.0, 4);
+        }
+        let p = q.map(|n| points[n as usize]);
+        let bad = (0..4)
+            .find(|&i| orient(p[(i + 3) % 4], p[i], p[(i + 1) % 4]) <= 0.0)
+            .unwrap_or(4) as u8;
+        (signed_area(&p), bad)
+    };
+    let (geo, edges): (Vec<(f64, u8)>, EdgeLists) = if quads.len() >= 2 * PAR_CHUNK {
+        rayon::join(
+            || {
+                quads
+                    .par_iter()
+                    .with_min_len(PAR_CHUNK)
+                    .map(geometry)
+                    .collect()
+            },
+            || EdgeLists::build(points.len(), quads, false, out_of_range),
+        )
+    } else {
+        (
+            quads.iter().map(geometry).collect(),
+            EdgeLists::build(points.len(), quads, false, out_of_range),
+        )
+    };
     let mut area = 0.0;
-    for (qi, q) in quads.iter().enumerate() {
-        if q.iter().any(|&n| n >= np) {
+    for (qi, (q, &(a, bad))) in quads.iter().zip(&geo).enumerate() {
+        if out_of_range(q) {
             defects.push(format!("quad {qi} uses a node index out of range"));
             continue;
         }
-        let p = q.map(|n| points[n as usize]);
-        for i in 0..4 {
-            if orient(p[(i + 3) % 4], p[i], p[(i + 1) % 4]) <= 0.0 {
-                defects.push(format!(
-                    "quad {qi} is inverted or not convex at node {} ({}, {})",
-                    q[i], p[i].x, p[i].y
-                ));
-                break;
-            }
+        if bad < 4 {
+            let i = bad as usize;
+            let p = points[q[i] as usize];
+            defects.push(format!(
+                "quad {qi} is inverted or not convex at node {} ({}, {})",
+                q[i], p.x, p.y
+            ));
         }
-        area += signed_area(&p);
+        area += a;
         for i in 0..4 {
-            let e = (q[i], q[(i + 1) % 4]);
-            if e.0 == e.1 {
-                defects.push(format!("quad {qi} repeats node {}", e.0));
+            if q[i] == q[(i + 1) % 4] {
+                defects.push(format!("quad {qi} repeats node {}", q[i]));
             }
-            *edges.entry(e).or_insert(0) += 1;
         }
     }
-    let mut boundary: HashMap<(u32, u32), ()> = HashMap::new();
+    // Domain boundary edges: start node -> next node of its loop (ids 0..n_boundary).
+    let mut boundary_next: Vec<u32> = Vec::new();
     if let Some(d) = domain {
         let mut base = 0u32;
         for (li, l) in d.loops.iter().enumerate() {
@@ -374,15 +495,14 @@ pub fn check_mesh(
                         p.x, p.y
                     ));
                 }
-                boundary.insert((id, base + (i as u32 + 1) % m), ());
+                boundary_next.push(base + (i as u32 + 1) % m);
             }
             base += m;
         }
-        for e in boundary.keys() {
-            if edges.get(e).copied().unwrap_or(0) != 1 {
+        for (a, &b) in boundary_next.iter().enumerate() {
+            if edges.count(a as u32, b) != 1 {
                 defects.push(format!(
-                    "boundary edge {}-{} is not used by exactly one quad",
-                    e.0, e.1
+                    "boundary edge {a}-{b} is not used by exactly one quad"
                 ));
             }
         }
@@ -391,19 +511,20 @@ pub fn check_mesh(
             defects.push(format!("mesh area {area} differs from domain area {want}"));
         }
     }
-    for (&(a, b), &c) in &edges {
+    let is_boundary = |a: u32, b: u32| boundary_next.get(a as usize) == Some(&b);
+    edges.for_each_run(|a, b, c| {
         if c > 1 {
             defects.push(format!(
                 "edge {a}-{b} is used {c} times in the same direction"
             ));
         }
-        let twin = edges.contains_key(&(b, a));
-        if !twin && domain.is_some() && !boundary.contains_key(&(a, b)) {
+        let twin = edges.count(b, a) > 0;
+        if !twin && domain.is_some() && !is_boundary(a, b) {
             defects.push(format!(
                 "edge {a}-{b} has a quad on one side only but is not a domain boundary edge"
             ));
         }
-    }
+    });
     defects.truncate(1000);
     if defects.is_empty() {
         Ok(())
@@ -456,6 +577,213 @@ mod tests {
         m.add_quad([n(1), n(2), n(3), n(4)]);
         let err = m.sanity_check(&d).unwrap_err();
         assert!(err.0.iter().any(|s| s.contains("inverted")), "{err}");
+    }
+
+    /// The hash-map formulation `check_mesh` had before it was made linear: kept as the
+    /// reference the fast version must agree with, defect for defect.
+    fn reference_check(
+        points: &[Point],
+        quads: &[[u32; 4]],
+        domain: Option<&Domain>,
+    ) -> Result<(), MeshDefects> {
+        use std::collections::HashMap;
+        let mut defects = Vec::new();
+        let np = points.len() as u32;
+        let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut area = 0.0;
+        for (qi, q) in quads.iter().enumerate() {
+            if q.iter().any(|&n| n >= np) {
+                defects.push(format!("quad {qi} uses a node index out of range"));
+                continue;
+            }
+            let p = q.map(|n| points[n as usize]);
+            for i in 0..4 {
+                if orient(p[(i + 3) % 4], p[i], p[(i + 1) % 4]) <= 0.0 {
+                    defects.push(format!(
+                        "quad {qi} is inverted or not convex at node {} ({}, {})",
+                        q[i], p[i].x, p[i].y
+                    ));
+                    break;
+                }
+            }
+            area += signed_area(&p);
+            for i in 0..4 {
+                let e = (q[i], q[(i + 1) % 4]);
+                if e.0 == e.1 {
+                    defects.push(format!("quad {qi} repeats node {}", e.0));
+                }
+                *edges.entry(e).or_insert(0) += 1;
+            }
+        }
+        let mut boundary: HashMap<(u32, u32), ()> = HashMap::new();
+        if let Some(d) = domain {
+            let mut base = 0u32;
+            for (li, l) in d.loops.iter().enumerate() {
+                let m = l.len() as u32;
+                for (i, p) in l.points.iter().enumerate() {
+                    let id = base + i as u32;
+                    if id >= np || points[id as usize] != *p {
+                        defects.push(format!(
+                            "boundary node {i} of loop {li} ({}, {}) is not kept as node {id}",
+                            p.x, p.y
+                        ));
+                    }
+                    boundary.insert((id, base + (i as u32 + 1) % m), ());
+                }
+                base += m;
+            }
+            for e in boundary.keys() {
+                if edges.get(e).copied().unwrap_or(0) != 1 {
+                    defects.push(format!(
+                        "boundary edge {}-{} is not used by exactly one quad",
+                        e.0, e.1
+                    ));
+                }
+            }
+            let want = d.area();
+            if (area - want).abs() > 1e-9 * want.abs().max(1e-300) {
+                defects.push(format!("mesh area {area} differs from domain area {want}"));
+            }
+        }
+        for (&(a, b), &c) in &edges {
+            if c > 1 {
+                defects.push(format!(
+                    "edge {a}-{b} is used {c} times in the same direction"
+                ));
+            }
+            let twin = edges.contains_key(&(b, a));
+            if !twin && domain.is_some() && !boundary.contains_key(&(a, b)) {
+                defects.push(format!(
+                    "edge {a}-{b} has a quad on one side only but is not a domain boundary edge"
+                ));
+            }
+        }
+        if defects.is_empty() {
+            Ok(())
+        } else {
+            defects.sort();
+            Err(MeshDefects(defects))
+        }
+    }
+
+    /// A structured nx × ny grid on [0, nx] × [0, ny] and its domain (boundary first).
+    fn grid_mesh(nx: u32, ny: u32) -> (Domain, Vec<Point>, Vec<[u32; 4]>) {
+        let mut ring = Vec::new();
+        for i in 0..nx {
+            ring.push((i, 0));
+        }
+        for j in 0..ny {
+            ring.push((nx, j));
+        }
+        for i in (1..=nx).rev() {
+            ring.push((i, ny));
+        }
+        for j in (1..=ny).rev() {
+            ring.push((0, j));
+        }
+        let mut id = vec![u32::MAX; ((nx + 1) * (ny + 1)) as usize];
+        let at = |i: u32, j: u32| (j * (nx + 1) + i) as usize;
+        let mut points = Vec::new();
+        for &(i, j) in &ring {
+            id[at(i, j)] = points.len() as u32;
+            points.push(Point::new(i as f64, j as f64));
+        }
+        for j in 1..ny {
+            for i in 1..nx {
+                id[at(i, j)] = points.len() as u32;
+                points.push(Point::new(i as f64, j as f64));
+            }
+        }
+        let mut quads = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                quads.push([
+                    id[at(i, j)],
+                    id[at(i + 1, j)],
+                    id[at(i + 1, j + 1)],
+                    id[at(i, j + 1)],
+                ]);
+            }
+        }
+        let d = Domain::from_loops("grid", vec![points[..ring.len()].to_vec()]);
+        (d, points, quads)
+    }
+
+    #[test]
+    fn linear_check_agrees_with_the_hash_map_reference() {
+        let (d, points, quads) = grid_mesh(7, 5);
+        assert_eq!(check_mesh(&points, &quads, Some(&d)), Ok(()));
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = |n: usize| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % n as u64) as usize
+        };
+        let mut failing = 0;
+        for round in 0..400 {
+            let (mut pts, mut qs) = (points.clone(), quads.clone());
+            for _ in 0..1 + round % 4 {
+                match rnd(7) {
+                    0 => {
+                        qs.remove(rnd(qs.len()));
+                    }
+                    1 => {
+                        let k = rnd(qs.len());
+                        qs.push(qs[k]);
+                    }
+                    2 => {
+                        let k = rnd(qs.len());
+                        qs[k].reverse();
+                    }
+                    3 => {
+                        let k = rnd(qs.len());
+                        qs[k][rnd(4)] = rnd(pts.len()) as u32;
+                    }
+                    4 => {
+                        let k = rnd(qs.len());
+                        qs[k][rnd(4)] = pts.len() as u32 + 3;
+                    }
+                    5 => {
+                        let k = rnd(pts.len());
+                        pts[k].x += 0.25;
+                    }
+                    _ => {
+                        let k = rnd(qs.len());
+                        qs[k].rotate_left(1 + rnd(3));
+                    }
+                }
+            }
+            for dom in [Some(&d), None] {
+                let got = check_mesh(&pts, &qs, dom);
+                assert_eq!(got, reference_check(&pts, &qs, dom), "round {round}");
+                failing += usize::from(got.is_err());
+            }
+        }
+        assert!(
+            failing > 300,
+            "the corruptions must mostly be caught: {failing}"
+        );
+    }
+
+    #[test]
+    fn check_is_identical_on_one_and_two_threads() {
+        // Large enough for the parallel path; one broken quad so there is output to compare.
+        let (d, points, mut quads) = grid_mesh(150, 120);
+        assert!(quads.len() >= 2 * PAR_CHUNK);
+        quads[9000].reverse();
+        quads[17000][2] = quads[17000][0];
+        let run = |k: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(k)
+                .build()
+                .unwrap()
+                .install(|| check_mesh(&points, &quads, Some(&d)))
+        };
+        let one = run(1);
+        assert!(one.as_ref().is_err_and(|e| e.0.len() > 3), "{one:?}");
+        assert_eq!(one, run(2));
+        assert_eq!(one, reference_check(&points, &quads, Some(&d)));
     }
 
     #[test]

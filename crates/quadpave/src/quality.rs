@@ -1,11 +1,11 @@
 //! Element quality (QEAS, angles, scaled Jacobian, aspect ratio) and the mesh report.
 
-use std::collections::HashMap;
 use std::fmt;
 
 use serde::Serialize;
 
 use crate::geom::Point;
+use crate::mesh::{EdgeLists, PAR_CHUNK};
 
 /// Quality measures of one quad.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -25,18 +25,20 @@ pub struct QuadQuality {
 
 /// Quality of a quad given by its four corners, counter-clockwise.
 pub fn quad_quality(p: [Point; 4]) -> QuadQuality {
+    // Edge k runs from corner k to corner k + 1. The edge to the previous corner at corner
+    // i is edge i − 1 reversed: its length (hypot ignores signs) is computed once.
+    let d = [p[1] - p[0], p[2] - p[1], p[3] - p[2], p[0] - p[3]];
+    let len = d.map(|v| v.norm());
     let mut min_a = f64::INFINITY;
     let mut max_a = f64::NEG_INFINITY;
     let mut sj = f64::INFINITY;
     let mut lmin = f64::INFINITY;
     let mut lmax: f64 = 0.0;
     for i in 0..4 {
-        let prev = p[(i + 3) % 4];
-        let cur = p[i];
-        let next = p[(i + 1) % 4];
-        let u = next - cur;
-        let v = prev - cur;
-        let (lu, lv) = (u.norm(), v.norm());
+        let u = d[i];
+        // Not −d[i − 1]: that differs from `prev − cur` in the sign of a zero.
+        let v = p[(i + 3) % 4] - p[i];
+        let (lu, lv) = (len[i], len[(i + 3) % 4]);
         lmin = lmin.min(lu);
         lmax = lmax.max(lu);
         let cross = u.cross(v);
@@ -79,12 +81,17 @@ pub fn qeas_bin(qeas: f64) -> usize {
     (1..6).take_while(|&i| qeas >= QEAS_BIN_EDGES[i]).count()
 }
 
-/// Quality of every quad of a mesh, in quad order.
+/// Quality of every quad of a mesh, in quad order. Large meshes are evaluated on the rayon
+/// pool in chunks; each value depends on its quad alone and the results are collected in
+/// quad order, so the output is the same whatever the number of threads.
 pub fn per_element(points: &[Point], quads: &[[u32; 4]]) -> Vec<QuadQuality> {
-    quads
-        .iter()
-        .map(|q| quad_quality(q.map(|n| points[n as usize])))
-        .collect()
+    use rayon::prelude::*;
+    let one = |q: &[u32; 4]| quad_quality(q.map(|n| points[n as usize]));
+    if quads.len() >= 2 * PAR_CHUNK {
+        quads.par_iter().with_min_len(PAR_CHUNK).map(one).collect()
+    } else {
+        quads.iter().map(one).collect()
+    }
 }
 
 /// One bin of the QEAS histogram.
@@ -130,7 +137,18 @@ pub struct QualityReport {
 /// Compute the [`QualityReport`] of a quad mesh (quads as node indices into `points`).
 /// Indices out of range are a caller bug and panic; readers check them.
 pub fn report(points: &[Point], quads: &[[u32; 4]]) -> QualityReport {
-    let per = per_element(points, quads);
+    // Element measures and node topology are independent: on two threads when large.
+    let (per, topo) = if quads.len() >= 2 * PAR_CHUNK {
+        rayon::join(
+            || per_element(points, quads),
+            || Topology::of(points.len(), quads),
+        )
+    } else {
+        (
+            per_element(points, quads),
+            Topology::of(points.len(), quads),
+        )
+    };
     let n = quads.len();
     let mut bins = [0usize; 6];
     let (mut sum, mut max_q) = (0.0, 0.0f64);
@@ -162,7 +180,6 @@ pub fn report(points: &[Point], quads: &[[u32; 4]]) -> QualityReport {
             percent: pct(bins[i], n),
         })
         .collect();
-    let topo = Topology::of(points.len(), quads);
     let mut valence_histogram = Vec::new();
     let (mut interior, mut irregular, mut boundary, mut used) = (0, 0, 0, 0);
     for v in 0..points.len() {
@@ -211,25 +228,24 @@ struct Topology {
 
 impl Topology {
     fn of(n_points: usize, quads: &[[u32; 4]]) -> Self {
-        let mut edges: HashMap<(u32, u32), u32> = HashMap::with_capacity(quads.len() * 2 + 4);
         let mut used = vec![false; n_points];
         for q in quads {
-            for i in 0..4 {
-                let (a, b) = (q[i], q[(i + 1) % 4]);
+            for &a in q {
                 used[a as usize] = true;
-                *edges.entry((a.min(b), a.max(b))).or_insert(0) += 1;
             }
         }
+        // Every undirected edge once, with the number of quads using it.
+        let edges = EdgeLists::build(n_points, quads, true, |_| false);
         let mut on_boundary = vec![false; n_points];
         let mut valence = vec![0u32; n_points];
-        for (&(a, b), &count) in &edges {
+        edges.for_each_run(|a, b, count| {
             valence[a as usize] += 1;
             valence[b as usize] += 1;
             if count == 1 {
                 on_boundary[a as usize] = true;
                 on_boundary[b as usize] = true;
             }
-        }
+        });
         Topology {
             used,
             on_boundary,
@@ -454,6 +470,122 @@ mod tests {
         let e = report(&pts, &[]);
         assert_eq!((e.elements, e.nodes), (0, 0));
         assert!(e.to_string().contains("no elements"));
+    }
+
+    /// The per-corner formulation `quad_quality` had before each edge length was shared
+    /// between its two corners; the two must agree bit for bit.
+    fn reference_quality(p: [Point; 4]) -> QuadQuality {
+        let mut min_a = f64::INFINITY;
+        let mut max_a = f64::NEG_INFINITY;
+        let mut sj = f64::INFINITY;
+        let mut lmin = f64::INFINITY;
+        let mut lmax: f64 = 0.0;
+        for i in 0..4 {
+            let (prev, cur, next) = (p[(i + 3) % 4], p[i], p[(i + 1) % 4]);
+            let (u, v) = (next - cur, prev - cur);
+            let (lu, lv) = (u.norm(), v.norm());
+            lmin = lmin.min(lu);
+            lmax = lmax.max(lu);
+            let cross = u.cross(v);
+            sj = sj.min(if lu > 0.0 && lv > 0.0 {
+                cross / (lu * lv)
+            } else {
+                -1.0
+            });
+            let mut a = cross.atan2(u.dot(v)).to_degrees();
+            if a < 0.0 {
+                a += 360.0;
+            }
+            min_a = min_a.min(a);
+            max_a = max_a.max(a);
+        }
+        let qeas = ((max_a - 90.0) / 90.0)
+            .max((90.0 - min_a) / 90.0)
+            .clamp(0.0, 1.0);
+        QuadQuality {
+            qeas,
+            min_angle: min_a,
+            max_angle: max_a,
+            scaled_jacobian: sj,
+            aspect_ratio: if lmin > 0.0 {
+                lmax / lmin
+            } else {
+                f64::INFINITY
+            },
+        }
+    }
+
+    fn bits(q: QuadQuality) -> [u64; 5] {
+        [
+            q.qeas,
+            q.min_angle,
+            q.max_angle,
+            q.scaled_jacobian,
+            q.aspect_ratio,
+        ]
+        .map(f64::to_bits)
+    }
+
+    #[test]
+    fn shared_edge_lengths_change_no_bit() {
+        let mut seed = 0x853c_49e6_748f_ea9bu64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for k in 0..20_000 {
+            let s = if k % 3 == 0 { 1e-7 } else { 1e3 };
+            let q = [(); 4].map(|_| Point::new(rnd() * s + 5.0, rnd() * s - 3.0));
+            assert_eq!(bits(quad_quality(q)), bits(reference_quality(q)), "{q:?}");
+        }
+        // Degenerate: repeated corners, signed zeros.
+        let a = Point::new(1.0, 2.0);
+        let z = Point::new(0.0, -0.0);
+        let nz = Point::new(-0.0, 0.0);
+        for q in [
+            [a, a, Point::new(3.0, 2.0), Point::new(1.0, 4.0)],
+            [z, nz, Point::new(1.0, 0.0), Point::new(0.0, 1.0)],
+            [nz, z, nz, z],
+        ] {
+            assert_eq!(bits(quad_quality(q)), bits(reference_quality(q)), "{q:?}");
+        }
+    }
+
+    #[test]
+    fn report_is_identical_on_one_and_two_threads() {
+        // A perturbed 120 x 100 grid: large enough for the parallel path, every quad distinct.
+        let (mut pts, quads) = grid(120, 100);
+        assert!(quads.len() >= 2 * PAR_CHUNK);
+        for (k, p) in pts.iter_mut().enumerate() {
+            let t = k as f64 * 0.618_033_988_749_895;
+            p.x += 0.2 * (t * 7.0).sin();
+            p.y += 0.2 * (t * 3.0).cos();
+        }
+        let run = |k: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(k)
+                .build()
+                .unwrap()
+                .install(|| (report(&pts, &quads), per_element(&pts, &quads)))
+        };
+        let (r1, p1) = run(1);
+        let (r2, p2) = run(2);
+        assert_eq!(r1.to_json(), r2.to_json());
+        assert_eq!(r1, r2);
+        assert_eq!(p1.len(), quads.len());
+        for (k, (a, b)) in p1.iter().zip(&p2).enumerate() {
+            assert_eq!(bits(*a), bits(*b), "quad {k}");
+            let seq = quad_quality(quads[k].map(|n| pts[n as usize]));
+            assert_eq!(bits(*a), bits(seq), "quad {k}");
+        }
+        // The perturbation makes a spread of qualities: the comparison is not vacuous.
+        assert!(r1.max_qeas > r1.mean_qeas && r1.mean_qeas > 0.0);
+        assert_eq!(
+            (r1.interior_nodes, r1.irregular_interior_nodes),
+            (119 * 99, 0)
+        );
     }
 
     #[test]

@@ -20,22 +20,33 @@ pub const SEARCH_LIMIT: usize = 40;
 
 /// The nearest edge, walking from `start` in one direction, with an end node at either end:
 /// its length and the front distance to it.
+///
+/// Consecutive edges share a node, so each step classifies only the node it newly reaches
+/// (algebraically, [`NodeClass::of_entry`]): one classification per edge walked, no
+/// trigonometry.
 fn nearest_end_edge(
     front: &Front,
     mesh: &Mesh,
     start: EntryId,
     upstream: bool,
 ) -> Option<(f64, f64)> {
+    let n = front.loop_len(front.loop_of(start));
+    let steps = SEARCH_LIMIT.min(n / 2);
+    if steps == 0 {
+        return None;
+    }
+    let is_end = |x: EntryId| NodeClass::of_entry(front, mesh, x) == NodeClass::End;
     let mut dist = 0.0;
     let mut e = start;
-    let n = front.loop_len(front.loop_of(start));
-    for _ in 0..SEARCH_LIMIT.min(n / 2) {
+    // The first edge: both its nodes. Upstream, edge prev(e) then shares node e with edge
+    // e (already known not to be an end node); downstream, edge next(e) shares node next(e).
+    let mut found = is_end(e) || is_end(front.next(e));
+    for k in 0..steps {
         let len = front.edge_len(mesh, e);
-        let ends = [e, front.next(e)];
-        if ends
-            .iter()
-            .any(|&x| NodeClass::of_angle(front.angle(mesh, x)) == NodeClass::End)
-        {
+        if k > 0 {
+            found = is_end(if upstream { e } else { front.next(e) });
+        }
+        if found {
             return Some((len, dist + 0.5 * len));
         }
         dist += len;
@@ -89,6 +100,70 @@ pub fn side_length(front: &Front, mesh: &Mesh, e: EntryId, x: EntryId) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::Point;
+
+    /// The walk as first written: both ends of every edge classified by `atan2`.
+    fn reference_nearest(
+        front: &Front,
+        mesh: &Mesh,
+        start: EntryId,
+        upstream: bool,
+    ) -> Option<(f64, f64)> {
+        let mut dist = 0.0;
+        let mut e = start;
+        let n = front.loop_len(front.loop_of(start));
+        for _ in 0..SEARCH_LIMIT.min(n / 2) {
+            let len = front.edge_len(mesh, e);
+            if [e, front.next(e)]
+                .iter()
+                .any(|&x| NodeClass::of_angle(front.angle(mesh, x)) == NodeClass::End)
+            {
+                return Some((len, dist + 0.5 * len));
+            }
+            dist += len;
+            e = if upstream {
+                front.prev(e)
+            } else {
+                front.next(e)
+            };
+        }
+        None
+    }
+
+    #[test]
+    fn the_one_classification_per_edge_walk_matches_the_reference() {
+        // Star-shaped loops with random radii: every node class occurs, and long runs of
+        // side nodes on the straight stretches (a regular polygon part) make long walks.
+        let mut seed = 0x0123_4567_89ab_cdefu64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut found = [0usize; 2];
+        for m in [6usize, 20, 64, 200] {
+            let pts: Vec<Point> = (0..m)
+                .map(|k| {
+                    let t = std::f64::consts::TAU * k as f64 / m as f64;
+                    let r = if k < m / 2 { 1.0 } else { 0.6 + 0.8 * rnd() };
+                    Point::new(r * t.cos(), r * t.sin())
+                })
+                .collect();
+            let d = crate::Domain::from_loops("star", vec![pts]);
+            let mesh = Mesh::from_domain(&d);
+            let front = Front::from_boundary(&mesh, &[m]);
+            for i in 0..m as u32 {
+                let e = EntryId(i);
+                for up in [true, false] {
+                    let got = nearest_end_edge(&front, &mesh, e, up);
+                    assert_eq!(got, reference_nearest(&front, &mesh, e, up), "{m} {i} {up}");
+                    found[usize::from(got.is_some())] += 1;
+                }
+            }
+        }
+        assert!(found[0] > 0 && found[1] > 0, "{found:?}");
+    }
 
     #[test]
     fn the_ratio_rule() {
