@@ -17,6 +17,17 @@ use crate::quality::quad_quality;
 /// Worst QEAS accepted for a template closure when not forced.
 const TEMPLATE_MAX_QEAS: f64 = 0.75;
 
+/// How hard [`close_small`] tries.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum CloseMode {
+    /// Templates with valid elements of acceptable quality only.
+    Strict,
+    /// Any valid elements; a non-convex 4-loop may first move one node.
+    Valid,
+    /// Last resort: elements with positive area that the smoother must untangle.
+    Lenient,
+}
+
 /// Score of a set of quads (worst QEAS), or `None` if one is not strictly convex or would
 /// cover a front node.
 fn score_quads(
@@ -64,14 +75,16 @@ fn score_quads_lenient(
 }
 
 /// Close loop `lp` if it has 2, 4 or 6 edges and a template fits (always for 2; for 4 and
-/// 6 when the elements are valid and, unless `force`, good enough). Returns the new nodes
-/// (for local smoothing) or `None` when the loop was left open.
+/// 6 as `mode` allows). Returns the new nodes (for local smoothing) or `None` when the loop
+/// was left open.
 pub fn close_small(
     front: &mut Front,
     mesh: &mut Mesh,
     lp: LoopId,
-    force: bool,
+    mode: CloseMode,
 ) -> Option<Vec<NodeId>> {
+    let force = mode != CloseMode::Strict;
+    let lenient = mode == CloseMode::Lenient;
     let ents = front.loop_entries(lp);
     let nodes: Vec<NodeId> = ents.iter().map(|&e| front.node(e)).collect();
     let p: Vec<Point> = nodes.iter().map(|&n| mesh.pos(n)).collect();
@@ -101,7 +114,7 @@ pub fn close_small(
             let ok = score_quads(front, mesh, &[q], &[pos]);
             match ok {
                 Some(s) if force || s <= TEMPLATE_MAX_QEAS => {}
-                None if force
+                None if lenient
                     && crate::geom::signed_area(&pos) > 0.0
                     && !front_node_inside(front, mesh, &pos, &q)
                     && (0..4).any(|k| !mesh.is_fixed(nodes[k])) => {}
@@ -138,7 +151,7 @@ pub fn close_small(
                     [p[i(3)], p[i(4)], p[i(5)], p[i(0)]],
                 ];
                 let s = score_quads(front, mesh, &qs, &ps).or_else(|| {
-                    if force {
+                    if lenient {
                         score_quads_lenient(front, mesh, &qs, &ps)
                     } else {
                         None
@@ -179,7 +192,7 @@ pub fn close_small(
                     [p[i(4)], p[i(5)], p[i(0)], c],
                 ];
                 let s = score_quads(front, mesh, &qs, &ps).or_else(|| {
-                    if force {
+                    if lenient {
                         score_quads_lenient(front, mesh, &qs, &ps)
                     } else {
                         None
@@ -220,10 +233,24 @@ pub fn close_small(
 /// Try to make a non-convex 4-loop convex by moving its offending movable node across the
 /// diagonal of its neighbours, keeping every element at that node strictly convex.
 fn convexify_four(front: &Front, mesh: &mut Mesh, nodes: &[NodeId]) {
+    let nodes = [nodes[0], nodes[1], nodes[2], nodes[3]];
+    if let Some((d, p)) = four_loop_fix(front, mesh, nodes, nodes.map(|n| mesh.pos(n))) {
+        mesh.set_pos(d, p);
+    }
+}
+
+/// A move of one node of a non-convex 4-loop that makes the loop strictly convex while every
+/// element at that node stays strictly convex: a concave movable node (on the front once)
+/// reflected across the diagonal of its neighbours.
+fn four_loop_fix(
+    front: &Front,
+    mesh: &Mesh,
+    nodes: [NodeId; 4],
+    pts: [Point; 4],
+) -> Option<(NodeId, Point)> {
     for k in 0..4 {
-        let (a, d, c) = (nodes[(k + 3) % 4], nodes[k], nodes[(k + 1) % 4]);
-        let b = nodes[(k + 2) % 4];
-        let (pa, pd, pc, pb) = (mesh.pos(a), mesh.pos(d), mesh.pos(c), mesh.pos(b));
+        let d = nodes[k];
+        let (pa, pd, pc, pb) = (pts[(k + 3) % 4], pts[k], pts[(k + 1) % 4], pts[(k + 2) % 4]);
         if orient(pa, pd, pc) > 0.0 || mesh.is_fixed(d) || front.entries_at(d) != 1 {
             continue;
         }
@@ -231,20 +258,99 @@ fn convexify_four(front: &Front, mesh: &mut Mesh, nodes: &[NodeId]) {
         for t in [0.5, 0.3, 0.8, 0.15] {
             let p = m + (m - pb) * t;
             let quad = [pc, pb, pa, p]; // the loop's quad seen from d: c, b, a, d
-            let mut good = is_strictly_convex(&quad);
-            for &q in mesh.quads_of(d) {
-                if !good {
-                    break;
-                }
-                let pts = mesh.quad(q).map(|n| if n == d { p } else { mesh.pos(n) });
-                good = is_strictly_convex(&pts);
-            }
+            let good = is_strictly_convex(&quad)
+                && mesh.quads_of(d).iter().all(|&q| {
+                    is_strictly_convex(&mesh.quad(q).map(|n| if n == d { p } else { mesh.pos(n) }))
+                });
             if good {
-                mesh.set_pos(d, p);
-                return;
+                return Some((d, p));
             }
         }
     }
+    None
+}
+
+/// Offset of the ring's inner nodes, in units of the shorter edge at each node; halved
+/// until the ring is valid.
+const RING_OFFSETS: [f64; 4] = [0.35, 0.18, 0.09, 0.045];
+
+/// Pave one full row inside loop `lp`: a ring of one element per loop edge, each front node
+/// moved to a new node along its angle bisector. Every angle below 2π halves into two
+/// convex corners, so a loop that no template or chord can close (flat or reflex corners
+/// made of fixed nodes) becomes one of the same parity whose nodes are all movable.
+/// Returns false (and changes nothing) when no offset gives valid elements.
+pub fn ring(front: &mut Front, mesh: &mut Mesh, lp: LoopId) -> bool {
+    let ents = front.loop_entries(lp);
+    let n = ents.len();
+    if n < 4 || n > 400 {
+        return false;
+    }
+    let p: Vec<Point> = ents.iter().map(|&e| mesh.pos(front.node(e))).collect();
+    // Unit bisector and the shorter adjacent edge at each node.
+    let dirs: Vec<(Point, f64)> = (0..n)
+        .map(|k| {
+            let (prev, cur, next) = (p[(k + n - 1) % n], p[k], p[(k + 1) % n]);
+            let half = 0.5 * crate::geom::interior_angle(prev, cur, next);
+            let d = (next - cur).normalized();
+            let (s, c) = half.sin_cos();
+            let dir = Point::new(d.x * c - d.y * s, d.x * s + d.y * c);
+            let h = cur.dist(prev).min(cur.dist(next));
+            (dir, h / s.max(0.5))
+        })
+        .collect();
+    for f in RING_OFFSETS {
+        let q: Vec<Point> = (0..n).map(|k| p[k] + dirs[k].0 * (f * dirs[k].1)).collect();
+        if ring_valid(front, mesh, &ents, &p, &q) {
+            let row = ents.iter().map(|&e| front.row(e)).max().unwrap_or(0) + 1;
+            let inner: Vec<NodeId> = q.iter().map(|&x| mesh.add_node(x)).collect();
+            for k in 0..n {
+                let k1 = (k + 1) % n;
+                mesh.add_quad([
+                    front.node(ents[k]),
+                    front.node(ents[k1]),
+                    inner[k1],
+                    inner[k],
+                ]);
+            }
+            for k in 0..n {
+                front.set_node(mesh, ents[k], inner[k]);
+                front.set_row(ents[k], row);
+            }
+            return true;
+        }
+    }
+    false
+}
+
+/// Whether the ring with outer nodes `p` and inner nodes `q` is made of strictly convex
+/// elements, crosses no front edge and no edge of its own, and covers no front node.
+fn ring_valid(front: &mut Front, mesh: &Mesh, ents: &[EntryId], p: &[Point], q: &[Point]) -> bool {
+    let n = p.len();
+    for k in 0..n {
+        let k1 = (k + 1) % n;
+        let quad = [p[k], p[k1], q[k1], q[k]];
+        let nodes = [
+            Some(front.node(ents[k])),
+            Some(front.node(ents[k1])),
+            None,
+            None,
+        ];
+        if !is_strictly_convex(&quad) || front_node_inside(front, mesh, &quad, &nodes) {
+            return false;
+        }
+        if segment_hits_front(front, mesh, (p[k], nodes[0]), (q[k], None))
+            || segment_hits_front(front, mesh, (q[k], None), (q[k1], None))
+        {
+            return false;
+        }
+    }
+    // The inner loop must be simple (the spokes are inside their own elements).
+    (0..n).all(|a| {
+        (a + 2..n).all(|b| {
+            (a == 0 && b == n - 1)
+                || !crate::geom::segments_intersect(q[a], q[(a + 1) % n], q[b], q[(b + 1) % n])
+        })
+    })
 }
 
 /// Centre node of a 6-loop closed around the corners `a` (the three the centre joins):
@@ -257,7 +363,9 @@ fn centre(a: &[Point; 3], b: &[Point; 3]) -> Point {
 }
 
 /// Whether a loop of four nodes could be closed by one element later: strictly convex, or
-/// with a node the smoother may move.
+/// with a node the smoother may move. (Requiring the move to be found now, as
+/// [`four_loop_fix`] would, rejects too many elements that later closures handle: measured
+/// 450 against 474 of 500 random domains meshed.)
 pub fn four_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>]) -> bool {
     if pts.len() != 4 {
         return true;
@@ -285,8 +393,16 @@ fn ccw(a: Point, b: Point) -> f64 {
 }
 
 /// Whether the open segment from entry `a`'s node to `b`'s node lies in the unmeshed region
-/// (inside both sectors, crossing no front edge).
-fn chord_ok(front: &mut Front, mesh: &Mesh, a: EntryId, b: EntryId, clear: f64) -> bool {
+/// (inside both sectors, crossing no front edge), at least `min_angle` (radians) away from
+/// the front edges at both ends and `clear` chord lengths away from every other front node.
+/// A chord nearly along a front edge cuts off a sliver that no element can fill.
+fn chord_ok(
+    front: &mut Front,
+    mesh: &Mesh,
+    a: EntryId,
+    b: EntryId,
+    (clear, min_angle): (f64, f64),
+) -> bool {
     let (na, nb) = (front.node(a), front.node(b));
     if na == nb {
         return false;
@@ -295,7 +411,7 @@ fn chord_ok(front: &mut Front, mesh: &Mesh, a: EntryId, b: EntryId, clear: f64) 
     for (x, px, py) in [(a, pa, pb), (b, pb, pa)] {
         let start = mesh.pos(front.node(front.next(x))) - px;
         let t = ccw(start, py - px);
-        if t <= 1e-9 || t >= front.angle(mesh, x) - 1e-9 {
+        if t <= min_angle || t >= front.angle(mesh, x) - min_angle {
             return false;
         }
     }
@@ -340,8 +456,15 @@ fn chord_leaves_closable(
 
 /// Split loop `lp` along its best chord. `minimal` uses the fewest chord nodes (so the two
 /// loops are strictly smaller, which guarantees termination); otherwise the chord gets
-/// nodes at about the loop's mean spacing. Returns false if no chord exists.
-pub fn split_by_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, minimal: bool) -> bool {
+/// nodes at about the loop's mean spacing. `desperate` accepts chords that nearly graze
+/// the front (they may leave slivers). Returns false if no chord exists.
+pub fn split_by_chord(
+    front: &mut Front,
+    mesh: &mut Mesh,
+    lp: LoopId,
+    minimal: bool,
+    desperate: bool,
+) -> bool {
     let ents = front.loop_entries(lp);
     let n = ents.len();
     if n < 8 {
@@ -351,7 +474,13 @@ pub fn split_by_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, minimal: b
     // Consider every pair on small loops; on large ones, a spread of start entries.
     let stride = (n / 120).max(1);
     let mut best: Option<Chord> = None;
-    for clear in [0.1, 0.0] {
+    // Strict first; looser only when no chord passes (clearance in chord lengths, end angle).
+    let limits: &[(f64, f64)] = if desperate {
+        &[(1e-3, 1e-9)]
+    } else {
+        &[(0.1, 20f64.to_radians()), (0.02, 5f64.to_radians())]
+    };
+    for &limits in limits {
         if best.is_some() {
             break;
         }
@@ -365,7 +494,7 @@ pub fn split_by_chord(front: &mut Front, mesh: &mut Mesh, lp: LoopId, minimal: b
                 if best.map_or(false, |c| score >= c.score) {
                     continue;
                 }
-                if chord_ok(front, mesh, a, b, clear)
+                if chord_ok(front, mesh, a, b, limits)
                     && chord_leaves_closable(front, mesh, &ents, ai, k)
                     && crate::geom::signed_area(&front.path_points(mesh, a, b)) > 0.0
                 {
@@ -436,4 +565,61 @@ fn apply_chord(
     let len_p = ch.k + 1 + (s - 1);
     let total = n + 2 + 2 * (s - 1);
     front.resolve_split(lp, ch.a, b2, len_p, total);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Domain, MeshOptions};
+
+    fn front_of(d: &Domain) -> (Front, Mesh) {
+        let mesh = Mesh::from_domain(d);
+        let lens: Vec<usize> = d.loops.iter().map(|l| l.len()).collect();
+        (Front::from_boundary(&mesh, &lens), mesh)
+    }
+
+    /// A triangle with a node on one side: four fixed nodes, one at 180°, so no single
+    /// element closes it; a ring of four elements leaves a movable 4-loop that can be.
+    fn flat_four() -> Domain {
+        let p = |x, y| Point::new(x, y);
+        Domain::from_loops(
+            "flat4",
+            vec![vec![p(0.0, 0.0), p(1.0, 0.0), p(2.0, 0.0), p(1.0, 1.0)]],
+        )
+    }
+
+    #[test]
+    fn a_flat_four_loop_is_not_closed_by_a_template() {
+        let d = flat_four();
+        let (mut front, mut mesh) = front_of(&d);
+        let lp = front.loop_ids().next().unwrap();
+        assert!(close_small(&mut front, &mut mesh, lp, CloseMode::Valid).is_none());
+        assert_eq!(mesh.quad_count(), 0);
+    }
+
+    #[test]
+    fn ring_makes_valid_elements_and_keeps_the_loop_even() {
+        let d = flat_four();
+        let (mut front, mut mesh) = front_of(&d);
+        let lp = front.loop_ids().next().unwrap();
+        assert!(ring(&mut front, &mut mesh, lp));
+        assert_eq!(mesh.quad_count(), 4);
+        assert_eq!(front.loop_len(lp), 4);
+        front.sanity_check(&mesh).unwrap();
+        for e in front.loop_entries(lp) {
+            assert!(!mesh.is_fixed(front.node(e)), "the inner loop is movable");
+        }
+        for q in 0..mesh.quad_slots() as u32 {
+            let pts = mesh.quad(crate::mesh::QuadId(q)).map(|n| mesh.pos(n));
+            assert!(is_strictly_convex(&pts), "ring element {q} is convex");
+        }
+        // The inner loop keeps the 180° corner; moving that node makes it closable.
+        assert!(close_small(&mut front, &mut mesh, lp, CloseMode::Valid).is_some());
+    }
+
+    #[test]
+    fn the_whole_pipeline_meshes_the_flat_four_loop() {
+        let m = crate::mesh(&flat_four(), &MeshOptions::default()).unwrap();
+        assert_eq!(m.quads.len(), 5);
+    }
 }

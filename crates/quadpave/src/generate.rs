@@ -17,7 +17,9 @@
 use crate::classify::{EndState, NodeClass};
 use crate::front::{EntryId, Front};
 use crate::geom::{interior_angle, is_strictly_convex, Point};
-use crate::intersect::{edges_near, front_node_inside, segment_hits_front};
+use crate::intersect::{
+    edges_near, entries_near, front_node_inside, point_segment_distance, segment_hits_front,
+};
 use crate::mesh::{Mesh, NodeId};
 use crate::quality::quad_quality;
 use crate::size;
@@ -259,6 +261,24 @@ fn evaluate(
     if front_node_inside(front, mesh, &quad, &corners) {
         return None;
     }
+    // An edge to a far node that grazes other front nodes would cut off a sliver loop no
+    // element can ever fill (nearly collinear nodes along a straight row).
+    let new_edges = [
+        (!matches!(left, Corner::Adjacent), pl, c.p_i),
+        (!far_pair, pr, pl),
+        (!matches!(right, Corner::Adjacent), c.p_j, pr),
+    ];
+    let far = matches!(left, Corner::Far(_)) || matches!(right, Corner::Far(_));
+    if far
+        && new_edges
+            .iter()
+            .any(|&(new, a, b)| new && grazes_front(front, mesh, a, b, &corners, 0.1 * h))
+    {
+        return None;
+    }
+    if !leaves_closable_four(front, mesh, c, left, right) {
+        return None;
+    }
     // A far corner on the same loop splits it: both parts must stay even.
     if !split_parity_ok(front, mesh, c, left, right) {
         return None;
@@ -280,6 +300,40 @@ fn evaluate(
         }
     }
     Some(score)
+}
+
+/// An end element (both corners adjacent) on a 6-loop leaves a 4-loop of existing nodes:
+/// it must be closable, or the element only moves the dead end along.
+fn leaves_closable_four(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner) -> bool {
+    if !(left == Corner::Adjacent && right == Corner::Adjacent)
+        || front.loop_len(front.loop_of(c.ei)) != 6
+    {
+        return true;
+    }
+    let rest = [c.pi, c.nj, front.next(c.nj), front.prev(c.pi)];
+    let pts: Vec<Point> = rest.iter().map(|&x| mesh.pos(front.node(x))).collect();
+    let nodes: Vec<Option<NodeId>> = rest.iter().map(|&x| Some(front.node(x))).collect();
+    crate::closure::four_loop_closable(mesh, &pts, &nodes)
+}
+
+/// Whether a front node other than `corners` lies within `tol` (capped at a tenth of the
+/// segment) of the open segment `a`–`b`.
+fn grazes_front(
+    front: &mut Front,
+    mesh: &Mesh,
+    a: Point,
+    b: Point,
+    corners: &[Option<NodeId>],
+    tol: f64,
+) -> bool {
+    let len = a.dist(b);
+    let tol = tol.min(0.1 * len);
+    let mut near = Vec::new();
+    entries_near(front, mesh, a.lerp(b, 0.5), 0.5 * len + tol, &mut near);
+    near.iter().any(|&x| {
+        let n = front.node(x);
+        !corners.contains(&Some(n)) && point_segment_distance(mesh.pos(n), a, b) < tol
+    })
 }
 
 /// The loop parity rule for splits (§3.2.2): every face the split leaves must have an even

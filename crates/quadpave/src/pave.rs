@@ -15,7 +15,7 @@ use std::collections::BinaryHeap;
 use std::time::Instant;
 
 use crate::classify::EdgeState;
-use crate::closure;
+use crate::closure::{self, CloseMode};
 use crate::front::{EntryId, Front, LoopId};
 use crate::generate::{self, GenParams};
 use crate::intersect::entries_near;
@@ -23,6 +23,9 @@ use crate::mesh::Mesh;
 use crate::seam;
 use crate::size::RATIO_LIMIT;
 use crate::trace::Trace;
+
+/// Rows a stuck loop may be given by [`closure::ring`] before the lenient last resort.
+const MAX_RINGS: u8 = 2;
 use crate::{Domain, Error, MeshOptions, Result};
 
 /// Priority queue of front edges with lazy invalidation by entry stamps.
@@ -146,6 +149,7 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
     let mut deferred: Vec<u8> = Vec::new();
     let mut near = Vec::new();
     let mut rounds = 0u32;
+    let mut rings: Vec<u8> = Vec::new();
     loop {
         while let Some(e) = q.pop(&front) {
             steps += 1;
@@ -160,7 +164,7 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
             }
             let lp = front.loop_of(e);
             if front.loop_len(lp) <= 6
-                && closure::close_small(&mut front, &mut mesh, lp, false).is_some()
+                && closure::close_small(&mut front, &mut mesh, lp, CloseMode::Strict).is_some()
             {
                 trace.event("close", serde_json::json!({"loop": lp.0}));
                 continue;
@@ -178,9 +182,10 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
             };
             let applied = generate::apply(&mut front, &mut mesh, &cand);
             if trace.enabled() {
+                let quad = mesh.quad(crate::mesh::QuadId(mesh.quad_slots() as u32 - 1));
                 trace.event(
                     "element",
-                    serde_json::json!({"edge": e.0, "left": format!("{:?}", cand.left), "right": format!("{:?}", cand.right), "score": cand.score}),
+                    serde_json::json!({"edge": e.0, "left": format!("{:?}", cand.left), "right": format!("{:?}", cand.right), "score": cand.score, "quad": quad.map(|n| n.0)}),
                 );
             }
             let mut touched = applied.touched;
@@ -203,7 +208,7 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
             loops.dedup();
             for l in loops {
                 if front.loop_info(l).alive && front.loop_len(l) <= 6 {
-                    if closure::close_small(&mut front, &mut mesh, l, false).is_some() {
+                    if closure::close_small(&mut front, &mut mesh, l, CloseMode::Strict).is_some() {
                         trace.event("close", serde_json::json!({"loop": l.0}));
                     }
                 }
@@ -277,30 +282,48 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
             if !front.loop_info(lp).alive {
                 continue;
             }
-            if front.loop_len(lp) <= 6
-                && closure::close_small(&mut front, &mut mesh, lp, true).is_some()
+            let small = front.loop_len(lp) <= 6;
+            if small && closure::close_small(&mut front, &mut mesh, lp, CloseMode::Valid).is_some()
             {
                 continue;
             }
-            if !closure::split_by_chord(&mut front, &mut mesh, lp, minimal) {
-                trace.front("failed", &front, &mesh);
-                let pts: Vec<String> = front
-                    .loop_entries(lp)
-                    .iter()
-                    .take(12)
-                    .map(|&e| {
-                        let n = front.node(e);
-                        let p = mesh.pos(n);
-                        format!("{}:({:.6}, {:.6})", n.0, p.x, p.y)
-                    })
-                    .collect();
-                return Err(Error::Internal(format!(
-                    "paving of '{}' left a loop of {} edges that no element or chord can close: {}",
-                    domain.name,
-                    front.loop_len(lp),
-                    pts.join(" ")
-                )));
+            if !small && closure::split_by_chord(&mut front, &mut mesh, lp, minimal, false) {
+                continue;
             }
+            // Neither: pave one row inside (its nodes can move), a bounded number of times.
+            if rings.len() <= lp.idx() {
+                rings.resize(lp.idx() + 1, 0);
+            }
+            if rings[lp.idx()] < MAX_RINGS && closure::ring(&mut front, &mut mesh, lp) {
+                rings[lp.idx()] += 1;
+                trace.event("ring", serde_json::json!({"loop": lp.0}));
+                continue;
+            }
+            if small
+                && closure::close_small(&mut front, &mut mesh, lp, CloseMode::Lenient).is_some()
+            {
+                continue;
+            }
+            if !small && closure::split_by_chord(&mut front, &mut mesh, lp, minimal, true) {
+                continue;
+            }
+            trace.front("failed", &front, &mesh);
+            let pts: Vec<String> = front
+                .loop_entries(lp)
+                .iter()
+                .take(12)
+                .map(|&e| {
+                    let n = front.node(e);
+                    let p = mesh.pos(n);
+                    format!("{}:({:.6}, {:.6})", n.0, p.x, p.y)
+                })
+                .collect();
+            return Err(Error::Internal(format!(
+                "paving of '{}' left a loop of {} edges that no element or chord can close: {}",
+                domain.name,
+                front.loop_len(lp),
+                pts.join(" ")
+            )));
         }
         check_front(opts, &mut front, &mesh, || {
             format!("closure round {rounds} of '{}'", domain.name)

@@ -54,9 +54,15 @@ impl Trace {
                 serde_json::json!({"loop": l.0, "points": pts})
             })
             .collect();
+        // The elements so far, as corner coordinates, so a viewer needs nothing else.
+        let elements: Vec<[[f64; 2]; 4]> = (0..mesh.quad_slots() as u32)
+            .map(crate::mesh::QuadId)
+            .filter(|&q| mesh.quad_alive(q))
+            .map(|q| mesh.quad(q).map(|n| mesh.pos(n).into()))
+            .collect();
         self.event(
             "front",
-            serde_json::json!({"label": label, "loops": loops, "quads": mesh.quad_count()}),
+            serde_json::json!({"label": label, "loops": loops, "quads": mesh.quad_count(), "elements": elements}),
         );
     }
 }
