@@ -80,6 +80,7 @@ impl SmoothOptions {
     fn guard(&self) -> Guard {
         Guard {
             cap: badness_of_qeas(self.cap_qeas),
+            minmax: false,
         }
     }
 }
@@ -91,7 +92,7 @@ impl Default for SmoothOptions {
             max_sweeps: 40,
             tolerance: 0.005,
             free_qeas: 0.05,
-            optimize_above_qeas: 0.4,
+            optimize_above_qeas: 0.3,
             optimize_passes: 25,
             untangle_passes: 12,
             angle_passes: 30,
@@ -109,6 +110,8 @@ pub struct SmoothStats {
     /// Quads inverted or not convex on entry and on exit.
     pub invalid_before: usize,
     pub invalid_after: usize,
+    /// Patches reset to untangle folds across several nodes.
+    pub patches: usize,
 }
 
 /// Badness of the corner at `cur` of a counter-clockwise polygon `prev → cur → next`:
@@ -193,6 +196,10 @@ pub(crate) struct Score {
     pub sum1: f64,
     /// Quads of the ring outside Table 1's best bin (QEAS ≥ 0.1, all four corners counted).
     pub nbad: u32,
+    /// Sum over the ring's quads outside the best bin of the square root of their worst
+    /// corner's excess over the bin edge: concave, so it favours bringing the nearly good
+    /// quads into the bin over spreading small gains.
+    pub excess: f64,
 }
 
 impl Score {
@@ -210,13 +217,17 @@ impl Score {
 
 /// The objective of the quality-guarded smoothing, lexicographic: fewer invalid quads; then a
 /// lower worst corner where it is above `cap`; then fewer quads outside Table 1's best bin;
-/// then a lower angle sum ([`Score::sum1`]). A move is made only if it is strictly better,
+/// (for `minmax`, a lower worst corner;) then the concave excess ([`Score::excess`]); then a
+/// lower angle sum ([`Score::sum1`]). A move is made only if it is strictly better,
 /// so the number of best-bin quads never drops and the worst corner never rises above
 /// `max(cap, where it was)`: smoothing cannot undo what the paver got right.
 #[derive(Copy, Clone, Debug)]
 pub(crate) struct Guard {
     /// Corner badness up to which the worst corner may trade places with the other terms.
     pub cap: f64,
+    /// Compare the worst corner before the angle sum (min–max polish of the worst quads,
+    /// still never at the cost of a best-bin quad).
+    pub minmax: bool,
 }
 
 impl Guard {
@@ -240,6 +251,20 @@ impl Guard {
         }
         if a.nbad != b.nbad {
             return a.nbad < b.nbad;
+        }
+        if self.minmax {
+            if a.worst < b.worst - EPS {
+                return true;
+            }
+            if a.worst > b.worst + EPS {
+                return false;
+            }
+        }
+        if a.excess < b.excess - 1e-9 {
+            return true;
+        }
+        if a.excess > b.excess + 1e-9 {
+            return false;
         }
         a.sum1 < b.sum1 * (1.0 - 1e-9) - EPS
     }
@@ -290,6 +315,7 @@ impl Ring {
             sum: 0.0,
             sum1: 0.0,
             nbad: 0,
+            excess: 0.0,
         };
         for (&[a, b, c], &fixed) in self.quads().iter().zip(&self.fixed) {
             let ok = orient(c, p, a) > 0.0 && orient(p, a, b) > 0.0 && orient(b, c, p) > 0.0;
@@ -306,6 +332,9 @@ impl Ring {
                 s.sum1 += corner_penalty(bad);
             }
             s.nbad += u32::from(!ok || quad_worst >= GOOD);
+            if quad_worst > GOOD {
+                s.excess += (quad_worst - GOOD).sqrt();
+            }
         }
         s
     }
@@ -651,6 +680,134 @@ impl Work {
         }
     }
 
+    /// Node-by-node untangling, then patch resets for what is left.
+    fn untangle_all(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
+        self.untangle(opts, ring, stats);
+        for depth in [2, 4, 7] {
+            if self.invalid_quads().is_empty() {
+                return;
+            }
+            self.untangle_patches(depth, opts, ring, stats);
+        }
+    }
+
+    /// Edge neighbours of `v` (each once per quad side; repeats are harmless for averages
+    /// because every interior edge is seen twice).
+    fn edge_neighbors(&self, v: usize) -> impl Iterator<Item = usize> + '_ {
+        self.inc[self.start[v] as usize..self.start[v + 1] as usize]
+            .iter()
+            .flat_map(move |&e| {
+                let q = &self.quads[(e >> 2) as usize];
+                let k = (e & 3) as usize;
+                [q[(k + 1) & 3] as usize, q[(k + 3) & 3] as usize]
+            })
+    }
+
+    /// The movable nodes within `depth` edges of a quad's nodes (breadth first).
+    fn patch(&self, q: usize, depth: usize, seen: &mut [bool]) -> Vec<usize> {
+        let mut out: Vec<usize> = Vec::new();
+        for &n in &self.quads[q] {
+            let n = n as usize;
+            if self.movable[n] && !seen[n] {
+                seen[n] = true;
+                out.push(n);
+            }
+        }
+        let mut from = 0;
+        for _ in 0..depth {
+            let to = out.len();
+            for i in from..to {
+                for m in self.edge_neighbors(out[i]).collect::<Vec<_>>() {
+                    if self.movable[m] && !seen[m] {
+                        seen[m] = true;
+                        out.push(m);
+                    }
+                }
+            }
+            from = to;
+        }
+        for &n in &out {
+            seen[n] = false;
+        }
+        out
+    }
+
+    /// Quads of the given nodes, each once.
+    fn quads_around(&self, nodes: &[usize], seen: &mut [bool]) -> Vec<usize> {
+        let mut out = Vec::new();
+        for &v in nodes {
+            for &e in &self.inc[self.start[v] as usize..self.start[v + 1] as usize] {
+                let q = (e >> 2) as usize;
+                if !seen[q] {
+                    seen[q] = true;
+                    out.push(q);
+                }
+            }
+        }
+        for &q in &out {
+            seen[q] = false;
+        }
+        out
+    }
+
+    /// Tangles that no single node can undo (a fold across several nodes): the nodes within
+    /// `depth` edges of each invalid quad are reset to the plain average of their neighbours
+    /// (a Tutte-like embedding of the patch inside its fixed rim, valid whenever the rim is
+    /// convex enough), then polished node by node. Kept only if the patch then has fewer
+    /// invalid quads.
+    fn untangle_patches(
+        &mut self,
+        depth: usize,
+        opts: &SmoothOptions,
+        ring: &mut Ring,
+        stats: &mut SmoothStats,
+    ) {
+        let mut seen_n = vec![false; self.pos.len()];
+        let mut seen_q = vec![false; self.quads.len()];
+        let count_invalid = |w: &Work, qs: &[usize]| {
+            qs.iter()
+                .filter(|&&q| !quad_badness(w.quad_points(q)).1)
+                .count()
+        };
+        for q in self.invalid_quads() {
+            if quad_badness(self.quad_points(q)).1 {
+                continue; // an earlier patch fixed it
+            }
+            let nodes = self.patch(q, depth, &mut seen_n);
+            let quads = self.quads_around(&nodes, &mut seen_q);
+            let before = count_invalid(self, &quads);
+            let saved: Vec<Point> = nodes.iter().map(|&v| self.pos[v]).collect();
+            for _ in 0..8 * depth {
+                for &v in &nodes {
+                    let (mut acc, mut k) = (Point::new(0.0, 0.0), 0.0);
+                    for m in self.edge_neighbors(v) {
+                        acc = acc + self.pos[m];
+                        k += 1.0;
+                    }
+                    if k > 0.0 {
+                        self.pos[v] = acc * (1.0 / k);
+                    }
+                }
+            }
+            for _ in 0..opts.untangle_passes.min(4) {
+                for &v in &nodes {
+                    if self.gather(v, ring) {
+                        if let Some(p) = optimize_node(ring, self.pos[v], LaplaceKind::Plain, 20) {
+                            self.pos[v] = p;
+                        }
+                    }
+                }
+            }
+            if count_invalid(self, &quads) < before {
+                stats.patches += 1;
+            } else {
+                for (&v, &p) in nodes.iter().zip(&saved) {
+                    self.pos[v] = p;
+                }
+            }
+        }
+    }
+
     fn laplace(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         let free_bad = badness_of_qeas(opts.free_qeas);
         let guard = opts.guard();
@@ -684,6 +841,10 @@ impl Work {
 
     fn optimize(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         let thr = badness_of_qeas(opts.optimize_above_qeas);
+        let guard = Guard {
+            minmax: true,
+            ..opts.guard()
+        };
         let mut mark = vec![false; self.pos.len()];
         for _ in 0..opts.optimize_passes {
             let mut worst: Vec<(f64, usize)> = (0..self.quads.len())
@@ -701,7 +862,10 @@ impl Work {
             let mut moved = 0;
             for v in self.nodes_of(&quads, false, &mut mark) {
                 if self.gather(v, ring) {
-                    if let Some(p) = optimize_node(ring, self.pos[v], opts.laplace, 30) {
+                    let found = search(ring, self.pos[v], opts.laplace, 30, 0.08, 1e-2, |a, b| {
+                        guard.better(a, b)
+                    });
+                    if let Some(p) = found {
                         self.pos[v] = p;
                         moved += 1;
                     }
@@ -761,19 +925,35 @@ pub fn smooth(mesh: &mut Mesh, opts: &SmoothOptions) -> SmoothStats {
         ..SmoothStats::default()
     };
     if stats.invalid_before > 0 {
-        w.untangle(opts, &mut ring, &mut stats);
+        w.untangle_all(opts, &mut ring, &mut stats);
     }
     w.laplace(opts, &mut ring, &mut stats);
     w.optimize_all(opts, &mut ring, &mut stats);
     w.optimize(opts, &mut ring, &mut stats);
     if !w.invalid_quads().is_empty() {
         // A last chance for tangles that only became fixable after the Laplacian moved
-        // their neighbours.
-        w.untangle(opts, &mut ring, &mut stats);
+        // their neighbours; the patch resets need the guarded passes again.
+        w.untangle_all(opts, &mut ring, &mut stats);
+        w.optimize_all(opts, &mut ring, &mut stats);
     }
     stats.invalid_after = w.invalid_quads().len();
     w.write_back(mesh);
     stats
+}
+
+/// Untangle a mesh in place (node moves, then patch resets) without any other smoothing;
+/// returns the number of quads still inverted or not convex. For the clean-up, which wants
+/// valid quads to judge its operations by.
+pub fn untangle(mesh: &mut Mesh) -> usize {
+    let mut w = Work::new(mesh);
+    if w.invalid_quads().is_empty() {
+        return 0;
+    }
+    let mut ring = Ring::new();
+    let mut stats = SmoothStats::default();
+    w.untangle_all(&SmoothOptions::default(), &mut ring, &mut stats);
+    w.write_back(mesh);
+    w.invalid_quads().len()
 }
 
 /// Fill `ring` with the quads around `n` straight from the mesh; false if it does not fit.
