@@ -17,6 +17,6 @@ case $target in
 esac
 # mesh_polygon gives the mesher a 5 s time-out: 30 s means the time-out was ignored.
 case $target in mesh_polygon) timeout=30 ;; *) timeout=10 ;; esac
-CARGO_BUILD_JOBS=1 exec nice -n 19 cargo +nightly fuzz run -s none "$target" "corpus/$target" -- \
+CARGO_BUILD_JOBS=1 exec nice -n 19 cargo +nightly fuzz run -s none --target-dir "${FUZZ_TARGET_DIR:-target}" "$target" "corpus/$target" -- \
     -jobs=1 -workers=1 -max_total_time="$secs" -timeout="$timeout" -rss_limit_mb=2048 \
     -max_len=65536 -print_final_stats=1 ${dict:+-dict=$dict} "$@"

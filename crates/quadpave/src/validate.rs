@@ -179,6 +179,29 @@ pub fn validate(domain: &Domain) -> Result<()> {
     v.check_even_count()
 }
 
+/// [`validate`] without the orientation check (step 8), for a domain as read from a file
+/// before [`Domain::orient`](crate::Domain::orient): the point and edge numbers in its
+/// messages are then the file's, not those of a reversed loop. Follow it with
+/// [`validate_orientation`] once the domain is oriented.
+pub fn validate_as_given(domain: &Domain) -> Result<()> {
+    let v = Validator { domain };
+    v.check_structure()?;
+    v.check_finite()?;
+    v.check_loop_sizes()?;
+    v.check_zero_length_edges()?;
+    v.check_duplicate_points()?;
+    v.check_collinear_loops()?;
+    v.check_intersections()?;
+    v.check_nesting()?;
+    v.check_even_count()
+}
+
+/// Step 8 of [`validate`] alone: the outer loop counter-clockwise, holes clockwise (exact).
+/// Meaningful once the loops are simple (after [`validate_as_given`]).
+pub fn validate_orientation(domain: &Domain) -> Result<()> {
+    Validator { domain }.check_orientation()
+}
+
 /// Largest coordinate magnitude accepted: products of coordinate differences in the
 /// orientation predicate must stay far from overflow.
 pub const MAX_COORDINATE: f64 = 1e100;
@@ -196,8 +219,17 @@ fn loop_name(l: usize) -> String {
     }
 }
 
+/// `(x, y)`, each coordinate exactly (shortest round-trip form), in scientific notation when
+/// it is very large or very small (so that 1e200 is not printed with 201 digits).
 fn fmt_point(p: Point) -> String {
-    format!("({}, {})", p.x, p.y)
+    fn num(v: f64) -> String {
+        if v != 0.0 && v.is_finite() && !(1e-5..1e16).contains(&v.abs()) {
+            format!("{v:e}")
+        } else {
+            format!("{v}")
+        }
+    }
+    format!("({}, {})", num(p.x), num(p.y))
 }
 
 /// For `p` collinear with `a-b`: whether it lies on the closed segment.

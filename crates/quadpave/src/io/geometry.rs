@@ -89,11 +89,16 @@ fn read(text: &str, syntax: Syntax, file: &str) -> Result<(Geometry, Positions)>
 
 fn toml_error(text: &str, file: &str, e: &toml::de::Error) -> Error {
     let (line, column) = e.span().map_or((0, 0), |s| line_column(text, s.start));
+    let mut message = e.message().trim().to_string();
+    // A syntax error at the very end of the text: most likely a file cut short.
+    if e.span().is_some_and(|s| s.start >= text.trim_end().len()) && !text.trim().is_empty() {
+        message.push_str(" (the file ends here: is it cut short?)");
+    }
     Error::Parse {
         file: file.to_string(),
         line,
         column,
-        message: e.message().trim().to_string(),
+        message,
     }
 }
 

@@ -34,13 +34,30 @@ pub enum InputKind {
     Msh,
 }
 
+impl InputKind {
+    /// What a file of this kind holds, for messages ("a Triangle .poly file").
+    pub fn describe(self) -> &'static str {
+        match self {
+            InputKind::GeometryToml => "a geometry file (TOML: loops of curves)",
+            InputKind::GeometryJson | InputKind::NodesJson => {
+                "a JSON geometry file or boundary nodes {\"loops\": [[[x, y], ...], ...]}"
+            }
+            InputKind::Poly => "a Triangle .poly file (vertices, segments, holes)",
+            InputKind::Msh => "a Gmsh .msh file (ASCII, version 2.2 or 4.1)",
+        }
+    }
+}
+
 fn file_label(path: &Path) -> String {
     path.display().to_string()
 }
 
 fn read_text(path: &Path) -> Result<String> {
-    // A binary .msh is not UTF-8: say so instead of a bare "invalid UTF-8".
-    std::fs::read_to_string(path).map_err(|e| msh_read::explain_read_error(path, e))
+    // A binary .msh is not UTF-8: say so instead of a bare "invalid UTF-8"; for other
+    // files, say where the first byte that is not UTF-8 is.
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    String::from_utf8(bytes)
+        .map_err(|e| msh_read::explain_non_utf8(&file_label(path), e.as_bytes(), e.utf8_error()))
 }
 
 /// Which kind of input this file is, by extension and (for JSON) content.
@@ -67,21 +84,42 @@ pub fn input_kind(path: &Path, text: &str) -> Result<InputKind> {
 }
 
 /// Read, discretize (for geometry files) and validate a domain from any supported file.
+///
+/// Boundary-node files are validated as written, before their loops are oriented, so that
+/// the point and edge numbers in a message are those of the file.
 pub fn read_domain(path: &Path) -> Result<Domain> {
-    let domain = read_domain_unvalidated(path)?;
-    crate::validate::validate(&domain)?;
+    let mut domain = read(path, false)?;
+    crate::validate::validate_as_given(&domain)?;
+    domain.orient();
+    crate::validate::validate_orientation(&domain)?;
     Ok(domain)
 }
 
 /// [`read_domain`] without the final validation (for `quadpave check`, which describes a
 /// domain even when it cannot be meshed).
 pub fn read_domain_unvalidated(path: &Path) -> Result<Domain> {
+    read(path, true)
+}
+
+/// Read a domain; `orient`: orient the loops of a boundary-node file too (the other formats
+/// are always oriented by their parsers).
+fn read(path: &Path, orient: bool) -> Result<Domain> {
     let text = read_text(path)?;
     let label = file_label(path);
-    let mut domain = match input_kind(path, &text)? {
+    let kind = input_kind(path, &text)?;
+    if text.trim().is_empty() {
+        return Err(Error::Parse {
+            file: label,
+            line: 1,
+            column: 1,
+            message: format!("the file is empty: expected {}", kind.describe()),
+        });
+    }
+    let mut domain = match kind {
         InputKind::GeometryToml => geometry::parse(&text, geometry::Syntax::Toml, &label)?,
         InputKind::GeometryJson => geometry::parse(&text, geometry::Syntax::Json, &label)?,
-        InputKind::NodesJson => nodes_json::parse(&text, &label)?,
+        InputKind::NodesJson if orient => nodes_json::parse(&text, &label)?,
+        InputKind::NodesJson => nodes_json::parse_as_given(&text, &label)?,
         InputKind::Poly => poly::parse(&text, &label)?,
         InputKind::Msh => msh_read::read_boundary(&text, &label)?,
     };

@@ -179,6 +179,47 @@ impl NodeMap {
     }
 }
 
+/// The error for the bytes of a file that are not UTF-8 text: a binary Gmsh file gets a
+/// message saying that ASCII is needed, a UTF-16 file says so, anything else gets the line
+/// and column of the first byte that is not UTF-8.
+pub fn explain_non_utf8(file: &str, bytes: &[u8], e: std::str::Utf8Error) -> Error {
+    let at = e.valid_up_to();
+    let before = &bytes[..at];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let line_start = before
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .map_or(0, |i| i + 1);
+    // `before` is valid UTF-8: count characters, not bytes.
+    let column = std::str::from_utf8(&before[line_start..]).map_or(0, |s| s.chars().count()) + 1;
+    let parse = |line, column, message: String| Error::Parse {
+        file: file.to_string(),
+        line,
+        column,
+        message,
+    };
+    if bytes.starts_with(b"$MeshFormat") {
+        return parse(2, 0, BINARY_MSH.into());
+    }
+    if bytes.starts_with(&[0xFF, 0xFE]) || bytes.starts_with(&[0xFE, 0xFF]) {
+        return parse(
+            1,
+            1,
+            "the file is UTF-16 text; save it as UTF-8 (or ASCII)".into(),
+        );
+    }
+    parse(
+        line,
+        column,
+        format!(
+            "not a UTF-8 text file: byte 0x{:02X} (byte offset {at}) is not valid UTF-8; input \
+             files must be UTF-8 or ASCII text (convert a Latin-1 file, e.g. `iconv -f latin1 \
+             -t utf-8`)",
+            bytes.get(at).copied().unwrap_or(0)
+        ),
+    )
+}
+
 /// The error for a file that could not be read as text: a binary Gmsh file gets a message
 /// saying that ASCII is needed; anything else is reported as the I/O error it is.
 pub fn explain_read_error(path: &std::path::Path, e: std::io::Error) -> Error {

@@ -26,16 +26,151 @@ use serde::Deserialize;
 use crate::geom::Point;
 use crate::{BoundaryLoop, Domain, Error, Result, TagId};
 
-/// Whether a JSON text is a boundary-node file (loops of coordinate pairs).
+/// Whether a JSON text is a boundary-node file (loops of coordinate pairs): its top-level
+/// `loops` is a list whose first entry is a list of lists.
+///
+/// Streams through the text without building it in memory (a 1e7-node file stays cheap) and
+/// ignores the values it does not need (even out-of-range numbers). A text that is not valid
+/// JSON (truncated, `NaN`, a missing comma) is judged by how it starts: `"loops": [[[` means
+/// boundary nodes, so that the syntax error is reported by the right parser, with the path
+/// into the loops.
 pub fn looks_like_nodes(text: &str) -> bool {
-    let Ok(v) = serde_json::from_str::<serde_json::Value>(text) else {
-        return false;
-    };
-    v.get("loops")
-        .and_then(|l| l.get(0))
-        .and_then(|l| l.get(0))
-        .map(|p| p.is_array())
-        .unwrap_or(false)
+    match serde_json::from_str::<Sniff>(text) {
+        Ok(Sniff(nodes)) => nodes,
+        Err(_) => starts_like_nodes(text),
+    }
+}
+
+/// `"loops"`, `:` and three opening brackets (whitespace allowed between them).
+fn starts_like_nodes(text: &str) -> bool {
+    text.match_indices("\"loops\"").any(|(i, key)| {
+        let mut rest = text[i + key.len()..].trim_start();
+        let Some(r) = rest.strip_prefix(':') else {
+            return false;
+        };
+        rest = r;
+        for _ in 0..3 {
+            match rest.trim_start().strip_prefix('[') {
+                Some(r) => rest = r,
+                None => return false,
+            }
+        }
+        true
+    })
+}
+
+/// Result of [`looks_like_nodes`] on valid JSON.
+struct Sniff(bool);
+
+impl<'de> serde::Deserialize<'de> for Sniff {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        use serde::de::{IgnoredAny, MapAccess, SeqAccess, Visitor};
+
+        /// `true` for a list (whose elements are skipped, or checked by `inner`).
+        struct IsList(u8);
+        impl<'de> serde::de::DeserializeSeed<'de> for IsList {
+            type Value = bool;
+            fn deserialize<D: serde::Deserializer<'de>>(
+                self,
+                d: D,
+            ) -> std::result::Result<bool, D::Error> {
+                d.deserialize_any(self)
+            }
+        }
+        impl<'de> Visitor<'de> for IsList {
+            type Value = bool;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("any JSON value")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<bool, A::Error> {
+                // Depth 0: any list. Depth k: a list whose first element is a depth-(k-1) list.
+                let ok = if self.0 == 0 {
+                    true
+                } else {
+                    seq.next_element_seed(IsList(self.0 - 1))?.unwrap_or(false)
+                };
+                while seq.next_element::<IgnoredAny>()?.is_some() {}
+                Ok(ok)
+            }
+            fn visit_map<A: MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<bool, A::Error> {
+                while map.next_entry::<IgnoredAny, IgnoredAny>()?.is_some() {}
+                Ok(false)
+            }
+            fn visit_bool<E>(self, _: bool) -> std::result::Result<bool, E> {
+                Ok(false)
+            }
+            fn visit_i64<E>(self, _: i64) -> std::result::Result<bool, E> {
+                Ok(false)
+            }
+            fn visit_u64<E>(self, _: u64) -> std::result::Result<bool, E> {
+                Ok(false)
+            }
+            fn visit_f64<E>(self, _: f64) -> std::result::Result<bool, E> {
+                Ok(false)
+            }
+            fn visit_str<E>(self, _: &str) -> std::result::Result<bool, E> {
+                Ok(false)
+            }
+            fn visit_unit<E>(self) -> std::result::Result<bool, E> {
+                Ok(false)
+            }
+        }
+
+        struct Top;
+        impl<'de> Visitor<'de> for Top {
+            type Value = bool;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("any JSON value")
+            }
+            fn visit_map<A: MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<bool, A::Error> {
+                let mut nodes = false;
+                while let Some(key) = map.next_key::<std::borrow::Cow<'de, str>>()? {
+                    if key == "loops" {
+                        // loops → first loop → first point: three nested lists.
+                        nodes = map.next_value_seed(IsList(2))?;
+                    } else {
+                        map.next_value::<IgnoredAny>()?;
+                    }
+                }
+                Ok(nodes)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<bool, A::Error> {
+                while seq.next_element::<IgnoredAny>()?.is_some() {}
+                Ok(false)
+            }
+            fn visit_bool<E>(self, _: bool) -> std::result::Result<bool, E> {
+                Ok(false)
+            }
+            fn visit_i64<E>(self, _: i64) -> std::result::Result<bool, E> {
+                Ok(false)
+            }
+            fn visit_u64<E>(self, _: u64) -> std::result::Result<bool, E> {
+                Ok(false)
+            }
+            fn visit_f64<E>(self, _: f64) -> std::result::Result<bool, E> {
+                Ok(false)
+            }
+            fn visit_str<E>(self, _: &str) -> std::result::Result<bool, E> {
+                Ok(false)
+            }
+            fn visit_unit<E>(self) -> std::result::Result<bool, E> {
+                Ok(false)
+            }
+        }
+        d.deserialize_any(Top).map(Sniff)
+    }
 }
 
 #[derive(Deserialize)]
@@ -63,6 +198,14 @@ enum LoopTags {
 
 /// Parse boundary nodes; they are kept exactly.
 pub fn parse(text: &str, file: &str) -> Result<Domain> {
+    let mut domain = parse_as_given(text, file)?;
+    domain.orient();
+    Ok(domain)
+}
+
+/// [`parse`] without fixing the orientation: every loop's points in the file's order, so that
+/// [`validate_as_given`](crate::validate::validate_as_given) reports the file's point numbers.
+pub fn parse_as_given(text: &str, file: &str) -> Result<Domain> {
     let parsed: NodesFile = serde_json::from_str(text).map_err(|e| serde_error(text, file, &e))?;
     if parsed.loops.is_empty() {
         return Err(parse_error(
@@ -99,7 +242,6 @@ pub fn parse(text: &str, file: &str) -> Result<Domain> {
         let points = pts.into_iter().map(Point::from).collect();
         domain.loops.push(BoundaryLoop { points, edge_tags });
     }
-    domain.orient();
     Ok(domain)
 }
 
@@ -136,6 +278,9 @@ fn serde_error(text: &str, file: &str, e: &serde_json::Error) -> Error {
     let offset = byte_offset(text, line, column);
     let path = path_at(text, offset);
     let mut message = strip_position(&e.to_string());
+    if let Some(word) = non_finite_word(text, offset) {
+        message = format!("'{word}' is not a number in JSON: coordinates must be finite numbers");
+    }
     if !path.is_empty() {
         message = format!("at {}{}: {message}", fmt_path(&path), describe(&path));
     }
@@ -145,6 +290,19 @@ fn serde_error(text: &str, file: &str, e: &serde_json::Error) -> Error {
         column,
         message,
     }
+}
+
+/// `NaN`, `inf`, `-Infinity`, ... (any case) at `offset`: not JSON, though Python's `json`
+/// module writes them, so they deserve their own message.
+fn non_finite_word(text: &str, offset: usize) -> Option<&str> {
+    let rest = text.get(offset..)?;
+    let end = rest
+        .char_indices()
+        .find(|&(i, c)| !(c.is_ascii_alphabetic() || (i == 0 && (c == '-' || c == '+'))))
+        .map_or(rest.len(), |(i, _)| i);
+    let word = &rest[..end];
+    let bare = word.trim_start_matches(['-', '+']).to_ascii_lowercase();
+    matches!(bare.as_str(), "nan" | "inf" | "infinity").then_some(word)
 }
 
 /// serde_json appends " at line L column C"; we report those separately.
@@ -567,5 +725,46 @@ mod tests {
             Some(t.find('1').unwrap())
         );
         assert_eq!(line_column("ab\ncd", 4), (2, 2));
+    }
+
+    #[test]
+    fn sniffing_tells_nodes_from_geometry_even_in_broken_json() {
+        let nodes = r#"{"name": "a", "loops": [[[0, 0], [1, 0], [1, 1]]]}"#;
+        assert!(looks_like_nodes(nodes));
+        // Broken JSON that starts like nodes goes to this parser, whose error then names
+        // the loop and point: truncated, NaN (not JSON) and an out-of-range number.
+        for (text, want) in [
+            (r#"{"loops": [[[0,0],[1,0],[1,1]"#, "EOF while parsing"),
+            (
+                r#"{"loops": [[[0,0],[1,0],[1, NaN]]]}"#,
+                "loop 0, point 2, y",
+            ),
+            (
+                r#"{"loops": [[[0,0],[1,0],[1, 1e400]]]}"#,
+                "loop 0, point 2, y",
+            ),
+            (
+                "{ \"loops\" :\n [ [\t[0,0],[1,0],[1,1]]",
+                "EOF while parsing",
+            ),
+        ] {
+            assert!(looks_like_nodes(text), "{text}");
+            let (_, _, msg) = parse_err(text);
+            assert!(msg.contains(want), "{text}: {msg}");
+        }
+        for text in [
+            r#"{"loops": [{"curves": []}]}"#,
+            r#"{"loop": [{"curves": [{"circle": {"center": [0, 0], "radius": 1}}]}]}"#,
+            r#"{"loops": [{"curves": [{"line": {"to": [1, 1e400]}}]}]}"#,
+            r#"{"loops": [[]]}"#,
+            r#"{"loops": []}"#,
+            r#"{"loops": 3}"#,
+            r#"[[[[0, 0]]]]"#,
+            r#"{"loops": [{"curves": ["#,
+            "",
+            "{",
+        ] {
+            assert!(!looks_like_nodes(text), "{text}");
+        }
     }
 }

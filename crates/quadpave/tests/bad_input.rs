@@ -1,0 +1,195 @@
+//! Bad input: every kind of bad file gives a clear input error naming the problem and where
+//! it is (the catalogue in `bad_input_cases/`, also run through the CLI by
+//! `quadpave-cli/tests/bad_input_cli.rs`, and printed in `docs/robustness.md`); enormous and
+//! tiny coordinates mesh; big boundaries are read and validated fast; the fuzzers' crashes
+//! stay fixed (regression tests at the end).
+
+mod bad_input_cases;
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use bad_input_cases::{cases, repo, Case};
+use quadpave::{Domain, Error, MeshOptions, Point};
+
+fn scratch(test: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("quadpave-bad-input-{test}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The message `read_domain` gives for a case (its folder removed), and the error.
+fn read_case(dir: &Path, case: &Case) -> (String, Error) {
+    let path = dir.join(&case.file);
+    std::fs::write(&path, &case.bytes).unwrap();
+    let err = match quadpave::io::read_domain(&path) {
+        Ok(d) => panic!(
+            "{}: read as a valid domain with {} nodes",
+            case.name,
+            d.node_count()
+        ),
+        Err(e) => e,
+    };
+    let prefix = format!("{}/", dir.display());
+    (err.to_string().replace(&prefix, ""), err)
+}
+
+/// The message of every case, by name.
+fn messages() -> Vec<(Case, String)> {
+    let dir = scratch("catalogue");
+    let out = cases()
+        .into_iter()
+        .map(|case| {
+            let (msg, err) = read_case(&dir, &case);
+            assert!(
+                err.is_input_error(),
+                "{}: not an input error: {err:?}",
+                case.name
+            );
+            (case, msg)
+        })
+        .collect();
+    std::fs::remove_dir_all(&dir).unwrap();
+    out
+}
+
+#[test]
+fn every_bad_file_is_an_input_error_naming_problem_and_place() {
+    let all = messages();
+    let mut failures = Vec::new();
+    for (case, msg) in &all {
+        let missing: Vec<&&str> = case.names.iter().filter(|n| !msg.contains(**n)).collect();
+        if !missing.is_empty() {
+            failures.push(format!("{}: {msg:?} does not name {missing:?}", case.name));
+        }
+    }
+    let names: std::collections::HashSet<&str> = all.iter().map(|(c, _)| c.name).collect();
+    assert_eq!(names.len(), all.len(), "case names must be unique");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// A markdown table cell holding `text` verbatim in a code span.
+fn code_cell(text: &str) -> String {
+    let fence = if text.contains('`') { "``" } else { "`" };
+    format!("{fence} {} {fence}", text.replace('|', "\\|"))
+}
+
+/// The catalogue in `docs/robustness.md` shows every case's exact message: a changed
+/// message must be changed there too.
+#[test]
+fn the_catalogue_in_the_docs_is_up_to_date() {
+    let doc = std::fs::read_to_string(repo().join("docs/robustness.md")).unwrap();
+    let rows: Vec<String> = messages()
+        .iter()
+        .map(|(c, msg)| format!("| {} | `{}` | {} |", c.kind, c.file, code_cell(msg)))
+        .collect();
+    let stale: Vec<&String> = rows.iter().filter(|r| !doc.contains(r.as_str())).collect();
+    assert!(
+        stale.is_empty(),
+        "docs/robustness.md lacks {} of the {} rows of the bad input catalogue; the table \
+         should read:\n{}",
+        stale.len(),
+        rows.len(),
+        rows.join("\n")
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// Enormous and tiny coordinates: valid domains, so they must mesh.
+
+fn shared_domain(name: &str) -> Domain {
+    let path = repo()
+        .join("../shared/domains")
+        .join(format!("{name}.json"));
+    quadpave::io::read_domain(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// `domain` with every coordinate mapped by `f` (name kept).
+fn mapped(domain: &Domain, f: impl Fn(Point) -> Point) -> Domain {
+    let mut d = domain.clone();
+    for l in &mut d.loops {
+        for p in &mut l.points {
+            *p = f(*p);
+        }
+    }
+    d
+}
+
+/// Mesh with a time-out; the result must pass `check_mesh` (which `mesh` runs too).
+fn mesh_ok(d: &Domain, what: &str) -> quadpave::QuadMesh {
+    let mut opts = MeshOptions::default();
+    opts.timeout = Some(Duration::from_secs(120));
+    let m = quadpave::mesh(d, &opts).unwrap_or_else(|e| panic!("{what}: {e}"));
+    quadpave::mesh::check_mesh(&m.points, &m.quads, Some(d))
+        .unwrap_or_else(|e| panic!("{what}: {e}"));
+    m
+}
+
+#[test]
+fn enormous_and_tiny_coordinates_mesh() {
+    // Scaling by a power of ten rounds every coordinate; the domain stays valid and must mesh
+    // like the original, with the element count nearly unchanged.
+    let base = shared_domain("pit");
+    let n0 = mesh_ok(&base, "pit").quads.len();
+    for s in [1e12, 1e-12, 1e90, 1e-90] {
+        let d = mapped(&base, |p| Point::new(p.x * s, p.y * s));
+        quadpave::validate::validate(&d).unwrap_or_else(|e| panic!("pit × {s:e}: {e}"));
+        let n = mesh_ok(&d, &format!("pit × {s:e}")).quads.len();
+        let rel = (n as f64 - n0 as f64).abs() / n0 as f64;
+        assert!(rel < 0.05, "pit × {s:e}: {n} quads against {n0}");
+    }
+}
+
+#[test]
+fn small_domains_far_from_the_origin_mesh() {
+    // 10–50 mm domains moved to (1e7, -1e7) mm: the coordinates keep about 8 significant
+    // digits below the node spacing, and the mesh must come out (at 1e3…1e7 the element
+    // counts of these stay within a few of the original, measured on 2026-12-13).
+    for name in ["pit", "perforated"] {
+        let base = shared_domain(name);
+        let d = mapped(&base, |p| Point::new(p.x + 1e7, p.y - 1e7));
+        quadpave::validate::validate(&d).unwrap_or_else(|e| panic!("{e}"));
+        mesh_ok(&d, &format!("{name} moved by 1e7"));
+    }
+}
+
+/// Saved reproducers of mesher failures found here (reported to the mesher's owner).
+fn fuzz_fixture(name: &str) -> Domain {
+    let path = repo()
+        .join("crates/quadpave/tests/fixtures/fuzz")
+        .join(name);
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    quadpave::io::nodes_json::parse(&text, name).unwrap()
+}
+
+#[test]
+#[ignore = "mesher: at offsets >= 1e8 (pit, three_circles, perforated) paving leaves a loop \
+            that no element or chord can close (Error::Internal); reported, not fixed here"]
+fn pit_moved_by_1e8_meshes() {
+    let d = fuzz_fixture("pit_offset_1e8.json");
+    quadpave::validate::validate(&d).unwrap();
+    mesh_ok(&d, "pit moved by 1e8");
+}
+
+#[test]
+fn the_offset_fixture_is_pit_moved_by_1e8() {
+    let moved = mapped(&shared_domain("pit"), |p| Point::new(p.x + 1e8, p.y - 1e8));
+    assert_eq!(fuzz_fixture("pit_offset_1e8.json").loops, moved.loops);
+}
+
+#[test]
+fn precision_loss_far_from_the_origin_is_a_located_error() {
+    // pit moved to 1e16: the ulp there is 2, coarser than the node spacing (~0.1), so nodes
+    // collapse onto each other. That is the user's input (rounded when it was written), and
+    // validation says where.
+    let base = shared_domain("pit");
+    let d = mapped(&base, |p| Point::new(p.x + 1e16, p.y));
+    let msg = match quadpave::validate::validate(&d) {
+        Err(Error::InvalidDomain(m)) => m,
+        other => panic!("expected an invalid domain, got {other:?}"),
+    };
+    assert!(msg.contains("loop 0 (outer loop)"), "{msg}");
+    assert!(msg.contains("e16"), "the coordinates are named: {msg}");
+}
