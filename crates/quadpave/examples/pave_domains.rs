@@ -1,5 +1,6 @@
 //! Pave every given domain file and print element counts, timings and validity.
-//! `cargo run --release -p quadpave --example pave_domains -- ../shared/domains/*.json`
+//! `cargo run --release -p quadpave --example pave_domains -- [--raw] [--no-cleanup] [--trace FILE] [--check] ../shared/domains/*.json`
+//! (`--check` verifies the front and every element after each paving step: debug builds only).
 use quadpave::{io, quality, MeshOptions};
 
 fn main() {
@@ -14,6 +15,7 @@ fn main() {
                 opts.smooth = false;
             }
             "--no-cleanup" => opts.cleanup = false,
+            "--check" => opts.check_front = true,
             _ => files.push(a),
         }
     }

@@ -275,10 +275,13 @@ fn four_loop_fix(
 const RING_OFFSETS: [f64; 4] = [0.35, 0.18, 0.09, 0.045];
 
 /// Pave one full row inside loop `lp`: a ring of one element per loop edge, each front node
-/// moved to a new node along its angle bisector. Every angle below 2π halves into two
-/// convex corners, so a loop that no template or chord can close (flat or reflex corners
-/// made of fixed nodes) becomes one of the same parity whose nodes are all movable.
-/// Returns false (and changes nothing) when no offset gives valid elements.
+/// joined to a new inner node. Every angle below 2π splits into two convex corners, so a
+/// loop that no template or chord can close (flat or reflex corners made of fixed nodes)
+/// becomes one of the same parity whose nodes are all movable. The inner nodes go along
+/// the angle bisectors (the inner loop keeps the loop's shape), or, for a 4-loop or when
+/// that fails, on a small circle around an interior centre (the inner loop is convex, so
+/// a 4-loop closes with one more element: five in all, the fewest any non-convex 4-loop
+/// allows). Returns false (and changes nothing) when no placement gives valid elements.
 pub fn ring(front: &mut Front, mesh: &mut Mesh, lp: LoopId) -> bool {
     let ents = front.loop_entries(lp);
     let n = ents.len();
@@ -287,39 +290,75 @@ pub fn ring(front: &mut Front, mesh: &mut Mesh, lp: LoopId) -> bool {
     }
     let p: Vec<Point> = ents.iter().map(|&e| mesh.pos(front.node(e))).collect();
     // Unit bisector and the shorter adjacent edge at each node.
-    let dirs: Vec<(Point, f64)> = (0..n)
+    let dirs: Vec<(Point, f64, bool)> = (0..n)
         .map(|k| {
             let (prev, cur, next) = (p[(k + n - 1) % n], p[k], p[(k + 1) % n]);
-            let half = 0.5 * crate::geom::interior_angle(prev, cur, next);
+            let angle = crate::geom::interior_angle(prev, cur, next);
             let d = (next - cur).normalized();
-            let (s, c) = half.sin_cos();
+            let (s, c) = (0.5 * angle).sin_cos();
             let dir = Point::new(d.x * c - d.y * s, d.x * s + d.y * c);
             let h = cur.dist(prev).min(cur.dist(next));
-            (dir, h / s.max(0.5))
+            (dir, h / s.max(0.5), angle > std::f64::consts::PI)
         })
         .collect();
-    for f in RING_OFFSETS {
-        let q: Vec<Point> = (0..n).map(|k| p[k] + dirs[k].0 * (f * dirs[k].1)).collect();
-        if ring_valid(front, mesh, &ents, &p, &q) {
-            let row = ents.iter().map(|&e| front.row(e)).max().unwrap_or(0) + 1;
-            let inner: Vec<NodeId> = q.iter().map(|&x| mesh.add_node(x)).collect();
-            for k in 0..n {
-                let k1 = (k + 1) % n;
-                mesh.add_quad([
-                    front.node(ents[k]),
-                    front.node(ents[k1]),
-                    inner[k1],
-                    inner[k],
-                ]);
-            }
-            for k in 0..n {
-                front.set_node(mesh, ents[k], inner[k]);
-                front.set_row(ents[k], row);
-            }
-            return true;
+    let mut placements: Vec<Vec<Point>> = Vec::new();
+    let bisector = |f: f64| (0..n).map(|k| p[k] + dirs[k].0 * (f * dirs[k].1)).collect();
+    if n != 4 {
+        placements.extend(RING_OFFSETS.iter().map(|&f| bisector(f)));
+    }
+    // Centres: the centroid, and a point inside each reflex corner.
+    let area = crate::geom::signed_area(&p);
+    let mut centres = Vec::new();
+    if area > 0.0 {
+        let (mut cx, mut cy) = (0.0, 0.0);
+        for k in 0..n {
+            let (a, b) = (p[k], p[(k + 1) % n]);
+            let w = a.cross(b);
+            cx += (a.x + b.x) * w;
+            cy += (a.y + b.y) * w;
+        }
+        centres.push(Point::new(cx / (6.0 * area), cy / (6.0 * area)));
+    }
+    for k in (0..n).filter(|&k| dirs[k].2) {
+        for f in [0.5, 0.25] {
+            centres.push(p[k] + dirs[k].0 * (f * dirs[k].1));
         }
     }
-    false
+    for c in centres {
+        let r = p.iter().map(|&x| x.dist(c)).fold(f64::INFINITY, f64::min);
+        for s in [0.4, 0.2] {
+            placements.push(
+                p.iter()
+                    .map(|&x| c + (x - c).normalized() * (s * r))
+                    .collect(),
+            );
+        }
+    }
+    if n == 4 {
+        placements.extend(RING_OFFSETS.iter().map(|&f| bisector(f)));
+    }
+    let Some(q) = placements
+        .into_iter()
+        .find(|q| ring_valid(front, mesh, &ents, &p, q))
+    else {
+        return false;
+    };
+    let row = ents.iter().map(|&e| front.row(e)).max().unwrap_or(0) + 1;
+    let inner: Vec<NodeId> = q.iter().map(|&x| mesh.add_node(x)).collect();
+    for k in 0..n {
+        let k1 = (k + 1) % n;
+        mesh.add_quad([
+            front.node(ents[k]),
+            front.node(ents[k1]),
+            inner[k1],
+            inner[k],
+        ]);
+    }
+    for k in 0..n {
+        front.set_node(mesh, ents[k], inner[k]);
+        front.set_row(ents[k], row);
+    }
+    true
 }
 
 /// Whether the ring with outer nodes `p` and inner nodes `q` is made of strictly convex

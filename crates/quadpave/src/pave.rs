@@ -24,6 +24,9 @@ use crate::seam;
 use crate::size::RATIO_LIMIT;
 use crate::trace::Trace;
 
+/// Times one edge may wait for a finer front (§3.1.2) before it advances anyway.
+const MAX_PAUSES: u8 = 8;
+
 /// Rows a stuck loop may be given by [`closure::ring`] before the lenient last resort.
 const MAX_RINGS: u8 = 2;
 use crate::{Domain, Error, MeshOptions, Result};
@@ -87,8 +90,10 @@ fn requeue_all(front: &mut Front, mesh: &Mesh, q: &mut Queue) {
     requeue(front, mesh, q, &all);
 }
 
-/// §3.1.2: whether edge `e`'s loop makes elements over 1.5× larger than a nearby loop's,
-/// so it should wait while the other loop advances.
+/// §3.1.2: whether edge `e` makes elements over 1.5× larger than a nearby front, so it
+/// should wait while that front advances. Another loop is compared by its average element
+/// size (the paper's rule); a far part of the same loop (one boundary of very different
+/// spacing meeting itself across the domain) by its edge lengths.
 fn paused(front: &mut Front, mesh: &Mesh, e: EntryId, near: &mut Vec<EntryId>) -> bool {
     let lp = front.loop_of(e);
     let mine = front.loop_info(lp).avg_size();
@@ -97,10 +102,31 @@ fn paused(front: &mut Front, mesh: &Mesh, e: EntryId, near: &mut Vec<EntryId>) -
         .pos(front.node(e))
         .lerp(mesh.pos(front.node(front.next(e))), 0.5);
     entries_near(front, mesh, mid, 3.0 * len, near);
+    let near_along = neighbourhood(front, e, NEAR_ALONG);
     near.iter().any(|&x| {
         let other = front.loop_of(x);
-        other != lp && RATIO_LIMIT * front.loop_info(other).avg_size() < mine
+        if other != lp {
+            RATIO_LIMIT * front.loop_info(other).avg_size() < mine
+        } else {
+            RATIO_LIMIT * front.edge_len(mesh, x) < len && !near_along.contains(&x)
+        }
     })
+}
+
+/// Entries within this many steps along the loop are neighbours, not an opposing front.
+const NEAR_ALONG: usize = 6;
+
+/// The entries up to `k` steps before and after `e` on its loop.
+fn neighbourhood(front: &Front, e: EntryId, k: usize) -> Vec<EntryId> {
+    let mut out = vec![e];
+    let (mut a, mut b) = (e, e);
+    for _ in 0..k {
+        a = front.prev(a);
+        b = front.next(b);
+        out.push(a);
+        out.push(b);
+    }
+    out
 }
 
 /// With `check_front` in debug builds: the front's invariants, or where they broke.
@@ -114,6 +140,19 @@ fn check_front(
         front.sanity_check(mesh).map_err(|m| {
             Error::Internal(format!("front invariant broken after {}: {m}", when()))
         })?;
+        // No element so far may be inverted or non-convex (O(n) per step: debug only).
+        for q in (0..mesh.quad_slots() as u32).map(crate::mesh::QuadId) {
+            if mesh.quad_alive(q)
+                && !crate::geom::is_strictly_convex(&mesh.quad(q).map(|n| mesh.pos(n)))
+            {
+                return Err(Error::Internal(format!(
+                    "element {} {:?} is not strictly convex after {}",
+                    q.0,
+                    mesh.quad(q),
+                    when()
+                )));
+            }
+        }
     }
     Ok(())
 }
@@ -172,7 +211,7 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
             if deferred.len() < front.entry_slots() {
                 deferred.resize(front.entry_slots(), 0);
             }
-            if deferred[e.idx()] < 3 && paused(&mut front, &mesh, e, &mut near) {
+            if deferred[e.idx()] < MAX_PAUSES && paused(&mut front, &mesh, e, &mut near) {
                 deferred[e.idx()] += 1;
                 q.push(&front, &mesh, e, 1);
                 continue;
