@@ -1,6 +1,5 @@
 //! `quadpave mesh`: read a domain, mesh it, write every requested output (all or none).
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -11,7 +10,7 @@ use quadpave::quality::{report, QualityReport};
 use quadpave::{Error, MeshOptions, QuadMesh, Result, Stats};
 use serde::Serialize;
 
-use crate::progress::Spinner;
+use crate::progress::{expected_ticks, Bar};
 
 /// Everything `quadpave mesh` was asked to do.
 #[derive(Debug)]
@@ -205,16 +204,18 @@ pub fn run(job: &MeshJob) -> Result<()> {
     opts.trace = job.trace.clone();
     opts.timeout = job.timeout;
     opts.cancel = Some(cancel_on_ctrl_c());
-    let spinner = Spinner::start(
+    let bar = Bar::start(
         format!(
             "meshing '{}' ({} boundary nodes)",
             domain.name,
             domain.node_count()
         ),
-        !job.quiet && std::io::stderr().is_terminal(),
+        Bar::wanted(job.quiet),
+        expected_ticks(&domain),
     );
+    opts.progress = bar.hook();
     let result = quadpave::mesh_with_stats(&domain, &opts);
-    drop(spinner);
+    drop(bar);
     let (mesh, stats) = result?;
 
     let wants_quality = job.report || job.json_report.is_some();

@@ -74,12 +74,58 @@ pub struct MeshOptions {
     pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     /// Check the paving front's invariants after every step (debug builds only; slow).
     pub check_front: bool,
+    /// Called as the pipeline advances (see [`Progress`]); for progress bars. Cheap calls
+    /// from the meshing thread: the callback should only store what it is given.
+    pub progress: Option<ProgressFn>,
+}
+
+/// A stage of the pipeline, as reported to [`MeshOptions::progress`].
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Stage {
+    Validate,
+    Pave,
+    Cleanup,
+    Smooth,
+    Check,
+}
+
+/// What the pipeline reports to [`MeshOptions::progress`].
+#[derive(Copy, Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Progress {
+    /// A stage starts.
+    Start(Stage),
+    /// Fraction (0 to 1) of the current stage done, where the stage can tell.
+    Fraction(Stage, f64),
+    /// Another [`MeshOptions::checkpoint`] passed: a unit of work (a few thousand paving
+    /// steps) in a stage that cannot tell its fraction.
+    Tick,
+    /// The run is over (done or failed).
+    Finished,
+}
+
+/// A progress callback (shared, thread-safe).
+#[derive(Clone)]
+pub struct ProgressFn(pub std::sync::Arc<dyn Fn(Progress) + Send + Sync>);
+
+impl ProgressFn {
+    pub fn new(f: impl Fn(Progress) + Send + Sync + 'static) -> Self {
+        ProgressFn(std::sync::Arc::new(f))
+    }
+}
+
+impl std::fmt::Debug for ProgressFn {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ProgressFn(..)")
+    }
 }
 
 impl MeshOptions {
     /// `Err(Error::Cancelled)` once the cancel flag is set or `timeout` has passed since
     /// `started`; long-running steps call this now and then (cheap: one atomic load).
     pub fn checkpoint(&self, started: Instant) -> Result<()> {
+        self.report(Progress::Tick);
         if let Some(c) = &self.cancel {
             if c.load(std::sync::atomic::Ordering::Relaxed) {
                 return Err(Error::Cancelled("interrupted".into()));
@@ -93,6 +139,14 @@ impl MeshOptions {
             _ => Ok(()),
         }
     }
+
+    /// Pass `p` to the progress callback, if there is one.
+    #[inline]
+    pub fn report(&self, p: Progress) {
+        if let Some(f) = &self.progress {
+            (f.0)(p);
+        }
+    }
 }
 
 impl Default for MeshOptions {
@@ -104,6 +158,7 @@ impl Default for MeshOptions {
             timeout: None,
             cancel: None,
             check_front: false,
+            progress: None,
         }
     }
 }
@@ -127,27 +182,38 @@ pub fn mesh(domain: &Domain, opts: &MeshOptions) -> Result<QuadMesh> {
 
 /// [`mesh`], also returning the time of each stage.
 pub fn mesh_with_stats(domain: &Domain, opts: &MeshOptions) -> Result<(QuadMesh, Stats)> {
+    let r = run_pipeline(domain, opts);
+    opts.report(Progress::Finished);
+    r
+}
+
+fn run_pipeline(domain: &Domain, opts: &MeshOptions) -> Result<(QuadMesh, Stats)> {
     let t0 = Instant::now();
     let mut stats = Stats::default();
+    opts.report(Progress::Start(Stage::Validate));
     validate::validate(domain)?;
     stats.validate = t0.elapsed();
 
     let t = Instant::now();
+    opts.report(Progress::Start(Stage::Pave));
     let mut work = pave::pave(domain, opts)?;
     stats.pave = t.elapsed();
 
     if opts.cleanup {
         let t = Instant::now();
+        opts.report(Progress::Start(Stage::Cleanup));
         cleanup::cleanup(&mut work);
         stats.cleanup = t.elapsed();
     }
     if opts.smooth {
         let t = Instant::now();
+        opts.report(Progress::Start(Stage::Smooth));
         smooth::smooth(&mut work, &smooth::SmoothOptions::default());
         stats.smooth = t.elapsed();
     }
 
     let t = Instant::now();
+    opts.report(Progress::Start(Stage::Check));
     let out = work.compact();
     out.sanity_check(domain).map_err(|d| {
         Error::Internal(format!(
