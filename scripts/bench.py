@@ -26,7 +26,11 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_DOMAINS = REPO.parent / "shared" / "domains"
-QUADPAVE = REPO / "target" / "release" / "quadpave"
+# The release build of scripts/bench.sh (it honours CARGO_TARGET_DIR, relative to the repository).
+QUADPAVE = REPO / os.environ.get("CARGO_TARGET_DIR", "target") / "release" / "quadpave"
+# quadpave runs on one thread like Gmsh and Triangle (its parallel quality evaluation and
+# final check would otherwise use every core).
+ONE_THREAD = {**os.environ, "RAYON_NUM_THREADS": "1"}
 # Domains without an all-quad mesh on their given nodes (by design); not a benchmark.
 SKIP = {"odd"}
 # Too slow for Gmsh (Blossom) in a quick run.
@@ -103,11 +107,15 @@ def run_quadpave(domain: Path, runs: int, timeout: float, workdir: Path) -> dict
     walls, totals = [], []
     for _ in range(runs):
         t0 = time.perf_counter()
-        proc = subprocess.run(
-            [str(QUADPAVE), "mesh", str(domain), "-o", str(out), "--json-report", str(rep),
-             "--quiet", "--timeout", str(timeout)],
-            capture_output=True, text=True, timeout=timeout + 30,
-        )
+        try:
+            proc = subprocess.run(
+                [str(QUADPAVE), "mesh", str(domain), "-o", str(out), "--json-report", str(rep),
+                 "--quiet", "--timeout", str(timeout)],
+                capture_output=True, text=True, timeout=timeout + 30, env=ONE_THREAD,
+            )
+        except subprocess.TimeoutExpired:
+            # A hang that its own --timeout did not stop: data for the table, not a crash.
+            return {"error": f"time-out after {timeout + 30:.0f} s (killed)"}
         wall = time.perf_counter() - t0
         if proc.returncode != 0:
             return {"error": first_line(proc.stderr) or f"exit code {proc.returncode}"}
@@ -545,7 +553,9 @@ def write_report(results: list[dict], args, out: Path) -> None:
         "All three meshers get the same boundary nodes, those of `shared/domains/*.json` "
         "(`odd` is left out: it has no all-quad mesh by design).",
         "",
-        "- **quadpave**: `quadpave mesh DOMAIN.json -o out.msh --json-report rep.json --quiet`; "
+        "- **quadpave**: `quadpave mesh DOMAIN.json -o out.msh --json-report rep.json --quiet` "
+        "with `RAYON_NUM_THREADS=1` (one core, like the other two; the output is the same on "
+        "any number of threads); "
         "the time is the in-process total from the JSON report (validation, paving, clean-up, "
         "smoothing, final check); the wall time of the whole process (start-up, reading, "
         "writing) is in the notes.",
@@ -576,10 +586,13 @@ def write_report(results: list[dict], args, out: Path) -> None:
         "- A mesher that fails or times out on a domain is listed as failed with its "
         "message; quadpave is still being improved, so such rows are expected to change.",
         "",
-        "Per-stage timings of quadpave (validation, paving, clean-up, smoothing, quality, "
-        "whole pipeline) on pit, three_circles and scale_1e4 are Criterion benchmarks: "
-        "`cargo bench -p quadpave --bench pipeline` (a few minutes; reports in "
-        "`target/criterion/`).",
+        "Per-stage timings of quadpave (boundary discretization of the example geometry "
+        "files, validation, paving, intersection queries, clean-up, smoothing, quality, final "
+        "check, whole pipeline) on named domains are Criterion benchmarks: "
+        "`cargo bench -p quadpave --bench pipeline` (a few minutes; `-- stage/pave` for one "
+        "group; reports in `target/criterion/`). Instruction counts that do not depend on the "
+        "load of the machine: `valgrind --tool=callgrind "
+        "target/release/examples/pave_domains ../shared/domains/three_circles.json`.",
         "",
         "![time vs elements](img/bench_time.png)",
         "",

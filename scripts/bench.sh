@@ -5,6 +5,8 @@
 #   scripts/bench.sh [--quick] [--runs N] [--only NAME ...]   (arguments go to scripts/bench.py)
 #
 # Needs python3 (>= 3.9) with venv, cargo, and ../shared/domains beside the repository.
+# Honours CARGO_TARGET_DIR (the binary is looked up there). On a shared machine run it
+# under `nice -n 19`; the timings are then noisier, the instruction counts of callgrind not.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

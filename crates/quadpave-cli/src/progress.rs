@@ -30,10 +30,10 @@ const STEPS_PER_TICK: f64 = 4096.0;
 /// The stages in pipeline order with their share of the bar (about their share of the time
 /// on the benchmark domains).
 const STAGES: [(Stage, f64, &str); 5] = [
-    (Stage::Validate, 0.02, "validating"),
-    (Stage::Pave, 0.45, "paving"),
-    (Stage::Cleanup, 0.08, "cleaning up"),
-    (Stage::Smooth, 0.40, "smoothing"),
+    (Stage::Validate, 0.01, "validating"),
+    (Stage::Pave, 0.30, "paving"),
+    (Stage::Cleanup, 0.09, "cleaning up"),
+    (Stage::Smooth, 0.55, "smoothing"),
     (Stage::Check, 0.05, "checking"),
 ];
 
@@ -158,7 +158,7 @@ impl Bar {
                 .with_elapsed(started.elapsed());
             pb.set_style(
                 ProgressStyle::with_template(
-                    "{spinner} {prefix} {wide_bar} {percent:>3}% {msg} ({elapsed})",
+                    "{spinner} {prefix} {msg:<11} [{wide_bar}] {percent:>3}% ({elapsed})",
                 )
                 .unwrap_or_else(|_| ProgressStyle::default_bar())
                 .progress_chars("=> "),
@@ -244,15 +244,15 @@ mod tests {
         let start = s.position(4.0).0;
         s.record(Progress::Tick);
         let one = s.position(4.0).0;
-        assert!((one - (start + 0.45 * 0.25)).abs() < 1e-12, "{one}");
+        assert!((one - (start + 0.30 * 0.25)).abs() < 1e-12, "{one}");
         for _ in 0..100 {
             s.record(Progress::Tick);
         }
         let capped = s.position(4.0).0;
-        assert!((capped - (start + 0.45 * 0.95)).abs() < 1e-12, "{capped}");
+        assert!((capped - (start + 0.30 * 0.95)).abs() < 1e-12, "{capped}");
         // A real fraction wins over the estimate; ticks elsewhere move nothing.
         s.record(Progress::Fraction(Stage::Pave, 0.5));
-        assert!((s.position(4.0).0 - (start + 0.45 * 0.5)).abs() < 1e-12);
+        assert!((s.position(4.0).0 - (start + 0.30 * 0.5)).abs() < 1e-12);
         s.record(Progress::Start(Stage::Smooth));
         let sm = s.position(4.0).0;
         s.record(Progress::Tick);
@@ -261,7 +261,7 @@ mod tests {
         s.record(Progress::Fraction(Stage::Smooth, f64::NAN));
         assert_eq!(s.position(4.0).0, sm);
         s.record(Progress::Fraction(Stage::Smooth, 7.0));
-        assert!((s.position(4.0).0 - (sm + 0.40)).abs() < 1e-12);
+        assert!((s.position(4.0).0 - (sm + 0.55)).abs() < 1e-12);
     }
 
     #[test]

@@ -1,18 +1,51 @@
-//! Per-stage benchmarks of the meshing pipeline on shared domains.
+//! Per-stage benchmarks of the meshing pipeline on named domains.
 //!
-//! `cargo bench -p quadpave` (a few minutes); `cargo bench -p quadpave -- pit` for one domain.
+//! `cargo bench -p quadpave --bench pipeline` (a few minutes); `-- stage/pave` for one group
+//! and stage, `-- three_circles` for one domain. `QUADPAVE_BENCH_DOMAINS=scale_1e5,pit` picks
+//! other domains of `shared/domains/` (beside the repository).
+//!
 //! Each stage runs on the real output of the stage before it (paved once, then cloned), so the
-//! numbers are those of `quadpave::mesh` broken down, not of synthetic inputs.
+//! numbers are those of `quadpave::mesh` broken down, not of synthetic inputs:
+//! - `boundary/<example>`: discretization of an example geometry file (`examples/*.toml`,
+//!   parsed once);
+//! - `stage/validate`, `stage/pave`, `stage/cleanup`, `stage/smooth`, `stage/quality`,
+//!   `stage/check` (compaction and the final validity check);
+//! - `intersect/<domain>`: the paver's local queries against the initial front, one of each
+//!   per boundary edge: a new side edge against the front (`segment_hits_front`), front nodes
+//!   inside the new element (`front_node_inside`), front nodes near it (`entries_near`);
+//! - `mesh/<domain>`: the whole pipeline.
 
 use std::path::Path;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion};
-use quadpave::{cleanup, pave, quality, smooth, validate, Domain, MeshOptions};
+use quadpave::front::{EntryId, Front};
+use quadpave::intersect::{entries_near, front_node_inside, segment_hits_front};
+use quadpave::io::geometry::{parse_geometry, Syntax};
+use quadpave::mesh::Mesh;
+use quadpave::{boundary, cleanup, pave, quality, smooth, validate, Domain, MeshOptions, Point};
 
-/// Domains from `shared/domains/` (beside the repository): a small one with a graded
-/// boundary, three holes, and the 1e4-quad member of the scale series.
+/// Default domains: a small one with a graded boundary, three holes, and the 1e4-quad member
+/// of the scale series.
 const DOMAINS: &[&str] = &["pit", "three_circles", "scale_1e4"];
+/// Example geometry files whose boundary discretization is timed.
+const EXAMPLES: &[&str] = &[
+    "three_circles",
+    "airfoil_spline",
+    "graded_channel",
+    "plate_with_holes",
+];
+
+fn domains() -> Vec<String> {
+    match std::env::var("QUADPAVE_BENCH_DOMAINS") {
+        Ok(list) if !list.trim().is_empty() => list
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .collect(),
+        _ => DOMAINS.iter().map(|s| s.to_string()).collect(),
+    }
+}
 
 fn load(name: &str) -> Option<Domain> {
     let path = format!(
@@ -29,14 +62,49 @@ fn load(name: &str) -> Option<Domain> {
     }
 }
 
-fn stages(c: &mut Criterion) {
-    let opts = MeshOptions::default();
-    let mut g = c.benchmark_group("stage");
-    // Small samples keep the whole run to minutes on a shared 2-core machine.
+/// Small samples keep the whole run to minutes on a shared 2-core machine.
+fn configure(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
     g.sample_size(10)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
-    for &name in DOMAINS {
+}
+
+fn boundary_discretization(c: &mut Criterion) {
+    let mut g = c.benchmark_group("boundary");
+    configure(&mut g);
+    for &name in EXAMPLES {
+        let path = format!("{}/../../examples/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let text = match std::fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("skipping {name}: {e}");
+                continue;
+            }
+        };
+        let geom = match parse_geometry(&text, Syntax::Toml, &path) {
+            Ok(g) => g,
+            Err(e) => {
+                eprintln!("skipping {name}: {e}");
+                continue;
+            }
+        };
+        if let Err(e) = boundary::discretize(&geom) {
+            eprintln!("skipping {name}: {e}");
+            continue;
+        }
+        g.bench_with_input(BenchmarkId::from_parameter(name), &geom, |b, geom| {
+            b.iter(|| boundary::discretize(geom).expect("discretized once already"))
+        });
+    }
+    g.finish();
+}
+
+fn stages(c: &mut Criterion) {
+    let opts = MeshOptions::default();
+    let mut g = c.benchmark_group("stage");
+    configure(&mut g);
+    for name in domains() {
+        let name = name.as_str();
         let Some(domain) = load(name) else { continue };
         let paved = match pave::pave(&domain, &opts) {
             Ok(m) => m,
@@ -74,6 +142,56 @@ fn stages(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("quality", name), &finished, |b, m| {
             b.iter(|| quality::report(&m.points, &m.quads))
         });
+        g.bench_with_input(BenchmarkId::new("check", name), &smoothed, |b, m| {
+            b.iter(|| {
+                let out = m.compact();
+                out.sanity_check(&domain).expect("a finished mesh is valid");
+                out
+            })
+        });
+    }
+    g.finish();
+}
+
+/// One query of each kind per boundary edge, as the paver makes them when it projects a
+/// new element inward from that edge.
+fn front_queries(front: &mut Front, mesh: &Mesh, n: usize, near: &mut Vec<EntryId>) -> usize {
+    let mut hits = 0;
+    for i in 0..n as u32 {
+        let e = EntryId(i);
+        let (a, b) = (front.node(e), front.node(front.next(e)));
+        let (pa, pb) = (mesh.pos(a), mesh.pos(b));
+        let d = pb - pa;
+        // Inward (the region is on the left of a front edge): a near-square element.
+        let (qa, qb): (Point, Point) = (pa + d.perp(), pb + d.perp());
+        hits += usize::from(segment_hits_front(front, mesh, (pb, Some(b)), (qb, None)));
+        let quad = [pa, pb, qb, qa];
+        hits += usize::from(front_node_inside(
+            front,
+            mesh,
+            &quad,
+            &[Some(a), Some(b), None, None],
+        ));
+        entries_near(front, mesh, pa.lerp(qb, 0.5), 3.0 * d.norm(), near);
+        hits += near.len();
+    }
+    hits
+}
+
+fn intersections(c: &mut Criterion) {
+    let mut g = c.benchmark_group("intersect");
+    configure(&mut g);
+    for name in domains() {
+        let name = name.as_str();
+        let Some(domain) = load(name) else { continue };
+        let mesh = Mesh::from_domain(&domain);
+        let lens: Vec<usize> = domain.loops.iter().map(|l| l.len()).collect();
+        let mut front = Front::from_boundary(&mesh, &lens);
+        let n = mesh.n_fixed();
+        let mut near = Vec::new();
+        g.bench_function(BenchmarkId::from_parameter(name), |b| {
+            b.iter(|| front_queries(&mut front, &mesh, n, &mut near))
+        });
     }
     g.finish();
 }
@@ -81,10 +199,9 @@ fn stages(c: &mut Criterion) {
 fn whole(c: &mut Criterion) {
     let opts = MeshOptions::default();
     let mut g = c.benchmark_group("mesh");
-    g.sample_size(10)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(3));
-    for &name in DOMAINS {
+    configure(&mut g);
+    for name in domains() {
+        let name = name.as_str();
         let Some(domain) = load(name) else { continue };
         if let Err(e) = quadpave::mesh(&domain, &opts) {
             eprintln!("skipping {name}: {e}");
@@ -97,5 +214,11 @@ fn whole(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, stages, whole);
+criterion_group!(
+    benches,
+    boundary_discretization,
+    stages,
+    intersections,
+    whole
+);
 criterion_main!(benches);
