@@ -17,6 +17,12 @@ case $target in
 esac
 # mesh_polygon gives the mesher a 5 s time-out: 30 s means the time-out was ignored.
 case $target in mesh_polygon) timeout=30 ;; *) timeout=10 ;; esac
+# A geometry file may legitimately ask for millions of boundary edges (`size` tiny against
+# a curve made huge by one mutated number): seconds of honest work, not a hang. Fork mode
+# records such inputs in artifacts/ and goes on; check each one (see docs/robustness.md).
+fork=
+jobs="-jobs=1 -workers=1"
+case $target in geometry_*) fork="-fork=1 -ignore_timeouts=1 -ignore_ooms=1" jobs= ;; esac
 CARGO_BUILD_JOBS=1 exec nice -n 19 cargo +nightly fuzz run -s none --target-dir "${FUZZ_TARGET_DIR:-target}" "$target" "corpus/$target" -- \
-    -jobs=1 -workers=1 -max_total_time="$secs" -timeout="$timeout" -rss_limit_mb=2048 \
-    -max_len=65536 -print_final_stats=1 ${dict:+-dict=$dict} "$@"
+    $jobs -max_total_time="$secs" -timeout="$timeout" -rss_limit_mb=2048 \
+    -max_len=65536 -print_final_stats=1 ${dict:+-dict=$dict} $fork "$@"

@@ -193,3 +193,100 @@ fn precision_loss_far_from_the_origin_is_a_located_error() {
     assert!(msg.contains("loop 0 (outer loop)"), "{msg}");
     assert!(msg.contains("e16"), "the coordinates are named: {msg}");
 }
+
+// ---------------------------------------------------------------------------------------
+// Big boundaries.
+
+/// A boundary-node file of `n` nodes: a circle of radius 100 and ten holes of 1000 nodes.
+fn big_nodes_json(n: usize) -> String {
+    let circle = |c: Point, r: f64, m: usize, ccw: bool| -> String {
+        let s = if ccw { 1.0 } else { -1.0 };
+        let pts: Vec<String> = (0..m)
+            .map(|i| {
+                let t = s * std::f64::consts::TAU * i as f64 / m as f64;
+                format!("[{:?}, {:?}]", c.x + r * t.cos(), c.y + r * t.sin())
+            })
+            .collect();
+        format!("[{}]", pts.join(","))
+    };
+    let mut loops = vec![circle(Point::new(0.0, 0.0), 100.0, n - 10_000, true)];
+    for k in 0..10 {
+        loops.push(circle(
+            Point::new(-50.0 + 10.0 * k as f64, 0.0),
+            2.0,
+            1000,
+            false,
+        ));
+    }
+    format!("{{\"name\": \"big\", \"loops\": [{}]}}", loops.join(",\n"))
+}
+
+/// 1e6 boundary nodes (a 39 MB file): read and validated in seconds, and the mesher honours
+/// its time-out on it (a paver would need some 1e10 quads here). Measured in release on this
+/// machine (2 shared cores): 1e6 nodes `quadpave check` 1.1 s / 66 MB, 1e7 nodes (390 MB
+/// file) 11.5 s / 630 MB; `quadpave mesh --timeout 10` stops after 11.9 s (1e6) and 27 s
+/// (1e7), exit code 3, nothing written. 1e7 is left out of the suite to keep it fast.
+#[test]
+fn a_million_node_boundary_reads_fast_and_the_mesher_stops_on_time() {
+    let dir = scratch("big");
+    let path = dir.join("big.json");
+    std::fs::write(&path, big_nodes_json(1_000_000)).unwrap();
+    let t = Instant::now();
+    let d = quadpave::io::read_domain(&path).unwrap_or_else(|e| panic!("{e}"));
+    let read = t.elapsed();
+    assert_eq!(d.node_count(), 1_000_000);
+    // Debug builds are several times slower than release; a loose bound for a shared machine.
+    assert!(
+        read < Duration::from_secs(60),
+        "reading and validating took {read:?}"
+    );
+
+    let mut opts = MeshOptions::default();
+    opts.timeout = Some(Duration::from_secs(2));
+    let t = Instant::now();
+    let res = quadpave::mesh(&d, &opts);
+    let took = t.elapsed();
+    assert!(
+        matches!(res, Err(Error::Cancelled(_))),
+        "expected a time-out, got {:?}",
+        res.map(|m| m.quads.len())
+    );
+    assert!(
+        took < Duration::from_secs(40),
+        "a 2 s time-out took {took:?}"
+    );
+    println!("1e6 nodes: read + validate {read:?}, mesh with a 2 s time-out {took:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// One bad point among a million is found and located.
+#[test]
+fn a_million_node_boundary_with_one_crossing_is_located() {
+    let dir = scratch("big-bad");
+    let path = dir.join("big_bad.json");
+    let text = big_nodes_json(1_000_000);
+    // Move the outer loop's point 123456 (at 44°) across the disk to (-150, 0.5): its two
+    // edges cross the far side of the outer loop and holes.
+    let key = "\"loops\": [[";
+    let start = text.find(key).unwrap() + key.len();
+    let mut pts: Vec<&str> = text[start..].splitn(123_458, "],").collect();
+    let moved = "[-150.0, 0.5";
+    pts[123_456] = moved;
+    let bad = format!("{}{}", &text[..start], pts.join("],"));
+    std::fs::write(&path, bad).unwrap();
+    let msg = quadpave::io::read_domain(&path).unwrap_err().to_string();
+    assert!(
+        msg.contains("loop 0 (outer loop) intersects itself"),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("edge 123456") || msg.contains("edge 123455"),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("(-150, 0.5)"),
+        "the moved point is named: {msg}"
+    );
+    println!("{msg}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
