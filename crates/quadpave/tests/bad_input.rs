@@ -290,3 +290,71 @@ fn a_million_node_boundary_with_one_crossing_is_located() {
     println!("{msg}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+// ---------------------------------------------------------------------------------------
+// Fuzzing: the `mesh_polygon` target's decoder (shared with fuzz/, see docs/robustness.md)
+// and replays of saved fuzz inputs.
+
+#[path = "../../../fuzz/fuzz_targets/polygon.rs"]
+mod polygon;
+
+/// The decoder turns the seed inputs of `fuzz/seed_corpus.sh` into the domains it promises
+/// (valid stars with holes, at 1e±12, far from the origin), and they mesh: so the fuzzer
+/// starts from meshable polygons and the decoding is not silently broken.
+#[test]
+fn fuzz_polygon_decoder_makes_valid_domains_that_mesh() {
+    let star: Vec<u8> = [0, 0, 5]
+        .into_iter()
+        .chain([128, 200].repeat(8))
+        .chain([4; 8])
+        .collect();
+    let mut holes: Vec<u8> = vec![2, 0, 7];
+    holes.extend([100, 255].repeat(10));
+    holes.extend([6; 10]);
+    holes.extend([60, 60, 100, 5]);
+    holes.extend([128, 255].repeat(5));
+    holes.extend([2; 5]);
+    holes.extend([200, 200, 60, 3]);
+    holes.extend([128, 255].repeat(3));
+    holes.extend([3; 3]);
+    let scaled = |flags: u8, shift: u8| -> Vec<u8> {
+        [flags, shift, 4]
+            .into_iter()
+            .chain([128, 255].repeat(7))
+            .chain([5; 7])
+            .collect()
+    };
+    for (name, bytes, holes_expected, scale) in [
+        ("star", star, 0, 1.0),
+        ("holes", holes, 2, 1.0),
+        ("huge", scaled(0xD0, 0), 0, 1e12),
+        ("tiny", scaled(0xC0, 0), 0, 1e-12),
+        ("far", scaled(0, 255), 0, 1.0),
+    ] {
+        let d = polygon::decode(&bytes);
+        assert_eq!(d.loops.len(), 1 + holes_expected, "{name}");
+        quadpave::validate::validate(&d).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let extent = d.loops[0]
+            .points
+            .iter()
+            .map(|p| p.x.abs().max(p.y.abs()))
+            .fold(0.0, f64::max);
+        let offset = if name == "far" { 1e8 } else { 0.0 };
+        assert!(
+            extent <= (1.0 + offset) * scale && extent > 0.4 * scale,
+            "{name}: extent {extent}"
+        );
+        mesh_ok(&d, name);
+    }
+    // Any bytes decode (missing bytes read as 0), and an odd count is kept only when asked.
+    for bytes in [
+        &[][..],
+        &[8],
+        &[255; 3],
+        &[4, 0, 9, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10],
+    ] {
+        let d = polygon::decode(bytes);
+        let odd = bytes.first().is_some_and(|b| b & 8 != 0);
+        assert!(odd || d.node_count() % 2 == 0, "{bytes:?}");
+    }
+}
