@@ -358,3 +358,24 @@ fn fuzz_polygon_decoder_makes_valid_domains_that_mesh() {
         assert!(odd || d.node_count() % 2 == 0, "{bytes:?}");
     }
 }
+
+/// Replay a `mesh_polygon` fuzz input outside the fuzzer (prints the domain as JSON, the
+/// result and the time):
+/// `QUADPAVE_FUZZ_INPUT=fuzz/artifacts/mesh_polygon/crash-... cargo test --release -p quadpave --test bad_input -- --ignored replay --nocapture`
+#[test]
+#[ignore = "a tool: set QUADPAVE_FUZZ_INPUT"]
+fn replay_mesh_polygon_input() {
+    let path = std::env::var("QUADPAVE_FUZZ_INPUT").expect("set QUADPAVE_FUZZ_INPUT");
+    let d = polygon::decode(&std::fs::read(&path).unwrap());
+    println!(
+        "{}",
+        quadpave::testing::domain_to_json(&d, &format!("decoded from {path}"))
+    );
+    let t = Instant::now();
+    let res = quadpave::validate::validate(&d).and_then(|_| {
+        let mut opts = MeshOptions::default();
+        opts.timeout = Some(Duration::from_secs(60));
+        quadpave::mesh(&d, &opts)
+    });
+    println!("{:?}: {:?}", t.elapsed(), res.map(|m| m.quads.len()));
+}
