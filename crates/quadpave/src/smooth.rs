@@ -93,7 +93,7 @@ impl Default for SmoothOptions {
             tolerance: 0.005,
             free_qeas: 0.05,
             optimize_above_qeas: 0.3,
-            optimize_passes: 25,
+            optimize_passes: 6,
             untangle_passes: 12,
             angle_passes: 30,
             cap_qeas: 0.4,
@@ -306,9 +306,28 @@ impl Ring {
         &self.q[..self.len]
     }
 
-    /// Score of the ring with the node at `p` (only corners that depend on `p`).
+    /// Score of the ring with the node at `p` (only corners that depend on `p`); validity
+    /// decided exactly.
     #[inline]
     pub(crate) fn score(&self, p: Point) -> Score {
+        self.score_with::<true>(p)
+    }
+
+    /// Number of quads of the ring that are invalid with the node at `p` (exact).
+    fn invalid_at(&self, p: Point) -> u32 {
+        self.quads()
+            .iter()
+            .filter(|&&[a, b, c]| {
+                !(orient(c, p, a) > 0.0 && orient(p, a, b) > 0.0 && orient(b, c, p) > 0.0)
+            })
+            .count() as u32
+    }
+
+    /// [`Ring::score`], with validity from the sign of the floating-point cross products when
+    /// `EXACT` is false (for the many trial positions of a search; the chosen one is then
+    /// checked with [`Ring::invalid_at`]).
+    #[inline]
+    fn score_with<const EXACT: bool>(&self, p: Point) -> Score {
         let mut s = Score {
             invalid: 0,
             worst: 0.0,
@@ -318,14 +337,20 @@ impl Ring {
             excess: 0.0,
         };
         for (&[a, b, c], &fixed) in self.quads().iter().zip(&self.fixed) {
-            let ok = orient(c, p, a) > 0.0 && orient(p, a, b) > 0.0 && orient(b, c, p) > 0.0;
-            s.invalid += u32::from(!ok);
-            let mut quad_worst = fixed;
-            for bad in [
+            let bads = [
                 corner_badness(c, p, a),
                 corner_badness(p, a, b),
                 corner_badness(b, c, p),
-            ] {
+            ];
+            let ok = if EXACT {
+                orient(c, p, a) > 0.0 && orient(p, a, b) > 0.0 && orient(b, c, p) > 0.0
+            } else {
+                // corner_badness is below 1 exactly when the corner's cross product is positive.
+                bads.iter().all(|&b| b < 1.0)
+            };
+            s.invalid += u32::from(!ok);
+            let mut quad_worst = fixed;
+            for bad in bads {
                 quad_worst = quad_worst.max(bad);
                 s.worst = s.worst.max(bad);
                 s.sum += bad;
@@ -463,7 +488,7 @@ fn laplace_step(
 /// node that minimises its [`Score`]; starts by trying the Laplacian target. `None` when no
 /// strictly better position was found.
 fn optimize_node(ring: &Ring, p: Point, kind: LaplaceKind, iterations: usize) -> Option<Point> {
-    search(ring, p, kind, iterations, 0.25, 1e-2, |a, b| {
+    search::<true>(ring, p, kind, iterations, 0.25, 1e-2, |a, b| {
         a.better_than(b)
     })
 }
@@ -483,12 +508,19 @@ fn optimize_node_guarded(
     }
     // The node is near its optimum after the Laplacian sweeps: start with small steps and
     // stop at a hundredth of an edge (finer moves change no bin).
-    search(ring, p, kind, iterations, 0.08, 0.125, move |a, b| {
+    search::<false>(ring, p, kind, iterations, 0.08, 0.125, move |a, b| {
         guard.better(a, b)
     })
 }
 
-fn search(
+/// `Some(x)` if the search moved the node and, decided exactly, the move adds no invalid
+/// quad.
+#[inline]
+fn accept_exact(ring: &Ring, p: Point, x: Point) -> Option<Point> {
+    (x != p && ring.invalid_at(x) <= ring.invalid_at(p)).then_some(x)
+}
+
+fn search<const EXACT: bool>(
     ring: &Ring,
     p: Point,
     kind: LaplaceKind,
@@ -500,11 +532,11 @@ fn search(
     if ring.len < 2 {
         return None;
     }
-    let mut best = ring.score(p);
+    let mut best = ring.score_with::<EXACT>(p);
     let mut x = p;
     let target = ring.laplace_target(p, kind);
     if target.is_finite() {
-        let s = ring.score(target);
+        let s = ring.score_with::<EXACT>(target);
         if better(&s, &best) {
             best = s;
             x = target;
@@ -512,7 +544,7 @@ fn search(
     }
     let h0 = first_step * ring.mean_edge(p);
     if h0.is_nan() || h0 <= 0.0 {
-        return (x != p).then_some(x);
+        return accept_exact(ring, p, x);
     }
     const D: f64 = std::f64::consts::FRAC_1_SQRT_2;
     const DIRS: [(f64, f64); 8] = [
@@ -530,7 +562,7 @@ fn search(
         let mut improved = false;
         for (dx, dy) in DIRS {
             let y = Point::new(x.x + dx * h, x.y + dy * h);
-            let s = ring.score(y);
+            let s = ring.score_with::<EXACT>(y);
             if better(&s, &best) {
                 best = s;
                 x = y;
@@ -544,7 +576,14 @@ fn search(
             }
         }
     }
-    (x != p).then_some(x)
+    accept_exact(ring, p, x)
+}
+
+/// Whether a move from `p` to `q` is longer than the smoothing tolerance (relative to the
+/// node's mean edge length).
+#[inline]
+fn significant(ring: &Ring, p: Point, q: Point, opts: &SmoothOptions) -> bool {
+    q.dist(p) >= opts.tolerance * ring.mean_edge(p)
 }
 
 /// Flat copy of the mesh for the global smoother.
@@ -862,16 +901,23 @@ impl Work {
             let mut moved = 0;
             for v in self.nodes_of(&quads, false, &mut mark) {
                 if self.gather(v, ring) {
-                    let found = search(ring, self.pos[v], opts.laplace, 30, 0.08, 1e-2, |a, b| {
-                        guard.better(a, b)
-                    });
+                    let found = search::<false>(
+                        ring,
+                        self.pos[v],
+                        opts.laplace,
+                        15,
+                        0.08,
+                        0.125,
+                        |a, b| guard.better(a, b),
+                    );
                     if let Some(p) = found {
+                        // Another pass only for moves that matter (not the last 1e-9).
+                        moved += usize::from(significant(ring, self.pos[v], p, opts));
                         self.pos[v] = p;
-                        moved += 1;
+                        stats.optimized_moves += 1;
                     }
                 }
             }
-            stats.optimized_moves += moved;
             if moved == 0 {
                 return;
             }
@@ -890,13 +936,17 @@ impl Work {
                 if !active[v] || !self.gather(v, ring) {
                     continue;
                 }
-                if let Some(p) = optimize_node_guarded(ring, self.pos[v], opts.laplace, 20, guard) {
+                if let Some(p) = optimize_node_guarded(ring, self.pos[v], opts.laplace, 12, guard) {
+                    // Tiny moves do not wake the neighbours: passes end instead of polishing
+                    // the last digits.
+                    if significant(ring, self.pos[v], p, opts) {
+                        moved += 1;
+                        self.mark_around(v, &mut next);
+                    }
                     self.pos[v] = p;
-                    moved += 1;
-                    self.mark_around(v, &mut next);
+                    stats.optimized_moves += 1;
                 }
             }
-            stats.optimized_moves += moved;
             if moved == 0 {
                 return;
             }
@@ -1010,6 +1060,19 @@ pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usi
         let s = ring.score(mesh.pos(n));
         if s.invalid > 0 || s.worst > thr {
             if let Some(p) = optimize_node(&ring, mesh.pos(n), opts.laplace, 30) {
+                mesh.set_pos(n, p);
+                moves += 1;
+            }
+        }
+    }
+    // Then what the final smoothing will do anyway, so that the clean-up judges its
+    // operations by the quality they will end with.
+    for _ in 0..2 {
+        for &n in nodes {
+            if !movable(mesh, n) || !gather_mesh(mesh, n, &mut ring) {
+                continue;
+            }
+            if let Some(p) = optimize_node_guarded(&ring, mesh.pos(n), opts.laplace, 12, guard) {
                 mesh.set_pos(n, p);
                 moves += 1;
             }

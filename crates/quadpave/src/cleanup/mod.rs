@@ -7,6 +7,7 @@
 //! |---|---|---|
 //! | delete doublets ("isolated node") | an interior node with two quads: merge them | [`doublet`] |
 //! | merge specific nodes (diamond, 3-3) | a quad whose opposite interior nodes are 3-valent: collapse its diagonal | [`collapse`] |
+//! | merge specific nodes (quad-in-quad) | a quad of four 3-valent nodes inside four trapezoids: one quad instead of five | [`pillow`] |
 //! | 4-2 transform / edge swap | re-split the hexagon of two quads along another diagonal | [`swap`] |
 //! | insert an element at a 6-valent node | split the node in two, with a new quad between | [`split`] |
 //!
@@ -22,6 +23,7 @@
 
 pub mod collapse;
 pub mod doublet;
+pub mod pillow;
 pub mod split;
 pub mod swap;
 
@@ -61,16 +63,19 @@ pub struct CleanupStats {
     pub collapses: usize,
     pub swaps: usize,
     pub splits: usize,
+    pub pillows: usize,
     /// Operations tried and rolled back because the result was invalid or worse.
     pub refused: usize,
     /// Valence deviation before and after.
     pub deviation_before: usize,
     pub deviation_after: usize,
+    /// Quads still inverted or not convex after the initial untangling.
+    pub invalid_before: usize,
 }
 
 impl CleanupStats {
     pub fn operations(&self) -> usize {
-        self.doublets + self.collapses + self.swaps + self.splits
+        self.doublets + self.collapses + self.swaps + self.splits + self.pillows
     }
 }
 
@@ -83,10 +88,14 @@ pub fn cleanup(mesh: &mut Mesh) -> CleanupStats {
 pub fn cleanup_with(mesh: &mut Mesh, opts: &CleanupOptions) -> CleanupStats {
     let mut ctx = Ctx::new(mesh, opts);
     ctx.stats.deviation_before = ctx.total_deviation(mesh);
+    // The operations are judged by the quality around them: untangle what the paver left
+    // first, so that an inverted quad neither blocks nor excuses them.
+    ctx.stats.invalid_before = crate::smooth::untangle(mesh);
     for _ in 0..opts.max_passes {
         ctx.stats.passes += 1;
         let before = ctx.stats.operations();
         doublet::run(mesh, &mut ctx);
+        pillow::run(mesh, &mut ctx);
         collapse::run(mesh, &mut ctx);
         split::run(mesh, &mut ctx);
         swap::run(mesh, &mut ctx);
@@ -306,9 +315,16 @@ impl Txn {
         smooth_nodes(mesh, &nodes, ctx.opts.local_smoothing);
         let before = self.before.expect("Txn::begin sets it");
         let after = region_score(mesh, &region_quads(mesh, seeds));
-        let ok = after.invalid < before.invalid
-            || (after.invalid == before.invalid
-                && after.worst <= before.worst.max(ctx.opts.max_qeas));
+        // Every quad the operation made must be strictly convex, whatever was around it.
+        let made_valid = self
+            .added
+            .iter()
+            .chain(self.replaced.iter().map(|(q, _)| q))
+            .all(|&q| !mesh.quad_alive(q) || quad_is_valid(mesh.quad_points(q)));
+        let ok = made_valid
+            && (after.invalid < before.invalid
+                || (after.invalid == before.invalid
+                    && after.worst <= before.worst.max(ctx.opts.max_qeas)));
         if ok {
             for &n in &self.doomed {
                 if mesh.quads_of(n).is_empty() {
