@@ -484,7 +484,17 @@ impl Front {
             if o == lp || self.loop_sign(mesh, o) >= 0 {
                 continue;
             }
-            let p = mesh.pos(self.node(self.loops[o.idx()].head));
+            // A node the hole loop shares with another loop (a pinch) may be a corner of
+            // `part` itself; any node of the hole's own lies strictly inside or outside.
+            let head = self.loops[o.idx()].head;
+            let mut e = head;
+            while self.entries_at(self.node(e)) > 1 {
+                e = self.next(e);
+                if e == head {
+                    break;
+                }
+            }
+            let p = mesh.pos(self.node(e));
             if crate::geom::point_in_polygon(p, part) {
                 count += 1;
             }
