@@ -217,8 +217,8 @@ impl fmt::Display for DomainInfo {
 /// `quadpave check IN [--json]`. Prints the description, then fails with the validation
 /// error (if any) so that the exit code says whether the domain can be meshed.
 pub fn run(path: &Path, json: bool) -> Result<()> {
-    let d = quadpave::io::read_domain_unvalidated(path)?;
-    let validation = quadpave::validate::validate(&d);
+    // Validated as `mesh` does, so that both name the same point numbers.
+    let (d, validation) = quadpave::io::read_domain_and_validation(path)?;
     let info = DomainInfo::new(path, &d, &validation);
     if json {
         let text = serde_json::to_string_pretty(&info).map_err(|e| {

@@ -1,6 +1,7 @@
 //! The bad input catalogue through the binary: `quadpave mesh FILE -o out.msh --svg pic.svg`
 //! on every bad file must exit with code 2, print the library's message on one `error:` line
-//! (no panic, no backtrace), and leave no output or temporary file behind.
+//! (no panic, no backtrace), and leave no output or temporary file behind; `quadpave check`
+//! gives the same message and exit code.
 
 #[path = "../../quadpave/tests/bad_input_cases/mod.rs"]
 mod bad_input_cases;
@@ -73,6 +74,20 @@ fn every_bad_file_exits_2_with_the_message_and_writes_nothing() {
             failures.push(format!(
                 "{}: stderr {err:?}, expected the message {expected:?}",
                 case.name
+            ));
+        }
+        // `quadpave check` gives the same message (the same point numbers) and exit code.
+        let c = Command::new(env!("CARGO_BIN_EXE_quadpave"))
+            .current_dir(&dir)
+            .args(["check", &case.file])
+            .output()
+            .expect("run quadpave");
+        let cerr = String::from_utf8_lossy(&c.stderr);
+        if c.status.code() != Some(2) || cerr != format!("error: {expected}\n") {
+            failures.push(format!(
+                "{}: check exits {:?} with {cerr:?}, expected {expected:?}",
+                case.name,
+                c.status.code()
             ));
         }
         let left = listing(&dir);

@@ -95,6 +95,18 @@ pub fn read_domain(path: &Path) -> Result<Domain> {
     Ok(domain)
 }
 
+/// Read a domain and validate it as [`read_domain`] does (point numbers in messages are the
+/// file's), but return the (oriented) domain whatever the validation says, for
+/// `quadpave check`, which describes a domain even when it cannot be meshed. `Err` only when
+/// the file cannot be read or parsed.
+pub fn read_domain_and_validation(path: &Path) -> Result<(Domain, Result<()>)> {
+    let mut domain = read(path, false)?;
+    let validation = crate::validate::validate_as_given(&domain);
+    domain.orient();
+    let validation = validation.and_then(|()| crate::validate::validate_orientation(&domain));
+    Ok((domain, validation))
+}
+
 /// [`read_domain`] without the final validation (for `quadpave check`, which describes a
 /// domain even when it cannot be meshed).
 pub fn read_domain_unvalidated(path: &Path) -> Result<Domain> {
