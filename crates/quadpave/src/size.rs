@@ -22,8 +22,9 @@ pub const SEARCH_LIMIT: usize = 40;
 /// its length and the front distance to it.
 ///
 /// Consecutive edges share a node, so each step classifies only the node it newly reaches
-/// (algebraically, [`NodeClass::of_entry`]): one classification per edge walked, no
-/// trigonometry.
+/// (algebraically, [`NodeClass::at`], no trigonometry), and the walk keeps the positions of
+/// the three nodes around it: one entry and one position loaded per edge walked. The result
+/// is that of classifying both ends of every edge with [`NodeClass::of_entry`].
 fn nearest_end_edge(
     front: &Front,
     mesh: &Mesh,
@@ -35,26 +36,48 @@ fn nearest_end_edge(
     if steps == 0 {
         return None;
     }
-    let is_end = |x: EntryId| NodeClass::of_entry(front, mesh, x) == NodeClass::End;
+    let pos = |x: EntryId| mesh.pos(front.node(x));
+    let end = |a, b, c| NodeClass::at(a, b, c) == NodeClass::End;
     let mut dist = 0.0;
-    let mut e = start;
-    // The first edge: both its nodes. Upstream, edge prev(e) then shares node e with edge
-    // e (already known not to be an end node); downstream, edge next(e) shares node next(e).
-    let mut found = is_end(e) || is_end(front.next(e));
-    for k in 0..steps {
-        let len = front.edge_len(mesh, e);
-        if k > 0 {
-            found = is_end(if upstream { e } else { front.next(e) });
+    if upstream {
+        // Edge e runs from e to next(e); walking to prev(e), the node newly reached is e
+        // (classified from prev(e), e, next(e)).
+        let mut e = start;
+        let nx = front.next(e);
+        let (mut p_prev, mut p_cur, mut p_next) = (pos(front.prev(e)), pos(e), pos(nx));
+        let mut found = end(p_prev, p_cur, p_next) || end(p_cur, p_next, pos(front.next(nx)));
+        for k in 0..steps {
+            let len = p_cur.dist(p_next);
+            if k > 0 {
+                found = end(p_prev, p_cur, p_next);
+            }
+            if found {
+                return Some((len, dist + 0.5 * len));
+            }
+            dist += len;
+            e = front.prev(e);
+            (p_next, p_cur) = (p_cur, p_prev);
+            p_prev = pos(front.prev(e));
         }
-        if found {
-            return Some((len, dist + 0.5 * len));
+    } else {
+        // Walking to next(e), the node newly reached is next(e) (classified from e,
+        // next(e), next(next(e))).
+        let mut nn = front.next(front.next(start));
+        let (mut p_cur, mut p_next, mut p_nn) = (pos(start), pos(front.next(start)), pos(nn));
+        let mut found = end(pos(front.prev(start)), p_cur, p_next) || end(p_cur, p_next, p_nn);
+        for k in 0..steps {
+            let len = p_cur.dist(p_next);
+            if k > 0 {
+                found = end(p_cur, p_next, p_nn);
+            }
+            if found {
+                return Some((len, dist + 0.5 * len));
+            }
+            dist += len;
+            nn = front.next(nn);
+            (p_cur, p_next) = (p_next, p_nn);
+            p_nn = pos(nn);
         }
-        dist += len;
-        e = if upstream {
-            front.prev(e)
-        } else {
-            front.next(e)
-        };
     }
     None
 }
