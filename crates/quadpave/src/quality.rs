@@ -589,6 +589,47 @@ mod tests {
     }
 
     #[test]
+    fn the_whole_pipeline_gives_the_same_mesh_on_one_and_two_threads() {
+        // A square with 100 boundary segments a side: about 10^4 quads, past the size at
+        // which quality evaluation and the final check go parallel.
+        let n = 100;
+        let mut pts = Vec::new();
+        for k in 0..4 * n {
+            let t = (k % n) as f64 / n as f64;
+            pts.push(match k / n {
+                0 => Point::new(t, 0.0),
+                1 => Point::new(1.0, t),
+                2 => Point::new(1.0 - t, 1.0),
+                _ => Point::new(0.0, 1.0 - t),
+            });
+        }
+        let d = crate::Domain::from_loops("square", vec![pts]);
+        let run = |k: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(k)
+                .build()
+                .unwrap()
+                .install(|| {
+                    let m = crate::mesh(&d, &crate::MeshOptions::default()).expect("meshes");
+                    let r = report(&m.points, &m.quads);
+                    (m, r)
+                })
+        };
+        let (m1, r1) = run(1);
+        let (m2, r2) = run(2);
+        assert!(m1.quads.len() >= 2 * PAR_CHUNK, "{}", m1.quads.len());
+        assert_eq!(m1, m2);
+        let bits = |m: &crate::QuadMesh| -> Vec<u64> {
+            m.points
+                .iter()
+                .flat_map(|p| [p.x.to_bits(), p.y.to_bits()])
+                .collect()
+        };
+        assert_eq!(bits(&m1), bits(&m2));
+        assert_eq!(r1.to_json(), r2.to_json());
+    }
+
+    #[test]
     fn square_rhombus_and_dart() {
         let sq = [
             Point::new(0.0, 0.0),
