@@ -158,6 +158,12 @@ pub fn segment_hits_front(
             if orient(s, far, other) == 0.0 && (other - s).dot(far - s) > 0.0 {
                 hit = true;
             }
+        } else if pu.x.max(pv.x) < lo.x
+            || pu.x.min(pv.x) > hi.x
+            || pu.y.max(pv.y) < lo.y
+            || pu.y.min(pv.y) > hi.y
+        {
+            // Disjoint bounding boxes (exact comparisons): closed segments cannot meet.
         } else if segments_intersect(pa, pb, pu, pv) {
             hit = true;
         }
@@ -174,6 +180,11 @@ pub fn front_node_inside(
     corners: &[Option<NodeId>],
 ) -> bool {
     let bb = BBox::of(poly.iter().copied());
+    // A strictly convex counter-clockwise polygon lies in its bounding box, so a node outside
+    // the box (exact comparisons) is not inside; other polygons get the full test.
+    let m = poly.len();
+    let convex =
+        m >= 3 && (0..m).all(|i| orient(poly[(i + m - 1) % m], poly[i], poly[(i + 1) % m]) > 0.0);
     let mut found = false;
     let n = front.entry_slots();
     let (grid, entries) = front.grid_and_view();
@@ -187,6 +198,9 @@ pub fn front_node_inside(
                 continue;
             }
             let p = mesh.pos(x);
+            if convex && (p.x < bb.min.x || p.x > bb.max.x || p.y < bb.min.y || p.y > bb.max.y) {
+                continue;
+            }
             if (0..poly.len()).all(|i| orient(poly[i], poly[(i + 1) % poly.len()], p) >= 0.0) {
                 found = true;
                 return;
@@ -239,4 +253,143 @@ pub fn edges_near(front: &mut Front, mesh: &Mesh, p: Point, r: f64, out: &mut Ve
             out.push((e, d));
         }
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A front of two loops (a wavy outer boundary and a square hole) on its mesh.
+    fn setup() -> (Mesh, Front, usize) {
+        let m = 48;
+        let outer: Vec<Point> = (0..m)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / m as f64;
+                let r = 1.0 + 0.25 * (5.0 * t).sin();
+                Point::new(r * t.cos(), r * t.sin())
+            })
+            .collect();
+        let hole = vec![
+            Point::new(-0.2, -0.2),
+            Point::new(-0.2, 0.2),
+            Point::new(0.2, 0.2),
+            Point::new(0.2, -0.2),
+        ];
+        let d = crate::Domain::from_loops("wavy", vec![outer, hole]);
+        let mesh = Mesh::from_domain(&d);
+        let front = Front::from_boundary(&mesh, &[m, 4]);
+        (mesh, front, m + 4)
+    }
+
+    /// Every front edge, by a plain scan (no grid, no box filter).
+    fn all_edges(front: &Front, n: usize) -> Vec<(NodeId, NodeId)> {
+        (0..n as u32)
+            .map(|i| (front.node(EntryId(i)), front.node(front.next(EntryId(i)))))
+            .collect()
+    }
+
+    fn reference_hits(
+        front: &Front,
+        mesh: &Mesh,
+        n: usize,
+        (pa, na): (Point, Option<NodeId>),
+        (pb, nb): (Point, Option<NodeId>),
+    ) -> bool {
+        all_edges(front, n).into_iter().any(|(u, v)| {
+            let (pu, pv) = (mesh.pos(u), mesh.pos(v));
+            let shared_a = Some(u) == na || Some(v) == na;
+            let shared_b = Some(u) == nb || Some(v) == nb;
+            if shared_a && shared_b {
+                return false;
+            }
+            if shared_a || shared_b {
+                let (s, far) = if shared_a { (pa, pb) } else { (pb, pa) };
+                let other = if (shared_a && Some(u) == na) || (shared_b && Some(u) == nb) {
+                    pv
+                } else {
+                    pu
+                };
+                return orient(s, far, other) == 0.0 && (other - s).dot(far - s) > 0.0;
+            }
+            segments_intersect(pa, pb, pu, pv)
+        })
+    }
+
+    fn reference_inside(
+        front: &Front,
+        mesh: &Mesh,
+        n: usize,
+        poly: &[Point],
+        corners: &[Option<NodeId>],
+    ) -> bool {
+        all_edges(front, n).into_iter().any(|(u, v)| {
+            [u, v].into_iter().any(|x| {
+                !corners.contains(&Some(x))
+                    && (0..poly.len())
+                        .all(|i| orient(poly[i], poly[(i + 1) % poly.len()], mesh.pos(x)) >= 0.0)
+            })
+        })
+    }
+
+    #[test]
+    fn grid_queries_agree_with_a_plain_scan() {
+        let (mesh, mut front, n) = setup();
+        let mut seed = 0x5851_f42d_4c95_7f2du64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut counts = [0usize; 4];
+        for k in 0..3000 {
+            // Endpoints: a front node or a random point; lengths from tiny to across.
+            let node = NodeId((rnd() * n as f64) as u32 % n as u32);
+            let a = if k % 2 == 0 {
+                (mesh.pos(node), Some(node))
+            } else {
+                (Point::new(2.6 * rnd() - 1.3, 2.6 * rnd() - 1.3), None)
+            };
+            let s = [0.02, 0.2, 1.5][k % 3];
+            let b = if k % 7 == 0 {
+                let o = front.node(front.next(EntryId(node.0)));
+                (mesh.pos(o), Some(o))
+            } else {
+                (a.0 + Point::new(s * (rnd() - 0.5), s * (rnd() - 0.5)), None)
+            };
+            let got = segment_hits_front(&mut front, &mesh, a, b);
+            assert_eq!(got, reference_hits(&front, &mesh, n, a, b), "segment {k}");
+            counts[usize::from(got)] += 1;
+            // A quad: convex (a rotated square) or, now and then, a clockwise or bent one.
+            let c = Point::new(2.4 * rnd() - 1.2, 2.4 * rnd() - 1.2);
+            let (r, t) = (s * rnd() + 0.01, rnd() * 6.3);
+            let mut quad: Vec<Point> = (0..4)
+                .map(|i| {
+                    let u = t + i as f64 * std::f64::consts::FRAC_PI_2;
+                    c + Point::new(r * u.cos(), r * u.sin())
+                })
+                .collect();
+            if k % 5 == 0 {
+                quad.reverse();
+            } else if k % 5 == 1 {
+                quad[2] = c;
+            } else if k % 11 == 2 {
+                // Collapsed onto a segment through a front node.
+                let p = mesh.pos(node);
+                quad = vec![p, p + Point::new(0.1, 0.0), p + Point::new(0.2, 0.0), p];
+            }
+            let corners = [Some(node), None, None, None];
+            let got = front_node_inside(&mut front, &mesh, &quad, &corners);
+            let want = reference_inside(&front, &mesh, n, &quad, &corners);
+            if k % 5 >= 2 && k % 11 == 2 {
+                // Degenerate: the grid only looks near the polygon's box, the plain scan
+                // also finds collinear nodes far away; what the grid finds is real.
+                assert!(!got || want, "quad {k}");
+            } else {
+                assert_eq!(got, want, "quad {k}");
+            }
+            counts[2 + usize::from(got)] += 1;
+        }
+        assert!(counts.iter().all(|&c| c > 100), "{counts:?}");
+    }
 }
