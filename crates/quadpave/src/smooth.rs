@@ -68,7 +68,7 @@ pub struct SmoothOptions {
     pub untangle_passes: usize,
     /// Passes of the quality-guarded optimization of every node (see [`Guard`]-ordered
     /// objective: invalid quads, worst corner above `cap_qeas`, quads outside the best bin,
-    /// sum of `|cos θ|`), after the Laplacian sweeps. Later passes visit only the neighbours
+    /// sum of corner badness), after the Laplacian sweeps. Later passes visit only the neighbours
     /// of nodes that moved.
     pub angle_passes: usize,
     /// Below this QEAS the worst corner around a node may grow if that brings more quads
@@ -135,22 +135,6 @@ pub(crate) fn corner_badness(prev: Point, cur: Point, next: Point) -> f64 {
     }
 }
 
-/// `|cos θ|` of a corner with QEAS 0.4, where the angle objective starts to penalise.
-const CAP_COS: f64 = 0.587_785_252_292_473_1; // sin(36°)
-
-/// Angle objective of one corner given its badness: `|cos θ|` with a quadratic penalty above
-/// [`CAP_COS`]; reflex or inverted corners cost far more than any convex one.
-#[inline]
-fn corner_penalty(bad: f64) -> f64 {
-    if bad < 1.0 {
-        let c = bad.sqrt();
-        let over = (c - CAP_COS).max(0.0);
-        c + 40.0 * over * over
-    } else {
-        100.0 * bad
-    }
-}
-
 /// Badness of a corner whose QEAS is `qeas` (convex corners: `sin²(qeas · 90°)`).
 #[inline]
 pub(crate) fn badness_of_qeas(qeas: f64) -> f64 {
@@ -190,10 +174,6 @@ pub(crate) struct Score {
     pub worst: f64,
     /// Sum of the badness values: tie-break on plateaus of the min–max objective.
     pub sum: f64,
-    /// Sum of `|cos θ|` plus a steep penalty above [`CAP_COS`] (an L1-like measure: it
-    /// concentrates distortion at the irregular nodes, where it cannot be avoided, instead of
-    /// spreading it into the regular rows around them).
-    pub sum1: f64,
     /// Quads of the ring outside Table 1's best bin (QEAS ≥ 0.1, all four corners counted).
     pub nbad: u32,
     /// Sum over the ring's quads outside the best bin of the square root of their worst
@@ -218,7 +198,7 @@ impl Score {
 /// The objective of the quality-guarded smoothing, lexicographic: fewer invalid quads; then a
 /// lower worst corner where it is above `cap`; then fewer quads outside Table 1's best bin;
 /// (for `minmax`, a lower worst corner;) then the concave excess ([`Score::excess`]); then a
-/// lower angle sum ([`Score::sum1`]). A move is made only if it is strictly better,
+/// lower sum of corner badness ([`Score::sum`]). A move is made only if it is strictly better,
 /// so the number of best-bin quads never drops and the worst corner never rises above
 /// `max(cap, where it was)`: smoothing cannot undo what the paver got right.
 #[derive(Copy, Clone, Debug)]
@@ -266,7 +246,7 @@ impl Guard {
         if a.excess > b.excess + 1e-9 {
             return false;
         }
-        a.sum1 < b.sum1 * (1.0 - 1e-9) - EPS
+        a.sum < b.sum * (1.0 - 1e-9) - EPS
     }
 
     /// Whether `a` is at least as good as `b` in everything but the angle sum (what a
@@ -332,7 +312,6 @@ impl Ring {
             invalid: 0,
             worst: 0.0,
             sum: 0.0,
-            sum1: 0.0,
             nbad: 0,
             excess: 0.0,
         };
@@ -354,7 +333,6 @@ impl Ring {
                 quad_worst = quad_worst.max(bad);
                 s.worst = s.worst.max(bad);
                 s.sum += bad;
-                s.sum1 += corner_penalty(bad);
             }
             s.nbad += u32::from(!ok || quad_worst >= GOOD);
             if quad_worst > GOOD {
@@ -723,7 +701,7 @@ impl Work {
     fn untangle_all(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         self.untangle(opts, ring, stats);
         for depth in [2, 4, 7] {
-            if self.invalid_quads().is_empty() {
+            if self.invalid_quads().iter().all(|&q| self.has_doublet(q)) {
                 return;
             }
             self.untangle_patches(depth, opts, ring, stats);
@@ -740,6 +718,15 @@ impl Work {
                 let k = (e & 3) as usize;
                 [q[(k + 1) & 3] as usize, q[(k + 3) & 3] as usize]
             })
+    }
+
+    /// Whether quad `q` has an interior node with only two quads: such a doublet cannot be
+    /// made valid by moving nodes (its two corners at the node add up to 360°).
+    fn has_doublet(&self, q: usize) -> bool {
+        self.quads[q].iter().any(|&n| {
+            let n = n as usize;
+            self.movable[n] && self.start[n + 1] - self.start[n] == 2
+        })
     }
 
     /// The movable nodes within `depth` edges of a quad's nodes (breadth first).
@@ -809,8 +796,8 @@ impl Work {
                 .count()
         };
         for q in self.invalid_quads() {
-            if quad_badness(self.quad_points(q)).1 {
-                continue; // an earlier patch fixed it
+            if quad_badness(self.quad_points(q)).1 || self.has_doublet(q) {
+                continue; // an earlier patch fixed it, or only the clean-up can
             }
             let nodes = self.patch(q, depth, &mut seen_n);
             let quads = self.quads_around(&nodes, &mut seen_q);
@@ -1060,19 +1047,6 @@ pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usi
         let s = ring.score(mesh.pos(n));
         if s.invalid > 0 || s.worst > thr {
             if let Some(p) = optimize_node(&ring, mesh.pos(n), opts.laplace, 30) {
-                mesh.set_pos(n, p);
-                moves += 1;
-            }
-        }
-    }
-    // Then what the final smoothing will do anyway, so that the clean-up judges its
-    // operations by the quality they will end with.
-    for _ in 0..2 {
-        for &n in nodes {
-            if !movable(mesh, n) || !gather_mesh(mesh, n, &mut ring) {
-                continue;
-            }
-            if let Some(p) = optimize_node_guarded(&ring, mesh.pos(n), opts.laplace, 12, guard) {
                 mesh.set_pos(n, p);
                 moves += 1;
             }
@@ -1337,5 +1311,108 @@ mod tests {
         assert_eq!(mesh.pos(NodeId(0)), Point::new(0.0, 0.0));
         let qm = mesh.compact();
         assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
+    }
+
+    /// A 3x3 block of nodes mirrored left to right inside a grid: the block's quads are all
+    /// inside out and every node's neighbours are displaced with it, the kind of fold the
+    /// patch reset is for.
+    fn mirrored_block() -> (Mesh, crate::Domain) {
+        let (mut mesh, domain, id) = grid(9, 9);
+        for i in 3..=5 {
+            for j in 3..=5 {
+                let p = mesh.pos(id[i][j]);
+                mesh.set_pos(id[i][j], Point::new(8.0 - p.x, p.y));
+            }
+        }
+        (mesh, domain)
+    }
+
+    #[test]
+    fn a_mirrored_patch_is_reset_and_untangled() {
+        let (mesh, domain) = mirrored_block();
+        assert!(report(&mesh).invalid_elements >= 6);
+        // The patch reset alone repairs it.
+        let mut w = Work::new(&mesh);
+        let mut ring = Ring::new();
+        let mut stats = SmoothStats::default();
+        w.untangle_patches(2, &SmoothOptions::default(), &mut ring, &mut stats);
+        assert!(stats.patches >= 1, "{stats:?}");
+        assert!(w.invalid_quads().is_empty());
+        // And the whole smoother ends valid and near the grid.
+        let mut mesh = mesh;
+        let stats = smooth(&mut mesh, &SmoothOptions::default());
+        assert_eq!(stats.invalid_after, 0, "{stats:?}");
+        let qm = mesh.compact();
+        assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
+        assert!(report(&mesh).max_qeas < 0.1);
+    }
+
+    #[test]
+    fn untangle_leaves_a_valid_mesh_alone_and_repairs_a_fold() {
+        let (mut mesh, domain, id) = grid(6, 6);
+        let before: Vec<Point> = mesh.live_nodes().map(|n| mesh.pos(n)).collect();
+        assert_eq!(untangle(&mut mesh), 0);
+        assert_eq!(
+            mesh.live_nodes().map(|n| mesh.pos(n)).collect::<Vec<_>>(),
+            before
+        );
+        mesh.set_pos(id[3][3], Point::new(4.6, 3.3));
+        assert_eq!(untangle(&mut mesh), 0);
+        let qm = mesh.compact();
+        assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
+    }
+
+    fn paper_domain(name: &str) -> crate::Domain {
+        let path = format!(
+            "{}/../../../shared/domains/{name}.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        crate::io::read_domain(path.as_ref()).unwrap_or_else(|e| panic!("{name}: {e}"))
+    }
+
+    /// On real paved meshes (after the clean-up, so valid): the final smoothing never
+    /// loses a best-bin quad (QEAS < 0.1) and never raises the worst QEAS above
+    /// max(before, cap) (the unguarded Laplacian this replaced took three_circles' raw paving
+    /// from 90 % to 79 % best-bin quads).
+    #[test]
+    fn smoothing_a_paved_mesh_keeps_its_best_bin_quads() {
+        for name in ["pit", "three_circles"] {
+            let d = paper_domain(name);
+            let mut mesh = match crate::pave::pave(&d, &crate::MeshOptions::default()) {
+                Ok(m) => m,
+                // The paver's failures are its own tests' business.
+                Err(e) => {
+                    eprintln!("{name}: paving failed, not tested: {e}");
+                    continue;
+                }
+            };
+            crate::cleanup::cleanup(&mut mesh);
+            let before = report(&mesh);
+            if before.invalid_elements > 0 {
+                eprintln!("{name}: clean-up left invalid quads, not tested");
+                continue;
+            }
+            let opts = SmoothOptions::default();
+            smooth(&mut mesh, &opts);
+            let after = report(&mesh);
+            let qm = mesh.compact();
+            assert_eq!(
+                check_mesh(&qm.points, &qm.quads, Some(&d)),
+                Ok(()),
+                "{name}"
+            );
+            assert!(
+                after.qeas_histogram[0].count >= before.qeas_histogram[0].count,
+                "{name}: best bin {} -> {}",
+                before.qeas_histogram[0].count,
+                after.qeas_histogram[0].count
+            );
+            assert!(
+                after.max_qeas <= before.max_qeas.max(opts.cap_qeas) + 1e-6,
+                "{name}: max QEAS {} -> {}",
+                before.max_qeas,
+                after.max_qeas
+            );
+        }
     }
 }

@@ -95,4 +95,33 @@ mod tests {
         assert_eq!(mesh.quad_count(), 9);
         assert_valid(&mesh, &domain);
     }
+
+    #[test]
+    fn a_doublet_whose_merged_quad_would_be_a_dart_is_kept() {
+        // Boundary a b c d with a reflex corner at d; the doublet node n cuts it into two
+        // quads. Merging them would leave the dart a b c d, which no smoothing can fix (all
+        // four are boundary nodes), so the operation must be refused.
+        //
+        //              c
+        //            / |
+        //      d   n   |
+        //    /         |
+        //   a----------b
+        let (mut mesh, domain) = super::super::tests::build(
+            &[(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (1.5, 0.5)],
+            &[(1.2, 0.6)],
+            &[[4, 0, 1, 2], [4, 2, 3, 0]],
+        );
+        assert_eq!(mesh.quad_count(), 2);
+        let ctx_refused = {
+            let mut ctx = Ctx::new(&mesh, &super::super::CleanupOptions::default());
+            assert!(!try_at(&mut mesh, &mut ctx, NodeId(4)));
+            ctx.stats.refused
+        };
+        assert_eq!(ctx_refused, 1);
+        assert_eq!(mesh.quad_count(), 2);
+        assert!(mesh.node_alive(NodeId(4)));
+        assert_eq!(mesh.pos(NodeId(3)), Point::new(1.5, 0.5));
+        let _ = domain;
+    }
 }
