@@ -27,31 +27,40 @@ fn main() {
                 continue;
             }
         };
-        let t = std::time::Instant::now();
-        let mut work = match quadpave::pave::pave(&d, &opts) {
-            Ok(m) => m,
-            Err(e) => {
-                println!("{f}: {e}");
-                continue;
+        // The whole pipeline goes through the library (with its strategy retries); the
+        // staged options run the first strategy's paving and only the steps asked for.
+        let (m, tp, tt, attempts) = if opts.cleanup && opts.smooth {
+            match quadpave::mesh_with_stats(&d, &opts) {
+                Ok((m, st)) => (m, st.pave, st.total, st.attempts),
+                Err(e) => {
+                    println!("{f}: {e}");
+                    continue;
+                }
             }
+        } else {
+            let t = std::time::Instant::now();
+            let mut work = match quadpave::pave::pave(&d, &opts) {
+                Ok(m) => m,
+                Err(e) => {
+                    println!("{f}: {e}");
+                    continue;
+                }
+            };
+            let tp = t.elapsed();
+            if opts.cleanup {
+                quadpave::cleanup::cleanup(&mut work);
+            }
+            (work.compact(), tp, t.elapsed(), 1)
         };
-        let tp = t.elapsed();
-        if opts.cleanup {
-            quadpave::cleanup::cleanup(&mut work);
-        }
-        if opts.smooth {
-            quadpave::smooth::smooth(&mut work, &Default::default());
-        }
-        let tt = t.elapsed();
-        let m = work.compact();
         let ok = m.sanity_check(&d);
         let r = quality::report(&m.points, &m.quads);
         println!(
-            "{:<16} quads {:>7} pave {:>8.2?} total {:>8.2?} valid {} | {}",
+            "{:<16} quads {:>7} pave {:>8.2?} total {:>8.2?} attempts {} valid {} | {}",
             d.name,
             m.quads.len(),
             tp,
             tt,
+            attempts,
             ok.as_ref()
                 .map(|_| "yes".to_string())
                 .unwrap_or_else(|e| format!(

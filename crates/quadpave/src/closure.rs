@@ -278,10 +278,10 @@ const RING_OFFSETS: [f64; 4] = [0.35, 0.18, 0.09, 0.045];
 /// joined to a new inner node. Every angle below 2π splits into two convex corners, so a
 /// loop that no template or chord can close (flat or reflex corners made of fixed nodes)
 /// becomes one of the same parity whose nodes are all movable. The inner nodes go along
-/// the angle bisectors (the inner loop keeps the loop's shape), or, for a 4-loop or when
-/// that fails, on a small circle around an interior centre (the inner loop is convex, so
-/// a 4-loop closes with one more element: five in all, the fewest any non-convex 4-loop
-/// allows). Returns false (and changes nothing) when no placement gives valid elements.
+/// the angle bisectors (the inner loop keeps the loop's shape), or, for loops of up to six
+/// edges or when that fails, on a small circle around an interior centre (the inner loop
+/// is convex, so the templates close it: a 4-loop in five elements, the fewest any
+/// non-convex 4-loop allows). Returns false (and changes nothing) when no placement gives valid elements.
 pub fn ring(front: &mut Front, mesh: &mut Mesh, lp: LoopId) -> bool {
     let ents = front.loop_entries(lp);
     let n = ents.len();
@@ -303,12 +303,21 @@ pub fn ring(front: &mut Front, mesh: &mut Mesh, lp: LoopId) -> bool {
         .collect();
     let mut placements: Vec<Vec<Point>> = Vec::new();
     let bisector = |f: f64| (0..n).map(|k| p[k] + dirs[k].0 * (f * dirs[k].1)).collect();
-    if n != 4 {
+    // Small loops close by templates, which want a convex inner loop: circle first.
+    let convex_first = n <= 6;
+    if !convex_first {
         placements.extend(RING_OFFSETS.iter().map(|&f| bisector(f)));
     }
-    // Centres: the centroid, and a point inside each reflex corner.
-    let area = crate::geom::signed_area(&p);
+    // Centres: the centroid, the sampled point farthest from the loop's edges, and a point
+    // inside each reflex corner; the circle keeps clear of the edges (a sliver's centroid
+    // is far from its corners but close to its sides).
+    let edge_dist = |c: Point| {
+        (0..n)
+            .map(|k| crate::intersect::point_segment_distance(c, p[k], p[(k + 1) % n]))
+            .fold(f64::INFINITY, f64::min)
+    };
     let mut centres = Vec::new();
+    let area = crate::geom::signed_area(&p);
     if area > 0.0 {
         let (mut cx, mut cy) = (0.0, 0.0);
         for k in 0..n {
@@ -319,14 +328,18 @@ pub fn ring(front: &mut Front, mesh: &mut Mesh, lp: LoopId) -> bool {
         }
         centres.push(Point::new(cx / (6.0 * area), cy / (6.0 * area)));
     }
+    centres.extend(farthest_inside(&p, edge_dist));
     for k in (0..n).filter(|&k| dirs[k].2) {
         for f in [0.5, 0.25] {
             centres.push(p[k] + dirs[k].0 * (f * dirs[k].1));
         }
     }
     for c in centres {
-        let r = p.iter().map(|&x| x.dist(c)).fold(f64::INFINITY, f64::min);
-        for s in [0.4, 0.2] {
+        if !crate::geom::point_in_polygon(c, &p) {
+            continue;
+        }
+        let r = edge_dist(c);
+        for s in [0.5, 0.25] {
             placements.push(
                 p.iter()
                     .map(|&x| c + (x - c).normalized() * (s * r))
@@ -334,7 +347,7 @@ pub fn ring(front: &mut Front, mesh: &mut Mesh, lp: LoopId) -> bool {
             );
         }
     }
-    if n == 4 {
+    if convex_first {
         placements.extend(RING_OFFSETS.iter().map(|&f| bisector(f)));
     }
     let Some(q) = placements
@@ -359,6 +372,29 @@ pub fn ring(front: &mut Front, mesh: &mut Mesh, lp: LoopId) -> bool {
         front.set_row(ents[k], row);
     }
     true
+}
+
+/// The point of a 12 × 12 sample of the polygon's bounding box that lies inside it and
+/// farthest from its edges (a cheap pole of inaccessibility), if any sample is inside.
+fn farthest_inside(p: &[Point], edge_dist: impl Fn(Point) -> f64) -> Option<Point> {
+    let bb = crate::geom::BBox::of(p.iter().copied());
+    const N: usize = 12;
+    let mut best: Option<(f64, Point)> = None;
+    for i in 0..N {
+        for j in 0..N {
+            let c = Point::new(
+                bb.min.x + bb.width() * (i as f64 + 0.5) / N as f64,
+                bb.min.y + bb.height() * (j as f64 + 0.5) / N as f64,
+            );
+            if crate::geom::point_in_polygon(c, p) {
+                let d = edge_dist(c);
+                if best.map_or(true, |(b, _)| d > b) {
+                    best = Some((d, c));
+                }
+            }
+        }
+    }
+    best.map(|(_, c)| c)
 }
 
 /// Whether the ring with outer nodes `p` and inner nodes `q` is made of strictly convex

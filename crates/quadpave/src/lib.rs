@@ -172,6 +172,8 @@ pub struct Stats {
     pub smooth: Duration,
     pub check: Duration,
     pub total: Duration,
+    /// Paving strategies tried (1 unless the first failed; see `pave::Strategy`).
+    pub attempts: u32,
 }
 
 /// Mesh a domain: validate, pave, clean up, smooth, check. The result has passed
@@ -193,10 +195,34 @@ fn run_pipeline(domain: &Domain, opts: &MeshOptions) -> Result<(QuadMesh, Stats)
     opts.report(Progress::Start(Stage::Validate));
     validate::validate(domain)?;
     stats.validate = t0.elapsed();
+    // An internal failure of one paving strategy is retried with the next (see
+    // `pave::Strategy`); input errors, time-outs and cancellation end the run.
+    let mut attempt = 0;
+    loop {
+        let strategy = pave::Strategy::ALL[attempt];
+        attempt += 1;
+        stats.attempts = attempt as u32;
+        match pave_to_mesh(domain, opts, strategy, t0, &mut stats) {
+            Err(Error::Internal(_)) if attempt < pave::Strategy::ALL.len() => continue,
+            r => {
+                stats.total = t0.elapsed();
+                return r.map(|m| (m, stats));
+            }
+        }
+    }
+}
 
+/// Steps 2–9 with one paving strategy.
+fn pave_to_mesh(
+    domain: &Domain,
+    opts: &MeshOptions,
+    strategy: pave::Strategy,
+    t0: Instant,
+    stats: &mut Stats,
+) -> Result<QuadMesh> {
     let t = Instant::now();
     opts.report(Progress::Start(Stage::Pave));
-    let mut work = pave::pave(domain, opts)?;
+    let mut work = pave::pave_with(domain, opts, strategy, t0)?;
     stats.pave = t.elapsed();
 
     if opts.cleanup {
@@ -222,6 +248,5 @@ fn run_pipeline(domain: &Domain, opts: &MeshOptions) -> Result<(QuadMesh, Stats)
         ))
     })?;
     stats.check = t.elapsed();
-    stats.total = t0.elapsed();
-    Ok((out, stats))
+    Ok(out)
 }

@@ -24,11 +24,33 @@ use crate::seam;
 use crate::size::RATIO_LIMIT;
 use crate::trace::Trace;
 
-/// Times one edge may wait for a finer front (§3.1.2) before it advances anyway.
-const MAX_PAUSES: u8 = 8;
+/// How the driver paces the fronts. The paving of a domain is a long chain of local
+/// decisions, so a different pacing gives a different, independent attempt: the pipeline
+/// tries the next strategy when one fails (deterministically, in this order).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Strategy {
+    /// An edge waits up to 8 times for a finer front, also one across its own loop.
+    Patient,
+    /// An edge waits up to 3 times, and only for the fronts of other loops (the paper's
+    /// rule as written).
+    Brisk,
+}
+
+impl Strategy {
+    /// Every strategy, in the order the pipeline tries them.
+    pub const ALL: [Strategy; 2] = [Strategy::Patient, Strategy::Brisk];
+
+    /// Times one edge may wait for a finer front (§3.1.2) before it advances anyway.
+    fn max_pauses(self) -> u8 {
+        match self {
+            Strategy::Patient => 8,
+            Strategy::Brisk => 3,
+        }
+    }
+}
 
 /// Rows a stuck loop may be given by [`closure::ring`] before the lenient last resort.
-const MAX_RINGS: u8 = 2;
+const MAX_RINGS: u8 = 4;
 use crate::{Domain, Error, MeshOptions, Result};
 
 /// Priority queue of front edges with lazy invalidation by entry stamps.
@@ -94,7 +116,13 @@ fn requeue_all(front: &mut Front, mesh: &Mesh, q: &mut Queue) {
 /// should wait while that front advances. Another loop is compared by its average element
 /// size (the paper's rule); a far part of the same loop (one boundary of very different
 /// spacing meeting itself across the domain) by its edge lengths.
-fn paused(front: &mut Front, mesh: &Mesh, e: EntryId, near: &mut Vec<EntryId>) -> bool {
+fn paused(
+    front: &mut Front,
+    mesh: &Mesh,
+    e: EntryId,
+    same_loop: bool,
+    near: &mut Vec<EntryId>,
+) -> bool {
     let lp = front.loop_of(e);
     let mine = front.loop_info(lp).avg_size();
     let len = front.edge_len(mesh, e);
@@ -108,7 +136,7 @@ fn paused(front: &mut Front, mesh: &Mesh, e: EntryId, near: &mut Vec<EntryId>) -
         if other != lp {
             RATIO_LIMIT * front.loop_info(other).avg_size() < mine
         } else {
-            RATIO_LIMIT * front.edge_len(mesh, x) < len && !near_along.contains(&x)
+            same_loop && RATIO_LIMIT * front.edge_len(mesh, x) < len && !near_along.contains(&x)
         }
     })
 }
@@ -157,8 +185,66 @@ fn check_front(
     Ok(())
 }
 
+/// What a closure round did to a loop that paving could not advance.
+#[derive(Copy, Clone, Debug)]
+enum Unstuck {
+    /// Closed by a template with valid elements.
+    Closed,
+    /// Split by a chord into two even loops.
+    Split,
+    /// Given one row inside ([`closure::ring`]).
+    Ring,
+    /// Closed by elements the smoother must untangle (last resort).
+    ClosedLeniently,
+    /// Split by a chord that nearly grazes the front (last resort).
+    SplitDesperately,
+}
+
+/// One step of the closure round on stuck loop `lp`, from the best remedy to the last
+/// resort; `None` when nothing applies.
+fn unstick(
+    front: &mut Front,
+    mesh: &mut Mesh,
+    lp: LoopId,
+    minimal: bool,
+    rings: &mut Vec<u8>,
+) -> Option<Unstuck> {
+    let small = front.loop_len(lp) <= 6;
+    if small && closure::close_small(front, mesh, lp, CloseMode::Valid).is_some() {
+        return Some(Unstuck::Closed);
+    }
+    if !small && closure::split_by_chord(front, mesh, lp, minimal, false) {
+        return Some(Unstuck::Split);
+    }
+    // Neither: pave one row inside (its nodes can move), a bounded number of times.
+    if rings.len() <= lp.idx() {
+        rings.resize(lp.idx() + 1, 0);
+    }
+    if rings[lp.idx()] < MAX_RINGS && closure::ring(front, mesh, lp) {
+        rings[lp.idx()] += 1;
+        return Some(Unstuck::Ring);
+    }
+    if small && closure::close_small(front, mesh, lp, CloseMode::Lenient).is_some() {
+        return Some(Unstuck::ClosedLeniently);
+    }
+    if !small && closure::split_by_chord(front, mesh, lp, minimal, true) {
+        return Some(Unstuck::SplitDesperately);
+    }
+    None
+}
+
 /// Pave the domain with quads; the result is complete (every loop closed) or an error.
 pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
+    pave_with(domain, opts, Strategy::Patient, Instant::now())
+}
+
+/// [`pave`] with the given strategy; `started` is when the time-out clock started.
+pub fn pave_with(
+    domain: &Domain,
+    opts: &MeshOptions,
+    strategy: Strategy,
+    started: Instant,
+) -> Result<Mesh> {
     let mut mesh = Mesh::from_domain(domain);
     let lens: Vec<usize> = domain.loops.iter().map(|l| l.len()).collect();
     let mut front = Front::from_boundary(&mesh, &lens);
@@ -182,7 +268,6 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
         .fold(f64::INFINITY, f64::min);
     let est_quads = (domain.area().abs() / (min_len * min_len)).min(1e8) as u64;
     let max_steps = 40 * (n0 as u64 + est_quads) + 100_000;
-    let started = Instant::now();
 
     let mut steps: u64 = 0;
     let mut deferred: Vec<u8> = Vec::new();
@@ -211,7 +296,15 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
             if deferred.len() < front.entry_slots() {
                 deferred.resize(front.entry_slots(), 0);
             }
-            if deferred[e.idx()] < MAX_PAUSES && paused(&mut front, &mesh, e, &mut near) {
+            if deferred[e.idx()] < strategy.max_pauses()
+                && paused(
+                    &mut front,
+                    &mesh,
+                    e,
+                    strategy == Strategy::Patient,
+                    &mut near,
+                )
+            {
                 deferred[e.idx()] += 1;
                 q.push(&front, &mesh, e, 1);
                 continue;
@@ -321,29 +414,17 @@ pub fn pave(domain: &Domain, opts: &MeshOptions) -> Result<Mesh> {
             if !front.loop_info(lp).alive {
                 continue;
             }
-            let small = front.loop_len(lp) <= 6;
-            if small && closure::close_small(&mut front, &mut mesh, lp, CloseMode::Valid).is_some()
-            {
-                continue;
-            }
-            if !small && closure::split_by_chord(&mut front, &mut mesh, lp, minimal, false) {
-                continue;
-            }
-            // Neither: pave one row inside (its nodes can move), a bounded number of times.
-            if rings.len() <= lp.idx() {
-                rings.resize(lp.idx() + 1, 0);
-            }
-            if rings[lp.idx()] < MAX_RINGS && closure::ring(&mut front, &mut mesh, lp) {
-                rings[lp.idx()] += 1;
-                trace.event("ring", serde_json::json!({"loop": lp.0}));
-                continue;
-            }
-            if small
-                && closure::close_small(&mut front, &mut mesh, lp, CloseMode::Lenient).is_some()
-            {
-                continue;
-            }
-            if !small && closure::split_by_chord(&mut front, &mut mesh, lp, minimal, true) {
+            if let Some(op) = unstick(&mut front, &mut mesh, lp, minimal, &mut rings) {
+                trace.event(
+                    "unstick",
+                    serde_json::json!({"loop": lp.0, "op": format!("{op:?}")}),
+                );
+                check_front(opts, &mut front, &mesh, || {
+                    format!(
+                        "{op:?} of loop {} in closure round {rounds} of '{}'",
+                        lp.0, domain.name
+                    )
+                })?;
                 continue;
             }
             trace.front("failed", &front, &mesh);
