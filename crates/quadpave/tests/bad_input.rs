@@ -37,8 +37,9 @@ fn read_case(dir: &Path, case: &Case) -> (String, Error) {
 }
 
 /// The message of every case, by name.
-fn messages() -> Vec<(Case, String)> {
-    let dir = scratch("catalogue");
+/// `test` names the scratch folder (tests run in parallel).
+fn messages(test: &str) -> Vec<(Case, String)> {
+    let dir = scratch(test);
     let out = cases()
         .into_iter()
         .map(|case| {
@@ -57,7 +58,7 @@ fn messages() -> Vec<(Case, String)> {
 
 #[test]
 fn every_bad_file_is_an_input_error_naming_problem_and_place() {
-    let all = messages();
+    let all = messages("names");
     let mut failures = Vec::new();
     for (case, msg) in &all {
         let missing: Vec<&&str> = case.names.iter().filter(|n| !msg.contains(**n)).collect();
@@ -81,7 +82,7 @@ fn code_cell(text: &str) -> String {
 #[test]
 fn the_catalogue_in_the_docs_is_up_to_date() {
     let doc = std::fs::read_to_string(repo().join("docs/robustness.md")).unwrap();
-    let rows: Vec<String> = messages()
+    let rows: Vec<String> = messages("docs")
         .iter()
         .map(|(c, msg)| format!("| {} | `{}` | {} |", c.kind, c.file, code_cell(msg)))
         .collect();

@@ -72,11 +72,40 @@ pub fn discretize_located(geom: &Geometry) -> Located<Domain> {
         plans.push(plan_loop(geom, li, lp, loop_tag, &mut domain)?);
     }
     let counts = choose_counts(&mut plans, geom.max_ratio)?;
+    check_total(&plans, &counts)?;
     for (plan, counts) in plans.iter().zip(&counts) {
         domain.loops.push(place_loop(plan, counts));
     }
     domain.orient();
     Ok(domain)
+}
+
+/// The whole boundary within [`MAX_EDGES`] too (each curve is, but many curves could still
+/// ask for more memory than there is, and abort instead of giving an error).
+fn check_total(plans: &[LoopPlan], counts: &[Vec<PieceCount>]) -> Located<()> {
+    let total: f64 = counts.iter().flatten().map(|c| c.m as f64).sum();
+    if total <= MAX_EDGES {
+        return Ok(());
+    }
+    let mut biggest = (0, 0, 0);
+    for (p, cs) in counts.iter().enumerate() {
+        for (i, c) in cs.iter().enumerate() {
+            if c.m > biggest.2 {
+                biggest = (p, i, c.m);
+            }
+        }
+    }
+    let (p, i, m) = biggest;
+    let plan = &plans[p];
+    let curve = plan.pieces[i].curve;
+    Err(in_loop(plan.index, Some(curve))(Error::InvalidDomain(
+        format!(
+            "the boundary would have {total:.3e} edges in total, more than the limit of \
+         {MAX_EDGES:e}; the most ({m}) are on {}, curve {curve}; is a size too small or an `n` \
+         too large?",
+            plan.name()
+        ),
+    )))
 }
 
 fn check_geometry(geom: &Geometry) -> Result<()> {

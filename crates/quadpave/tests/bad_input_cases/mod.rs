@@ -376,6 +376,19 @@ pub fn cases() -> Vec<Case> {
                 "more than 1e8"
             ]
         ),
+        case!(
+            "too_many_edges",
+            "enormous node counts",
+            "toml",
+            b"size = 1e-7\n[[loop]]\ncurves = [{ circle = { center = [0, 0], radius = 1 } }]\n\
+              [[loop]]\ncurves = [{ circle = { center = [0, 0], radius = 0.9 } }]\n"
+                .to_vec(),
+            [
+                "too_many_edges.toml:3:",
+                "1.194e8 edges in total",
+                "loop 0 ('outer'), curve 0"
+            ]
+        ),
         // --- Structure and schema -----------------------------------------------------
         case!(
             "gap_between_curves",
