@@ -269,7 +269,7 @@ mod tests {
         let square = |n: usize, side: f64| {
             let mut pts = Vec::new();
             for k in 0..4 * n {
-                let (s, t) = ((k / n) as usize, (k % n) as f64 / n as f64 * side);
+                let (s, t) = (k / n, (k % n) as f64 / n as f64 * side);
                 pts.push(match s {
                     0 => quadpave::Point::new(t, 0.0),
                     1 => quadpave::Point::new(side, t),
