@@ -157,11 +157,14 @@ fn neighbourhood(front: &Front, e: EntryId, k: usize) -> Vec<EntryId> {
     out
 }
 
-/// With `check_front` in debug builds: the front's invariants, or where they broke.
+/// With `check_front` in debug builds, also: every element is strictly convex, except those
+/// of a lenient closure (the last resort, which the smoother must untangle; the pipeline's
+/// final check covers them), given as quad-slot ranges `lenient`.
 fn check_front(
     opts: &MeshOptions,
     front: &mut Front,
     mesh: &Mesh,
+    lenient: &[(u32, u32)],
     when: impl Fn() -> String,
 ) -> Result<()> {
     if cfg!(debug_assertions) && opts.check_front {
@@ -171,6 +174,7 @@ fn check_front(
         // No element so far may be inverted or non-convex (O(n) per step: debug only).
         for q in (0..mesh.quad_slots() as u32).map(crate::mesh::QuadId) {
             if mesh.quad_alive(q)
+                && !lenient.iter().any(|&(a, b)| (a..b).contains(&q.0))
                 && !crate::geom::is_strictly_convex(&mesh.quad(q).map(|n| mesh.pos(n)))
             {
                 return Err(Error::Internal(format!(
@@ -274,6 +278,7 @@ pub fn pave_with(
     let mut near = Vec::new();
     let mut rounds = 0u32;
     let mut rings: Vec<u8> = Vec::new();
+    let mut lenient: Vec<(u32, u32)> = Vec::new();
     loop {
         while let Some(e) = q.pop(&front) {
             steps += 1;
@@ -347,7 +352,7 @@ pub fn pave_with(
             }
             touched.retain(|&x| front.alive(x));
             requeue(&mut front, &mesh, &mut q, &touched);
-            check_front(opts, &mut front, &mesh, || {
+            check_front(opts, &mut front, &mesh, &lenient, || {
                 format!("step {steps} of '{}'", domain.name)
             })?;
         }
@@ -414,12 +419,16 @@ pub fn pave_with(
             if !front.loop_info(lp).alive {
                 continue;
             }
+            let before = mesh.quad_slots() as u32;
             if let Some(op) = unstick(&mut front, &mut mesh, lp, minimal, &mut rings) {
+                if matches!(op, Unstuck::ClosedLeniently) {
+                    lenient.push((before, mesh.quad_slots() as u32));
+                }
                 trace.event(
                     "unstick",
                     serde_json::json!({"loop": lp.0, "op": format!("{op:?}")}),
                 );
-                check_front(opts, &mut front, &mesh, || {
+                check_front(opts, &mut front, &mesh, &lenient, || {
                     format!(
                         "{op:?} of loop {} in closure round {rounds} of '{}'",
                         lp.0, domain.name
@@ -445,7 +454,7 @@ pub fn pave_with(
                 pts.join(" ")
             )));
         }
-        check_front(opts, &mut front, &mesh, || {
+        check_front(opts, &mut front, &mesh, &lenient, || {
             format!("closure round {rounds} of '{}'", domain.name)
         })?;
         requeue_all(&mut front, &mesh, &mut q);

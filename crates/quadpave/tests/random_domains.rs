@@ -4,8 +4,9 @@
 //! All failures are collected and reported together with their seeds and messages, grouped
 //! by kind. `cargo test -p quadpave --test random_domains -- --ignored --nocapture`.
 //!
-//! The seeds that fail at the time of writing are kept as domain files in
-//! `tests/fixtures/regressions/seed_N.json` (see `docs/robustness.md`).
+//! Seeds that failed once are kept as domain files in
+//! `tests/fixtures/regressions/seed_N.json` (see `docs/robustness.md`); they must all mesh
+//! but for `KNOWN_FAILURES`.
 use quadpave::testing::{error_signature, random_domain, shape_kind, RandomDomainOptions};
 use quadpave::{mesh::check_mesh, Domain, MeshOptions};
 use std::collections::BTreeMap;
@@ -86,8 +87,8 @@ fn report(failures: &[(u64, String)]) -> String {
 }
 
 #[test]
-#[ignore = "the mesher still fails on 71 of the 500 random domains (46 unclosable loops, \
-            25 inverted quads); see docs/robustness.md"]
+#[ignore = "1 of the 500 random domains still fails (seed 458, see KNOWN_FAILURES); \
+            takes 30-60 s; see docs/robustness.md"]
 fn five_hundred_random_domains_mesh() {
     let (ok, failures) = run(SEEDS);
     assert!(
@@ -138,17 +139,43 @@ fn regression_fixtures_match_the_generator() {
     }
 }
 
-#[test]
-#[ignore = "5 of the 9 saved seeds still fail (3 unclosable loops, 2 inverted quads); 440 passes since the clockwise-split fix"]
-fn regression_fixtures_mesh() {
-    let failures: Vec<(u64, String)> = regressions()
+/// Saved seeds the mesher still fails on, with why (kept out of the test that must pass).
+const KNOWN_FAILURES: &[(u64, &str)] = &[(
+    458,
+    "sharp tip: both paving strategies leave a non-convex element after a lenient closure",
+)];
+
+fn failures_among(saved: Vec<(u64, Domain)>) -> Vec<(u64, String)> {
+    saved
         .into_iter()
         .filter_map(|(seed, d)| mesh_checked(&d).err().map(|e| (seed, e)))
+        .collect()
+}
+
+/// Every saved domain that once failed meshes now, except the known failures.
+#[test]
+fn regression_fixtures_mesh() {
+    let saved: Vec<_> = regressions()
+        .into_iter()
+        .filter(|(s, _)| !KNOWN_FAILURES.iter().any(|(k, _)| k == s))
         .collect();
+    assert!(saved.len() >= 10, "regression fixtures missing");
+    let failures = failures_among(saved);
     assert!(
         failures.is_empty(),
         "{} regression domain(s) fail:{}",
         failures.len(),
         report(&failures)
     );
+}
+
+#[test]
+#[ignore = "the known failures (KNOWN_FAILURES) still fail"]
+fn known_failures_mesh() {
+    let saved: Vec<_> = regressions()
+        .into_iter()
+        .filter(|(s, _)| KNOWN_FAILURES.iter().any(|(k, _)| k == s))
+        .collect();
+    let failures = failures_among(saved);
+    assert!(failures.is_empty(), "still failing:{}", report(&failures));
 }
