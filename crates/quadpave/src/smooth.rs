@@ -74,6 +74,9 @@ pub struct SmoothOptions {
     /// Below this QEAS the worst corner around a node may grow if that brings more quads
     /// into Table 1's best bin or straightens the corners overall; above it, it only falls.
     pub cap_qeas: f64,
+    /// Quads still above this QEAS at the end get min–max optimization of their nodes and
+    /// the nodes' neighbours, even at the cost of best-bin quads.
+    pub rescue_above_qeas: f64,
 }
 
 impl SmoothOptions {
@@ -97,6 +100,7 @@ impl Default for SmoothOptions {
             untangle_passes: 12,
             angle_passes: 30,
             cap_qeas: 0.4,
+            rescue_above_qeas: 0.5,
         }
     }
 }
@@ -911,6 +915,36 @@ impl Work {
         }
     }
 
+    /// Last resort for quads still above `rescue_above_qeas`: their nodes and those nodes'
+    /// neighbours get plain min–max optimization (worst corner first, best-bin quads no
+    /// longer protected), since one element near 90° of skew is worse for a solver than a few
+    /// elements just outside the best bin.
+    fn rescue(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
+        let thr = badness_of_qeas(opts.rescue_above_qeas);
+        let mut mark = vec![false; self.pos.len()];
+        for _ in 0..opts.optimize_passes {
+            let bad: Vec<usize> = (0..self.quads.len())
+                .filter(|&q| quad_badness(self.quad_points(q)).0 > thr)
+                .collect();
+            if bad.is_empty() {
+                return;
+            }
+            let mut moved = 0;
+            for v in self.nodes_of(&bad, true, &mut mark) {
+                if self.gather(v, ring) {
+                    if let Some(p) = optimize_node(ring, self.pos[v], opts.laplace, 20) {
+                        moved += usize::from(significant(ring, self.pos[v], p, opts));
+                        self.pos[v] = p;
+                        stats.optimized_moves += 1;
+                    }
+                }
+            }
+            if moved == 0 {
+                return;
+            }
+        }
+    }
+
     /// Passes of the quality-guarded optimization: every node first, then only the nodes
     /// next to one that moved.
     fn optimize_all(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
@@ -967,6 +1001,7 @@ pub fn smooth(mesh: &mut Mesh, opts: &SmoothOptions) -> SmoothStats {
     w.laplace(opts, &mut ring, &mut stats);
     w.optimize_all(opts, &mut ring, &mut stats);
     w.optimize(opts, &mut ring, &mut stats);
+    w.rescue(opts, &mut ring, &mut stats);
     if !w.invalid_quads().is_empty() {
         // A last chance for tangles that only became fixable after the Laplacian moved
         // their neighbours; the patch resets need the guarded passes again.
