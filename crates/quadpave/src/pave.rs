@@ -157,8 +157,23 @@ fn neighbourhood(front: &Front, e: EntryId, k: usize) -> Vec<EntryId> {
     out
 }
 
-/// With `check_front` in debug builds, also: every element is strictly convex, except those
-/// of a lenient closure (the last resort, which the smoother must untangle; the pipeline's
+/// Smooth the nodes of a lenient closure's elements at once (those off the front: moving a
+/// front node would need its edges re-filed), while the elements around are still few and
+/// the untangling is local.
+fn untangle_now(front: &Front, mesh: &mut Mesh, (from, to): (u32, u32)) {
+    let mut nodes: Vec<crate::mesh::NodeId> = (from..to)
+        .map(crate::mesh::QuadId)
+        .filter(|&q| mesh.quad_alive(q))
+        .flat_map(|q| mesh.quad(q))
+        .filter(|&n| !mesh.is_fixed(n) && front.entries_at(n) == 0)
+        .collect();
+    nodes.sort();
+    nodes.dedup();
+    crate::smooth::smooth_nodes(mesh, &nodes, 8);
+}
+
+/// With `check_front` in debug builds: the front's invariants, and every element strictly
+/// convex but those of a lenient closure (the last resort, which the smoother must untangle; the pipeline's
 /// final check covers them), given as quad-slot ranges `lenient`.
 fn check_front(
     opts: &MeshOptions,
@@ -422,7 +437,9 @@ pub fn pave_with(
             let before = mesh.quad_slots() as u32;
             if let Some(op) = unstick(&mut front, &mut mesh, lp, minimal, &mut rings) {
                 if matches!(op, Unstuck::ClosedLeniently) {
-                    lenient.push((before, mesh.quad_slots() as u32));
+                    let range = (before, mesh.quad_slots() as u32);
+                    untangle_now(&front, &mut mesh, range);
+                    lenient.push(range);
                 }
                 trace.event(
                     "unstick",

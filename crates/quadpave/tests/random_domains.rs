@@ -2,11 +2,10 @@
 //! ([`quadpave::testing::random_domain`], seeds 0..500). Every domain must mesh; the finished
 //! mesh has passed `sanity_check` inside the pipeline, and is re-checked here independently.
 //! All failures are collected and reported together with their seeds and messages, grouped
-//! by kind. `cargo test -p quadpave --test random_domains -- --ignored --nocapture`.
+//! by kind. `cargo test -p quadpave --test random_domains -- --nocapture`.
 //!
 //! Seeds that failed once are kept as domain files in
-//! `tests/fixtures/regressions/seed_N.json` (see `docs/robustness.md`); they must all mesh
-//! but for `KNOWN_FAILURES`.
+//! `tests/fixtures/regressions/seed_N.json` (see `docs/robustness.md`); they must all mesh.
 use quadpave::testing::{error_signature, random_domain, shape_kind, RandomDomainOptions};
 use quadpave::{mesh::check_mesh, Domain, MeshOptions};
 use std::collections::BTreeMap;
@@ -87,8 +86,6 @@ fn report(failures: &[(u64, String)]) -> String {
 }
 
 #[test]
-#[ignore = "1 of the 500 random domains still fails (seed 458, see KNOWN_FAILURES); \
-            takes 30-60 s; see docs/robustness.md"]
 fn five_hundred_random_domains_mesh() {
     let (ok, failures) = run(SEEDS);
     assert!(
@@ -139,43 +136,19 @@ fn regression_fixtures_match_the_generator() {
     }
 }
 
-/// Saved seeds the mesher still fails on, with why (kept out of the test that must pass).
-const KNOWN_FAILURES: &[(u64, &str)] = &[(
-    458,
-    "sharp tip: both paving strategies leave a non-convex element after a lenient closure",
-)];
-
-fn failures_among(saved: Vec<(u64, Domain)>) -> Vec<(u64, String)> {
-    saved
-        .into_iter()
-        .filter_map(|(seed, d)| mesh_checked(&d).err().map(|e| (seed, e)))
-        .collect()
-}
-
-/// Every saved domain that once failed meshes now, except the known failures.
+/// Every saved domain that once failed meshes now.
 #[test]
 fn regression_fixtures_mesh() {
-    let saved: Vec<_> = regressions()
+    let saved = regressions();
+    assert!(saved.len() >= 16, "regression fixtures missing");
+    let failures: Vec<(u64, String)> = saved
         .into_iter()
-        .filter(|(s, _)| !KNOWN_FAILURES.iter().any(|(k, _)| k == s))
+        .filter_map(|(seed, d)| mesh_checked(&d).err().map(|e| (seed, e)))
         .collect();
-    assert!(saved.len() >= 10, "regression fixtures missing");
-    let failures = failures_among(saved);
     assert!(
         failures.is_empty(),
         "{} regression domain(s) fail:{}",
         failures.len(),
         report(&failures)
     );
-}
-
-#[test]
-#[ignore = "the known failures (KNOWN_FAILURES) still fail"]
-fn known_failures_mesh() {
-    let saved: Vec<_> = regressions()
-        .into_iter()
-        .filter(|(s, _)| KNOWN_FAILURES.iter().any(|(k, _)| k == s))
-        .collect();
-    let failures = failures_among(saved);
-    assert!(failures.is_empty(), "still failing:{}", report(&failures));
 }
