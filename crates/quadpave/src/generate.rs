@@ -70,12 +70,13 @@ impl Default for GenParams {
     }
 }
 
-/// Position of a new node projected from entry `x` (an end of edge `e`), `left` telling
-/// whether `x` is the left end (`i`) or the right end (`j`).
+/// Position of a new node projected from entry `x` (an end of the paving edge), `left`
+/// telling whether `x` is the left end (`i`) or the right end (`j`); `l` is the edge's
+/// reference length L of eq. (1) ([`size::reference_l`], the same for both ends).
 pub fn project(
     front: &Front,
     mesh: &Mesh,
-    e: EntryId,
+    l: Option<f64>,
     x: EntryId,
     left: bool,
     params: &GenParams,
@@ -95,7 +96,7 @@ pub fn project(
         (-theta).sin_cos()
     };
     let dir = Point::new(u.x * c - u.y * s, u.x * s + u.y * c);
-    let h = size::side_length(front, mesh, e, x) * params.growth;
+    let h = size::combine(l, size::reference_l0(front, mesh, x)) * params.growth;
     let dist = if theta < std::f64::consts::FRAC_PI_2 {
         h / theta.sin().max(0.5)
     } else {
@@ -511,8 +512,9 @@ pub fn best_candidate(
         p_i: mesh.pos(front.node(ei)),
         p_j: mesh.pos(front.node(ej)),
     };
-    let new_l = project(front, mesh, e, ei, true, params);
-    let new_r = project(front, mesh, e, ej, false, params);
+    let l = size::reference_l(front, mesh, e);
+    let new_l = project(front, mesh, l, ei, true, params);
+    let new_r = project(front, mesh, l, ej, false, params);
     let h = 0.5 * (new_l.dist(c.p_i) + new_r.dist(c.p_j));
     let want_l = preferred_state(front, mesh, ei, true, new_r);
     let want_r = preferred_state(front, mesh, ej, false, new_l);

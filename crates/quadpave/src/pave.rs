@@ -285,7 +285,8 @@ pub fn pave_with(
         .iter()
         .flat_map(|l| (0..l.len()).map(move |i| l.points[i].dist(l.points[(i + 1) % l.len()])))
         .fold(f64::INFINITY, f64::min);
-    let est_quads = (domain.area().abs() / (min_len * min_len)).min(1e8) as u64;
+    let domain_area = domain.area().abs();
+    let est_quads = (domain_area / (min_len * min_len)).min(1e8) as u64;
     let max_steps = 40 * (n0 as u64 + est_quads) + 100_000;
 
     let mut steps: u64 = 0;
@@ -305,6 +306,17 @@ pub fn pave_with(
             }
             if steps % 4096 == 0 {
                 opts.checkpoint(started)?;
+                if opts.progress.is_some() {
+                    // The unmeshed area: every live loop's signed area (holes negative).
+                    let left: f64 = front
+                        .loop_ids()
+                        .collect::<Vec<_>>()
+                        .into_iter()
+                        .map(|l| front.loop_area(&mesh, l))
+                        .sum();
+                    let done = (1.0 - left / domain_area).clamp(0.0, 1.0);
+                    opts.report(crate::Progress::Fraction(crate::Stage::Pave, done));
+                }
             }
             let lp = front.loop_of(e);
             if front.loop_len(lp) <= 6

@@ -115,11 +115,6 @@ pub fn combine(l: Option<f64>, l0: f64) -> f64 {
     }
 }
 
-/// Length of the side edge to project from entry `x` while paving edge `e`.
-pub fn side_length(front: &Front, mesh: &Mesh, e: EntryId, x: EntryId) -> f64 {
-    combine(reference_l(front, mesh, e), reference_l0(front, mesh, x))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
