@@ -96,7 +96,7 @@ impl Default for SmoothOptions {
             tolerance: 0.005,
             free_qeas: 0.05,
             optimize_above_qeas: 0.3,
-            optimize_passes: 6,
+            optimize_passes: 4,
             untangle_passes: 12,
             angle_passes: 30,
             cap_qeas: 0.4,
@@ -350,7 +350,15 @@ impl Ring {
     #[inline]
     fn mean_edge(&self, p: Point) -> f64 {
         let n = self.len.max(1) as f64;
-        self.quads().iter().map(|q| q[0].dist(p)).sum::<f64>() / n
+        // sqrt of the dot product: hypot's care for overflow is not needed here and costs.
+        self.quads()
+            .iter()
+            .map(|q| {
+                let d = q[0] - p;
+                d.dot(d).sqrt()
+            })
+            .sum::<f64>()
+            / n
     }
 
     /// Where the Laplacian step would put the node.
@@ -489,8 +497,8 @@ fn optimize_node_guarded(
         return None;
     }
     // The node is near its optimum after the Laplacian sweeps: start with small steps and
-    // stop at a hundredth of an edge (finer moves change no bin).
-    search::<false>(ring, p, kind, iterations, 0.08, 0.125, move |a, b| {
+    // stop at a fiftieth of an edge (finer moves rarely change a bin).
+    search::<false>(ring, p, kind, iterations, 0.08, 0.25, move |a, b| {
         guard.better(a, b)
     })
 }
