@@ -5,8 +5,7 @@
 //! - Exact invariance: scalings by 2^-10 and 2^10 are exact in floating point, so a mesher
 //!   without hidden absolute tolerances gives the same mesh scaled, bit for bit (asserted).
 //!   A 90° rotation ((x, y) → (-y, x)) is exact too: a mesher without axis-ordered
-//!   tie-breaks gives the same element count and valence histogram (asserted; ignored while
-//!   the mesher is not rotation-invariant, see the test).
+//!   tie-breaks gives the same element count and valence histogram (asserted).
 //! - Inexact transforms (translation by (1e3, -2e3), scalings by 1e-3 and 1e3) round the
 //!   coordinates, so the meshes may legitimately differ: they must mesh (asserted), and the
 //!   differences are printed (`--nocapture`).
@@ -183,12 +182,11 @@ fn power_of_two_scaling_scales_the_mesh_exactly() {
     }
 }
 
-/// Found by this test: the mesher is not rotation-invariant (an axis-ordered decision):
-/// under (x, y) -> (-y, x) at commit 0a9089a, `complex` (valence 3/4/5: 72/2088/86 ->
-/// 70/2092/84) and `perforated` (53/2163/113 -> 54/2161/114) change their valence
-/// histograms, and all but `sliver` their QEAS histograms; element counts stay equal.
+/// Found by this test at commit 0a9089a: under (x, y) -> (-y, x), `complex` (valence
+/// 3/4/5: 72/2088/86 -> 70/2092/84) and `perforated` (53/2163/113 -> 54/2161/114) changed
+/// their valence histograms. Passes since the trig-free node classification (exact near
+/// the class thresholds) and the strategy retries.
 #[test]
-#[ignore = "not rotation-invariant: complex's and perforated's valence histograms change under an exact 90° rotation"]
 fn exact_rotation_keeps_the_topology() {
     let found = differences(&[Transform::Rotate90]);
     let mut changes = topology_changes(&found.differ);
@@ -196,11 +194,10 @@ fn exact_rotation_keeps_the_topology() {
     assert!(changes.is_empty(), "not invariant:\n{}", changes.join("\n"));
 }
 
-/// Found by this test: at commit 0a9089a `complex` scaled by 1e3 does not mesh ("paving
-/// left a loop of 4 edges that no element or chord can close"), while 1e-3, 2^±10 and the
-/// original do.
+/// Found by this test: at commit 0a9089a `complex` scaled by 1e3 did not mesh ("paving
+/// left a loop of 4 edges that no element or chord can close"); it does since the ring
+/// closure.
 #[test]
-#[ignore = "complex scaled by 1e3 fails to mesh (unclosable 4-edge loop)"]
 fn inexact_transforms_still_mesh() {
     let found = differences(&[
         Transform::Translate(1e3, -2e3),
