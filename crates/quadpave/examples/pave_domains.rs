@@ -50,6 +50,9 @@ fn main() {
             if opts.cleanup {
                 quadpave::cleanup::cleanup(&mut work);
             }
+            if opts.smooth {
+                quadpave::smooth::smooth(&mut work, &Default::default());
+            }
             (work.compact(), tp, t.elapsed(), 1)
         };
         let ok = m.sanity_check(&d);
