@@ -92,13 +92,13 @@ impl Default for SmoothOptions {
     fn default() -> Self {
         SmoothOptions {
             laplace: LaplaceKind::Plain,
-            max_sweeps: 40,
+            max_sweeps: 15,
             tolerance: 0.005,
             free_qeas: 0.05,
             optimize_above_qeas: 0.3,
             optimize_passes: 4,
             untangle_passes: 12,
-            angle_passes: 30,
+            angle_passes: 12,
             cap_qeas: 0.4,
             rescue_above_qeas: 0.5,
         }
