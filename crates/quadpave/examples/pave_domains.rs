@@ -73,5 +73,15 @@ fn main() {
                 )),
             r.summary()
         );
+        let bins: Vec<String> = r
+            .qeas_histogram
+            .iter()
+            .map(|b| b.count.to_string())
+            .collect();
+        println!(
+            "{:<16} Table 1 bins (QEAS 0-0.1 / … / 0.5-1): {}",
+            "",
+            bins.join(" / ")
+        );
     }
 }
