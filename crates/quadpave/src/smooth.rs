@@ -2,14 +2,20 @@
 //! Laplacian and optimization-based smoothing":
 //!
 //! 1. **untangle**: nodes of quads that are inverted or not convex on entry are moved to
-//!    minimise (number of invalid corners, worst corner) of the quads around them;
+//!    minimise (number of invalid corners, worst corner) of the quads around them; folds no
+//!    single node can undo get a patch reset (the nodes within a few edges go to the average
+//!    of their neighbours inside the fixed rim, kept only if the patch has fewer invalid quads);
 //! 2. **constrained Laplacian** sweeps (Gauss–Seidel): a node goes to the average of its
-//!    neighbours (plain, length-weighted or isoparametric) only if no quad around it becomes
-//!    invalid and the worst corner around it does not get worse (or stays below
+//!    neighbours only if no quad around it becomes invalid, no quad around it leaves Table 1's
+//!    best bin (QEAS < 0.1) and the worst corner does not get worse (or stays below
 //!    [`SmoothOptions::free_qeas`]); otherwise a half and a quarter step are tried;
-//! 3. **optimization**: the nodes of the quads still worse than
-//!    [`SmoothOptions::optimize_above_qeas`] are moved by a derivative-free pattern search that
-//!    minimises the worst corner around the node (a min–max of the paper's QEAS).
+//! 3. **guarded optimization** of every node by a pattern search under the lexicographic
+//!    [`Guard`] objective (invalid quads; worst corner above [`SmoothOptions::cap_qeas`];
+//!    quads outside the best bin; their concave excess; corner badness sum): the paver's good
+//!    rows are never traded for an average;
+//! 4. **min–max polish** of the nodes of quads above [`SmoothOptions::optimize_above_qeas`],
+//!    still without losing best-bin quads, and a **rescue** of quads above
+//!    [`SmoothOptions::rescue_above_qeas`] by plain min–max of their nodes and neighbours.
 //!
 //! The quality of a corner is its *badness*: `cos² θ` for a convex corner, which orders
 //! corners exactly like QEAS and the scaled Jacobian do, and `1 + (1 + cos θ)²` for a reflex
@@ -846,6 +852,7 @@ impl Work {
         }
     }
 
+    #[allow(clippy::needless_range_loop)] // `v` indexes several per-node arrays
     fn laplace(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         let free_bad = badness_of_qeas(opts.free_qeas);
         let guard = opts.guard();
@@ -955,6 +962,8 @@ impl Work {
 
     /// Passes of the quality-guarded optimization: every node first, then only the nodes
     /// next to one that moved.
+    // `v` indexes several per-node arrays and is handed to `gather`: a range loop is clearest.
+    #[allow(clippy::needless_range_loop)]
     fn optimize_all(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         let guard = opts.guard();
         let mut active = self.movable.clone();
