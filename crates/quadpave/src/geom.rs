@@ -26,9 +26,16 @@ impl Point {
     pub fn cross(self, o: Point) -> f64 {
         self.x * o.y - self.y * o.x
     }
+    /// Euclidean length. A plain square root (libm's `hypot` cost 9 % of paving); `hypot`
+    /// only where the squares would overflow or underflow.
     #[inline]
     pub fn norm(self) -> f64 {
-        self.x.hypot(self.y)
+        let s = self.x * self.x + self.y * self.y;
+        if s.is_finite() && s >= f64::MIN_POSITIVE {
+            s.sqrt()
+        } else {
+            self.x.hypot(self.y)
+        }
     }
     #[inline]
     pub fn dist(self, o: Point) -> f64 {
