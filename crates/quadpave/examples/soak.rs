@@ -65,6 +65,8 @@ enum Outcome {
     /// Meshed and independently re-checked.
     Ok {
         quads: usize,
+        /// Paving strategies the pipeline needed (`Stats::attempts`).
+        attempts: u32,
         max_qeas: f64,
         /// Smallest and largest angle of the mesh, degrees.
         angles: (f64, f64),
@@ -86,17 +88,18 @@ fn run_one(d: Domain, timeout: Duration) -> (Outcome, Duration) {
     let worker = std::thread::spawn(move || {
         let mut opts = MeshOptions::default();
         opts.timeout = Some(timeout);
-        let r = quadpave::mesh(&d, &opts).map(|m| {
+        let r = quadpave::mesh_with_stats(&d, &opts).map(|(m, st)| {
             let recheck = check_mesh(&m.points, &m.quads, Some(&d));
-            (m, recheck)
+            ((m, st.attempts), recheck)
         });
         let _ = tx.send(r);
     });
     let outcome = match rx.recv_timeout(timeout * 2 + Duration::from_secs(1)) {
-        Ok(Ok((m, Ok(())))) => {
+        Ok(Ok(((m, attempts), Ok(())))) => {
             let r = quality::report(&m.points, &m.quads);
             Outcome::Ok {
                 quads: m.quads.len(),
+                attempts,
                 max_qeas: r.max_qeas,
                 angles: (r.min_angle, r.max_angle),
             }
@@ -134,6 +137,8 @@ fn take_panic() -> String {
 #[derive(Default)]
 struct Tally {
     ok: usize,
+    /// Seeds that needed a second paving strategy.
+    retried: Vec<u64>,
     times: Vec<(Duration, u64)>,
     quads: Vec<usize>,
     worst_qeas: Option<(f64, u64, (f64, f64))>,
@@ -183,9 +188,13 @@ fn main() {
         match outcome {
             Outcome::Ok {
                 quads,
+                attempts,
                 max_qeas,
                 angles,
             } => {
+                if attempts > 1 {
+                    t.retried.push(seed);
+                }
                 // A file left by an earlier soak for a seed that now meshes would mislead.
                 let _ = std::fs::remove_file(args.out.join(format!("seed_{seed}.json")));
                 t.ok += 1;
@@ -244,6 +253,11 @@ fn print_summary(args: &Args, t: &mut Tally) -> bool {
     let failed: usize = t.failures.values().map(|f| f.1.len()).sum();
     println!("\nsoak: seeds {}..{}", args.start, args.start + args.n);
     println!("  succeeded      {}", t.ok);
+    println!(
+        "  of which       {} with a second paving strategy{}",
+        t.retried.len(),
+        seed_list(&t.retried)
+    );
     println!("  failed         {failed}");
     println!("  invalid meshes {} (must be 0)", t.invalid.len());
     println!("  hung           {}", t.hung.len());
@@ -271,16 +285,25 @@ fn print_summary(args: &Args, t: &mut Tally) -> bool {
         .collect();
     println!("  by shape       {}", kinds.join(", "));
     for (sig, (kind, seeds, first)) in &t.failures {
-        let shown: Vec<String> = seeds.iter().take(20).map(|s| s.to_string()).collect();
-        let more = if seeds.len() > 20 { ", ..." } else { "" };
         println!(
-            "  [{kind}] x{}: {sig}\n      seeds {}{more}\n      e.g. {first}",
+            "  [{kind}] x{}: {sig}\n      seeds{}\n      e.g. {first}",
             seeds.len(),
-            shown.join(", ")
+            seed_list(seeds)
         );
     }
     if failed + t.invalid.len() + t.hung.len() > 0 {
         println!("  failing domains written to {}", args.out.display());
     }
     failed + t.invalid.len() + t.hung.len() > 0
+}
+
+/// " a, b, c" (the first 20 seeds), or nothing for none.
+fn seed_list(seeds: &[u64]) -> String {
+    let shown: Vec<String> = seeds.iter().take(20).map(|s| s.to_string()).collect();
+    let more = if seeds.len() > 20 { ", ..." } else { "" };
+    if shown.is_empty() {
+        String::new()
+    } else {
+        format!(" {}{more}", shown.join(", "))
+    }
 }
