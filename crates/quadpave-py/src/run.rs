@@ -75,6 +75,11 @@ where
                 let _ = handle.join();
                 return match outcome {
                     Ok(Ok(v)) => Ok(v),
+                    // The worker saw the cancel flag before this loop did: the same
+                    // interruption as below, not a time-out.
+                    Ok(Err(quadpave::Error::Cancelled(_))) if cancel.load(Ordering::Relaxed) => {
+                        Err(PyKeyboardInterrupt::new_err("meshing cancelled"))
+                    }
                     Ok(Err(e)) => Err(errors::to_py(py, e)),
                     Err(payload) => Err(errors::from_panic(py, payload)),
                 };

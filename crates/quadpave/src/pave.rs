@@ -169,7 +169,24 @@ fn untangle_now(front: &Front, mesh: &mut Mesh, (from, to): (u32, u32)) {
         .collect();
     nodes.sort();
     nodes.dedup();
+    // Kept only if no element that was convex around these nodes stops being so.
+    let convex = |mesh: &Mesh, q: crate::mesh::QuadId| {
+        crate::geom::is_strictly_convex(&mesh.quad(q).map(|n| mesh.pos(n)))
+    };
+    let mut around: Vec<crate::mesh::QuadId> = nodes
+        .iter()
+        .flat_map(|&n| mesh.quads_of(n).to_vec())
+        .collect();
+    around.sort();
+    around.dedup();
+    around.retain(|&q| convex(mesh, q));
+    let saved: Vec<_> = nodes.iter().map(|&n| mesh.pos(n)).collect();
     crate::smooth::smooth_nodes(mesh, &nodes, 8);
+    if around.iter().any(|&q| !convex(mesh, q)) {
+        for (&n, &p) in nodes.iter().zip(&saved) {
+            mesh.set_pos(n, p);
+        }
+    }
 }
 
 /// With `check_front` in debug builds: the front's invariants, and every element strictly
