@@ -305,6 +305,10 @@ pub fn pave_with(
     let domain_area = domain.area().abs();
     let est_quads = (domain_area / (min_len * min_len)).min(1e8) as u64;
     let max_steps = 40 * (n0 as u64 + est_quads) + 100_000;
+    // More elements than twice a mesh at the finest boundary spacing everywhere means the
+    // size control ran away (elements shrinking without end, seen in sharp tips): give up
+    // early so the next strategy gets its turn.
+    let max_quads = 2 * (n0 as u64 + est_quads) + 1000;
 
     let mut steps: u64 = 0;
     let mut deferred: Vec<u8> = Vec::new();
@@ -323,6 +327,12 @@ pub fn pave_with(
             }
             if steps % 4096 == 0 {
                 opts.checkpoint(started)?;
+                if mesh.quad_count() as u64 > max_quads {
+                    return Err(Error::Internal(format!(
+                        "paving of '{}' made over {max_quads} elements: the element size ran away",
+                        domain.name
+                    )));
+                }
                 if opts.progress.is_some() {
                     // The unmeshed area: every live loop's signed area (holes negative).
                     let left: f64 = front
