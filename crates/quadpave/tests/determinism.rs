@@ -60,6 +60,8 @@ fn meshing_twice_gives_the_same_bits() {
 #[derive(Clone, Copy, Debug)]
 enum Transform {
     Rotate90,
+    /// Rotation about the origin by this many degrees (inexact unless a multiple of 90).
+    Rotate(f64),
     Scale(f64),
     Translate(f64, f64),
 }
@@ -68,6 +70,10 @@ impl Transform {
     fn apply(self, p: Point) -> Point {
         match self {
             Transform::Rotate90 => Point::new(-p.y, p.x),
+            Transform::Rotate(deg) => {
+                let (s, c) = deg.to_radians().sin_cos();
+                Point::new(c * p.x - s * p.y, s * p.x + c * p.y)
+            }
             Transform::Scale(s) => Point::new(p.x * s, p.y * s),
             Transform::Translate(dx, dy) => Point::new(p.x + dx, p.y + dy),
         }
@@ -199,14 +205,19 @@ fn exact_rotation_keeps_the_topology() {
 /// closure.
 #[test]
 fn inexact_transforms_still_mesh() {
-    let found = differences(&[
+    let transforms = [
         Transform::Translate(1e3, -2e3),
         Transform::Scale(1e-3),
         Transform::Scale(1e3),
-    ]);
+        Transform::Rotate(30.0),
+        Transform::Rotate(45.0),
+        Transform::Rotate(137.0),
+    ];
+    let found = differences(&transforms);
     println!(
-        "{} of 15 transformed meshes differ from the original",
-        found.differ.len()
+        "{} of {} transformed meshes differ from the original",
+        found.differ.len(),
+        transforms.len() * DOMAINS.len()
     );
     assert!(
         found.failed.is_empty(),
