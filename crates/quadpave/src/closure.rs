@@ -10,7 +10,7 @@
 
 use crate::front::{EntryId, Front, LoopId};
 use crate::geom::{is_strictly_convex, orient, Point};
-use crate::intersect::{entries_near, front_node_inside, segment_hits_front};
+use crate::intersect::{front_node_inside, front_node_near_segment, segment_hits_front};
 use crate::mesh::{Mesh, NodeId};
 use crate::quality::quad_quality;
 
@@ -495,20 +495,7 @@ fn chord_ok(
     }
     // Keep clear of other front nodes: a chord grazing one leaves a sliver no element fits.
     let clearance = clear * pa.dist(pb);
-    let mut near = Vec::new();
-    let mid = pa.lerp(pb, 0.5);
-    entries_near(front, mesh, mid, 0.5 * pa.dist(pb) + clearance, &mut near);
-    let d = pb - pa;
-    let len2 = d.dot(d);
-    !near.iter().any(|&x| {
-        let n = front.node(x);
-        if n == na || n == nb {
-            return false;
-        }
-        let p = mesh.pos(n);
-        let t = ((p - pa).dot(d) / len2).clamp(0.0, 1.0);
-        p.dist(pa + d * t) < clearance
-    })
+    !front_node_near_segment(front, mesh, pa, pb, &[Some(na), Some(nb)], clearance)
 }
 
 /// A direct chord (odd `k`) that cuts off three edges leaves a 4-loop: it must be closable.

@@ -18,7 +18,7 @@ use crate::classify::{EndState, NodeClass};
 use crate::front::{EntryId, Front};
 use crate::geom::{interior_angle, is_strictly_convex, Point};
 use crate::intersect::{
-    edges_near, entries_near, front_node_inside, point_segment_distance, segment_hits_front,
+    edges_near, front_node_inside, front_node_near_segment, segment_hits_front,
 };
 use crate::mesh::{Mesh, NodeId};
 use crate::quality::quad_quality;
@@ -146,6 +146,21 @@ struct Ctx {
     p_j: Point,
 }
 
+impl Ctx {
+    /// The paving edge `e` (from `i` to `j = next(i)`) and its neighbours.
+    fn of(front: &Front, mesh: &Mesh, e: EntryId) -> Self {
+        let ej = front.next(e);
+        Ctx {
+            ei: e,
+            ej,
+            pi: front.prev(e),
+            nj: front.next(ej),
+            p_i: mesh.pos(front.node(e)),
+            p_j: mesh.pos(front.node(ej)),
+        }
+    }
+}
+
 fn corner_pos(front: &Front, mesh: &Mesh, c: &Ctx, corner: Corner, left: bool) -> Point {
     match corner {
         Corner::Adjacent => mesh.pos(front.node(if left { c.pi } else { c.nj })),
@@ -271,9 +286,10 @@ fn evaluate(
     ];
     let far = matches!(left, Corner::Far(_)) || matches!(right, Corner::Far(_));
     if far
-        && new_edges
-            .iter()
-            .any(|&(new, a, b)| new && grazes_front(front, mesh, a, b, &corners, 0.1 * h))
+        && new_edges.iter().any(|&(new, a, b)| {
+            let tol = (0.1 * h).min(0.1 * a.dist(b));
+            new && front_node_near_segment(front, mesh, a, b, &corners, tol)
+        })
     {
         return None;
     }
@@ -315,26 +331,6 @@ fn leaves_closable_four(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right
     let pts: Vec<Point> = rest.iter().map(|&x| mesh.pos(front.node(x))).collect();
     let nodes: Vec<Option<NodeId>> = rest.iter().map(|&x| Some(front.node(x))).collect();
     crate::closure::four_loop_closable(mesh, &pts, &nodes)
-}
-
-/// Whether a front node other than `corners` lies within `tol` (capped at a tenth of the
-/// segment) of the open segment `a`–`b`.
-fn grazes_front(
-    front: &mut Front,
-    mesh: &Mesh,
-    a: Point,
-    b: Point,
-    corners: &[Option<NodeId>],
-    tol: f64,
-) -> bool {
-    let len = a.dist(b);
-    let tol = tol.min(0.1 * len);
-    let mut near = Vec::new();
-    entries_near(front, mesh, a.lerp(b, 0.5), 0.5 * len + tol, &mut near);
-    near.iter().any(|&x| {
-        let n = front.node(x);
-        !corners.contains(&Some(n)) && point_segment_distance(mesh.pos(n), a, b) < tol
-    })
 }
 
 /// The loop parity rule for splits (§3.2.2): every face the split leaves must have an even
@@ -451,16 +447,7 @@ pub fn bridge_candidate(
     e: EntryId,
     max_radius: f64,
 ) -> Option<Candidate> {
-    let ei = e;
-    let ej = front.next(e);
-    let c = Ctx {
-        ei,
-        ej,
-        pi: front.prev(ei),
-        nj: front.next(ej),
-        p_i: mesh.pos(front.node(ei)),
-        p_j: mesh.pos(front.node(ej)),
-    };
+    let c = Ctx::of(front, mesh, e);
     let lp = front.loop_of(e);
     let len = c.p_i.dist(c.p_j);
     let mid = c.p_i.lerp(c.p_j, 0.5);
@@ -502,16 +489,8 @@ pub fn best_candidate(
     e: EntryId,
     params: &GenParams,
 ) -> Option<Candidate> {
-    let ei = e;
-    let ej = front.next(e);
-    let c = Ctx {
-        ei,
-        ej,
-        pi: front.prev(ei),
-        nj: front.next(ej),
-        p_i: mesh.pos(front.node(ei)),
-        p_j: mesh.pos(front.node(ej)),
-    };
+    let c = Ctx::of(front, mesh, e);
+    let (ei, ej) = (c.ei, c.ej);
     let l = size::reference_l(front, mesh, e);
     let new_l = project(front, mesh, l, ei, true, params);
     let new_r = project(front, mesh, l, ej, false, params);

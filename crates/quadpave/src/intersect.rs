@@ -239,6 +239,30 @@ pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
     p.dist(a + d * t)
 }
 
+/// Whether a front node other than `exclude` lies closer than `tol` to the segment `a`–`b`
+/// (a new edge or chord grazing it would cut off a sliver no element can fill).
+pub fn front_node_near_segment(
+    front: &mut Front,
+    mesh: &Mesh,
+    a: Point,
+    b: Point,
+    exclude: &[Option<NodeId>],
+    tol: f64,
+) -> bool {
+    let mut near = Vec::new();
+    entries_near(
+        front,
+        mesh,
+        a.lerp(b, 0.5),
+        0.5 * a.dist(b) + tol,
+        &mut near,
+    );
+    near.iter().any(|&x| {
+        let n = front.node(x);
+        !exclude.contains(&Some(n)) && point_segment_distance(mesh.pos(n), a, b) < tol
+    })
+}
+
 /// Front edges passing within `r` of `p`, as `(entry, distance)` (unordered).
 pub fn edges_near(front: &mut Front, mesh: &Mesh, p: Point, r: f64, out: &mut Vec<(EntryId, f64)>) {
     out.clear();
