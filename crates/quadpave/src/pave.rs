@@ -130,13 +130,18 @@ fn paused(
         .pos(front.node(e))
         .lerp(mesh.pos(front.node(front.next(e))), 0.5);
     entries_near(front, mesh, mid, 3.0 * len, near);
-    let near_along = neighbourhood(front, e, NEAR_ALONG);
+    // Built only when a finer edge of the same loop is near (this runs at every step).
+    let mut near_along: Option<Vec<EntryId>> = None;
     near.iter().any(|&x| {
         let other = front.loop_of(x);
         if other != lp {
             RATIO_LIMIT * front.loop_info(other).avg_size() < mine
         } else {
-            same_loop && RATIO_LIMIT * front.edge_len(mesh, x) < len && !near_along.contains(&x)
+            same_loop
+                && RATIO_LIMIT * front.edge_len(mesh, x) < len
+                && !near_along
+                    .get_or_insert_with(|| neighbourhood(front, e, NEAR_ALONG))
+                    .contains(&x)
         }
     })
 }
