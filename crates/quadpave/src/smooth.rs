@@ -171,9 +171,57 @@ pub(crate) fn quad_badness(p: [Point; 4]) -> (f64, bool) {
 pub(crate) struct Ring {
     len: usize,
     q: [[Point; 3]; MAX_RING],
-    /// Badness of each quad's corner opposite the node (at `b`), which the node cannot change
-    /// but which decides, with the others, whether the quad is in Table 1's best bin.
-    fixed: [f64; MAX_RING],
+    /// What does not depend on the node, per quad: computed once per gather, not per trial.
+    pre: [Fixed; MAX_RING],
+}
+
+/// The node-independent part of a ring quad `p, a, b, c`: the edges `b − a` and `b − c` with
+/// their squared lengths, and the badness of the corner at `b`, which the node cannot change
+/// but which decides, with the others, whether the quad is in Table 1's best bin.
+#[derive(Copy, Clone, Default)]
+struct Fixed {
+    ba: Point,
+    bc: Point,
+    ba2: f64,
+    bc2: f64,
+    bad_b: f64,
+}
+
+/// Error bound factor of `robust::orient2d`'s floating-point filter (Ozaki et al. 2016): a
+/// determinant `l − r` of two rounded products whose magnitude is at least `THETA · |l + r|`
+/// has the exact sign.
+const THETA: f64 = 3.330_669_062_177_372_2e-16;
+
+/// One corner at `cur` with `u = next − cur`, `v = prev − cur` and their squared lengths:
+/// its badness (bit for bit [`corner_badness`]) and the cross product `u × v` with the
+/// bound under which its sign is not certain (see [`THETA`]).
+#[inline(always)]
+fn corner_parts(u: Point, v: Point, uu: f64, vv: f64) -> (f64, f64, f64) {
+    let l2 = uu * vv;
+    let (left, right) = (u.x * v.y, u.y * v.x);
+    let cross = left - right;
+    let uncertain = THETA * (left + right).abs();
+    let bad = if !(l2 > 0.0 && l2 < f64::INFINITY) {
+        5.0
+    } else if cross > 0.0 {
+        let d = u.dot(v);
+        d * d / l2
+    } else {
+        let c = u.dot(v) / l2.sqrt();
+        1.0 + (1.0 + c) * (1.0 + c)
+    };
+    (bad, cross, uncertain)
+}
+
+/// Exact `cross > 0` for a cross product from [`corner_parts`]: the sign of the float when
+/// the filter allows, otherwise `orient(a, b, c)` (the same corner, any cyclic order).
+#[inline(always)]
+fn positive_exact(cross: f64, uncertain: f64, a: Point, b: Point, c: Point) -> bool {
+    if cross >= uncertain || -cross >= uncertain {
+        cross > 0.0
+    } else {
+        orient(a, b, c) > 0.0
+    }
 }
 
 /// Quality of a node's surroundings: number of quads invalid at a corner that depends on the
@@ -202,6 +250,36 @@ impl Score {
             return true;
         }
         self.worst <= o.worst + EPS && self.sum < o.sum * (1.0 - 1e-9) - EPS
+    }
+}
+
+/// What a pattern search minimises: a strict "better" order on [`Score`]s, and the test that
+/// lets a trial position be dropped before all of its ring is scored.
+trait Objective {
+    fn better(&self, a: &Score, b: &Score) -> bool;
+    /// Whether a trial whose first quads already score `part` cannot end better than `b`.
+    /// Exact, because every term of a score only grows as quads are added: the answer is
+    /// the same as `!better(full score, b)` whenever it says `true`.
+    fn hopeless(&self, part: &Score, b: &Score) -> bool;
+}
+
+/// The plain (invalid, worst, sum) order of [`Score::better_than`].
+struct MinMax;
+
+impl Objective for MinMax {
+    #[inline]
+    fn better(&self, a: &Score, b: &Score) -> bool {
+        a.better_than(b)
+    }
+    #[inline]
+    fn hopeless(&self, a: &Score, b: &Score) -> bool {
+        if a.invalid != b.invalid {
+            return a.invalid > b.invalid;
+        }
+        if a.worst < b.worst - EPS {
+            return false;
+        }
+        a.worst > b.worst + EPS || a.sum >= b.sum * (1.0 - 1e-9) - EPS
     }
 }
 
@@ -268,12 +346,49 @@ impl Guard {
     }
 }
 
+impl Objective for Guard {
+    #[inline]
+    fn better(&self, a: &Score, b: &Score) -> bool {
+        Guard::better(self, a, b)
+    }
+    /// Term by term in [`Guard::better`]'s order: a part already worse at a term where all
+    /// earlier terms tie or are worse can only end worse.
+    #[inline]
+    fn hopeless(&self, a: &Score, b: &Score) -> bool {
+        if a.invalid != b.invalid {
+            return a.invalid > b.invalid;
+        }
+        let (oa, ob) = (self.over(a), self.over(b));
+        if oa < ob - EPS {
+            return false;
+        }
+        if oa > ob + EPS {
+            return true;
+        }
+        if a.nbad != b.nbad {
+            return a.nbad > b.nbad;
+        }
+        if self.minmax {
+            if a.worst < b.worst - EPS {
+                return false;
+            }
+            if a.worst > b.worst + EPS {
+                return true;
+            }
+        }
+        if a.excess < b.excess - 1e-9 {
+            return false;
+        }
+        a.excess > b.excess + 1e-9 || a.sum >= b.sum * (1.0 - 1e-9) - EPS
+    }
+}
+
 impl Ring {
     pub(crate) fn new() -> Self {
         Ring {
             len: 0,
             q: [[Point::default(); 3]; MAX_RING],
-            fixed: [0.0; MAX_RING],
+            pre: [Fixed::default(); MAX_RING],
         }
     }
     #[inline]
@@ -287,7 +402,14 @@ impl Ring {
             return false;
         }
         self.q[self.len] = [a, b, c];
-        self.fixed[self.len] = corner_badness(a, b, c);
+        let (ba, bc) = (b - a, b - c);
+        self.pre[self.len] = Fixed {
+            ba,
+            bc,
+            ba2: ba.dot(ba),
+            bc2: bc.dot(bc),
+            bad_b: corner_badness(a, b, c),
+        };
         self.len += 1;
         true
     }
@@ -318,6 +440,20 @@ impl Ring {
     /// checked with [`Ring::invalid_at`]).
     #[inline]
     fn score_with<const EXACT: bool>(&self, p: Point) -> Score {
+        match self.score_until::<EXACT>(p, |_| false) {
+            Some(s) => s,
+            None => unreachable!("a score that never stops early is complete"),
+        }
+    }
+
+    /// [`Ring::score_with`], given up (`None`) as soon as `stop` says so of the score of the
+    /// quads so far.
+    #[inline(always)]
+    fn score_until<const EXACT: bool>(
+        &self,
+        p: Point,
+        stop: impl Fn(&Score) -> bool,
+    ) -> Option<Score> {
         let mut s = Score {
             invalid: 0,
             worst: 0.0,
@@ -325,31 +461,49 @@ impl Ring {
             nbad: 0,
             excess: 0.0,
         };
-        for (&[a, b, c], &fixed) in self.quads().iter().zip(&self.fixed) {
-            let bads = [
-                corner_badness(c, p, a),
-                corner_badness(p, a, b),
-                corner_badness(b, c, p),
-            ];
+        for (&[a, b, c], f) in self.quads().iter().zip(&self.pre) {
+            // The three corners that move with the node, as corner_badness would compute
+            // them (c, p, a), (p, a, b), (b, c, p): the edge vectors p→a and p→c are shared,
+            // and `-x` is exact, so every value is bit for bit the same.
+            let (e1, e2) = (a - p, c - p);
+            let (n1, n2) = (e1.dot(e1), e2.dot(e2));
+            let ne1 = Point::new(-e1.x, -e1.y);
+            let ne2 = Point::new(-e2.x, -e2.y);
+            let (bp, xp, up) = corner_parts(e1, e2, n1, n2);
+            let (ba, xa, ua) = corner_parts(f.ba, ne1, f.ba2, n1);
+            let (bc, xc, uc) = corner_parts(ne2, f.bc, n2, f.bc2);
+            let bads = [bp, ba, bc];
             let ok = if EXACT {
-                orient(c, p, a) > 0.0 && orient(p, a, b) > 0.0 && orient(b, c, p) > 0.0
+                positive_exact(xp, up, c, p, a)
+                    && positive_exact(xa, ua, p, a, b)
+                    && positive_exact(xc, uc, b, c, p)
             } else {
                 // corner_badness is below 1 exactly when the corner's cross product is positive.
                 bads.iter().all(|&b| b < 1.0)
             };
             s.invalid += u32::from(!ok);
-            let mut quad_worst = fixed;
+            // Plain comparisons rather than f64::max: a badness is never NaN.
+            let mut quad_worst = f.bad_b;
             for bad in bads {
-                quad_worst = quad_worst.max(bad);
-                s.worst = s.worst.max(bad);
+                if bad > quad_worst {
+                    quad_worst = bad;
+                }
                 s.sum += bad;
+            }
+            let w = if ba > bp { ba } else { bp };
+            let w = if bc > w { bc } else { w };
+            if w > s.worst {
+                s.worst = w;
             }
             s.nbad += u32::from(!ok || quad_worst >= GOOD);
             if quad_worst > GOOD {
                 s.excess += (quad_worst - GOOD).sqrt();
             }
+            if stop(&s) {
+                return None;
+            }
         }
-        s
+        Some(s)
     }
 
     /// Mean length of the edges at the node.
@@ -465,14 +619,18 @@ fn laplace_step(
         if q == p {
             return None;
         }
-        let new = ring.score(q);
         // Never fewer best-bin quads or a worse worst corner above the cap; below
-        // `free_bad` the worst corner may grow (the Laplacian evens out sizes).
-        let acceptable = guard.no_worse(&new, &old)
-            && (new.invalid < old.invalid
-                || new.worst <= old.worst + EPS
-                || (new.invalid == 0 && new.worst <= free_bad));
-        if acceptable {
+        // `free_bad` the worst corner may grow (the Laplacian evens out sizes). Every term
+        // only grows as quads are scored, so a part that fails already fails in full.
+        let acceptable = |new: &Score| {
+            guard.no_worse(new, &old)
+                && (new.invalid < old.invalid
+                    || new.worst <= old.worst + EPS
+                    || (new.invalid == 0 && new.worst <= free_bad))
+        };
+        let new =
+            ring.score_until::<true>(q, |part| part.invalid >= old.invalid && !acceptable(part));
+        if new.as_ref().is_some_and(acceptable) {
             let rel = if len > 0.0 { q.dist(p) / len } else { 0.0 };
             return Some((q, rel));
         }
@@ -484,9 +642,7 @@ fn laplace_step(
 /// node that minimises its [`Score`]; starts by trying the Laplacian target. `None` when no
 /// strictly better position was found.
 fn optimize_node(ring: &Ring, p: Point, kind: LaplaceKind, iterations: usize) -> Option<Point> {
-    search::<true>(ring, p, kind, iterations, 0.25, 1e-2, |a, b| {
-        a.better_than(b)
-    })
+    search::<true>(ring, p, kind, iterations, 0.25, 1e-2, &MinMax)
 }
 
 /// Pattern search for a strictly better position under the quality guard ([`Guard`]).
@@ -504,9 +660,7 @@ fn optimize_node_guarded(
     }
     // The node is near its optimum after the Laplacian sweeps: start with small steps and
     // stop at a fiftieth of an edge (finer moves rarely change a bin).
-    search::<false>(ring, p, kind, iterations, 0.08, 0.25, move |a, b| {
-        guard.better(a, b)
-    })
+    search::<false>(ring, p, kind, iterations, 0.08, 0.25, &guard)
 }
 
 /// `Some(x)` if the search moved the node and, decided exactly, the move adds no invalid
@@ -523,7 +677,7 @@ fn search<const EXACT: bool>(
     iterations: usize,
     first_step: f64,
     last_step: f64,
-    better: impl Fn(&Score, &Score) -> bool,
+    obj: &impl Objective,
 ) -> Option<Point> {
     if ring.len < 2 {
         return None;
@@ -531,9 +685,13 @@ fn search<const EXACT: bool>(
     let mut best = ring.score_with::<EXACT>(p);
     let mut x = p;
     let target = ring.laplace_target(p, kind);
+    // A trial is scored only until it cannot beat the best so far.
+    let trial = |y: Point, best: &Score| {
+        ring.score_until::<EXACT>(y, |part| obj.hopeless(part, best))
+            .filter(|s| obj.better(s, best))
+    };
     if target.is_finite() {
-        let s = ring.score_with::<EXACT>(target);
-        if better(&s, &best) {
+        if let Some(s) = trial(target, &best) {
             best = s;
             x = target;
         }
@@ -558,8 +716,7 @@ fn search<const EXACT: bool>(
         let mut improved = false;
         for (dx, dy) in DIRS {
             let y = Point::new(x.x + dx * h, x.y + dy * h);
-            let s = ring.score_with::<EXACT>(y);
-            if better(&s, &best) {
+            if let Some(s) = trial(y, &best) {
                 best = s;
                 x = y;
                 improved = true;
@@ -907,15 +1064,8 @@ impl Work {
             let mut moved = 0;
             for v in self.nodes_of(&quads, false, &mut mark) {
                 if self.gather(v, ring) {
-                    let found = search::<false>(
-                        ring,
-                        self.pos[v],
-                        opts.laplace,
-                        15,
-                        0.08,
-                        0.125,
-                        |a, b| guard.better(a, b),
-                    );
+                    let found =
+                        search::<false>(ring, self.pos[v], opts.laplace, 15, 0.08, 0.125, &guard);
                     if let Some(p) = found {
                         // Another pass only for moves that matter (not the last 1e-9).
                         moved += usize::from(significant(ring, self.pos[v], p, opts));
@@ -1192,6 +1342,146 @@ mod tests {
         assert!(
             at(179.0) < 1.0 && at(181.0) > 1.0 && at(181.0) < at(270.0) && at(270.0) < at(350.0)
         );
+    }
+
+    /// The score as first written, corner by corner with [`corner_badness`] and [`orient`]:
+    /// the reference the shared-edge evaluation must match bit for bit.
+    fn reference_score(ring: &Ring, p: Point, exact: bool) -> Score {
+        let mut s = Score {
+            invalid: 0,
+            worst: 0.0,
+            sum: 0.0,
+            nbad: 0,
+            excess: 0.0,
+        };
+        for &[a, b, c] in ring.quads() {
+            let bads = [
+                corner_badness(c, p, a),
+                corner_badness(p, a, b),
+                corner_badness(b, c, p),
+            ];
+            let ok = if exact {
+                orient(c, p, a) > 0.0 && orient(p, a, b) > 0.0 && orient(b, c, p) > 0.0
+            } else {
+                bads.iter().all(|&b| b < 1.0)
+            };
+            s.invalid += u32::from(!ok);
+            let mut quad_worst = corner_badness(a, b, c);
+            for bad in bads {
+                quad_worst = quad_worst.max(bad);
+                s.worst = s.worst.max(bad);
+                s.sum += bad;
+            }
+            s.nbad += u32::from(!ok || quad_worst >= GOOD);
+            if quad_worst > GOOD {
+                s.excess += (quad_worst - GOOD).sqrt();
+            }
+        }
+        s
+    }
+
+    /// Random rings around a node, from near-regular to folded and degenerate (repeated
+    /// points, collinear corners on a coarse lattice, where the exact predicate decides).
+    fn random_ring(rng: &mut Lcg, len: usize, spread: f64, lattice: bool) -> (Ring, Point) {
+        let pt = |rng: &mut Lcg, x: f64, y: f64| {
+            let (dx, dy) = (spread * rng.next(), spread * rng.next());
+            if lattice {
+                Point::new((x + dx).round(), (y + dy).round())
+            } else {
+                Point::new(x + dx, y + dy)
+            }
+        };
+        let mut ring = Ring::new();
+        let k = len as f64;
+        for i in 0..len {
+            let t0 = std::f64::consts::TAU * i as f64 / k;
+            let t1 = std::f64::consts::TAU * (i as f64 + 0.5) / k;
+            let t2 = std::f64::consts::TAU * (i as f64 + 1.0) / k;
+            let s = if lattice { 3.0 } else { 1.0 };
+            let a = pt(rng, s * t0.cos(), s * t0.sin());
+            let b = pt(rng, 1.5 * s * t1.cos(), 1.5 * s * t1.sin());
+            let c = pt(rng, s * t2.cos(), s * t2.sin());
+            ring.push(a, b, c);
+        }
+        let p = pt(rng, 0.0, 0.0);
+        (ring, p)
+    }
+
+    #[test]
+    fn ring_score_matches_the_corner_by_corner_reference_bit_for_bit() {
+        let mut rng = Lcg(2024);
+        let bits = |s: &Score| {
+            (
+                s.invalid,
+                s.nbad,
+                s.worst.to_bits(),
+                s.sum.to_bits(),
+                s.excess.to_bits(),
+            )
+        };
+        let mut invalid_seen = 0;
+        for i in 0..20_000 {
+            let len = 3 + i % 6;
+            let spread = [0.05, 0.3, 1.0][i % 3];
+            let (ring, p) = random_ring(&mut rng, len, spread, i % 4 == 0);
+            for exact in [true, false] {
+                let want = reference_score(&ring, p, exact);
+                let got = if exact {
+                    ring.score_with::<true>(p)
+                } else {
+                    ring.score_with::<false>(p)
+                };
+                assert_eq!(bits(&got), bits(&want), "ring {i}, exact {exact}");
+                invalid_seen += usize::from(want.invalid > 0);
+            }
+        }
+        // The sample covers folded rings, not only valid ones.
+        assert!(invalid_seen > 1000, "{invalid_seen}");
+    }
+
+    #[test]
+    fn a_trial_is_dropped_early_only_when_it_cannot_win() {
+        let mut rng = Lcg(77);
+        let guards = [
+            Guard {
+                cap: badness_of_qeas(0.4),
+                minmax: false,
+            },
+            Guard {
+                cap: badness_of_qeas(0.4),
+                minmax: true,
+            },
+        ];
+        let (mut dropped, mut kept) = (0, 0);
+        for i in 0..20_000 {
+            let (ring, p) = random_ring(&mut rng, 3 + i % 5, [0.1, 0.4][i % 2], false);
+            let q = Point::new(p.x + 0.2 * rng.next(), p.y + 0.2 * rng.next());
+            let best = ring.score_with::<false>(p);
+            let full = ring.score_with::<false>(q);
+            let mut check = |obj: &dyn Fn(&Score, &Score) -> bool, early: Option<Score>| match early
+            {
+                None => {
+                    dropped += 1;
+                    assert!(!obj(&full, &best), "ring {i}: dropped a winner");
+                }
+                Some(s) => {
+                    kept += 1;
+                    assert_eq!(s, full);
+                }
+            };
+            check(
+                &|a, b| MinMax.better(a, b),
+                ring.score_until::<false>(q, |part| MinMax.hopeless(part, &best)),
+            );
+            for g in guards {
+                check(
+                    &|a, b| g.better(a, b),
+                    ring.score_until::<false>(q, |part| g.hopeless(part, &best)),
+                );
+            }
+        }
+        // Both outcomes occur often: the test exercises the early exit.
+        assert!(dropped > 5000 && kept > 5000, "{dropped} {kept}");
     }
 
     #[test]
