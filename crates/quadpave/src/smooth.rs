@@ -747,6 +747,10 @@ struct Work {
     start: Vec<u32>,
     inc: Vec<u32>,
     movable: Vec<bool>,
+    /// Worst corner badness and validity of each quad ([`quad_badness`]), recomputed only
+    /// after one of its nodes moved: the passes scan every quad, the moves touch few.
+    state: Vec<(f64, bool)>,
+    stale: Vec<bool>,
 }
 
 impl Work {
@@ -780,12 +784,15 @@ impl Work {
                 mesh.node_alive(n) && !mesh.is_fixed(n) && start[i as usize + 1] > start[i as usize]
             })
             .collect();
+        let n_quads = quads.len();
         Work {
             pos,
             quads,
             start,
             inc,
             movable,
+            state: vec![(0.0, false); n_quads],
+            stale: vec![true; n_quads],
         }
     }
 
@@ -817,9 +824,28 @@ impl Work {
         self.quads[q].map(|n| self.pos[n as usize])
     }
 
-    fn invalid_quads(&self) -> Vec<usize> {
+    /// Move node `v` (every move goes through here, so that [`Work::quad_state`] stays true).
+    #[inline]
+    fn set_pos(&mut self, v: usize, p: Point) {
+        self.pos[v] = p;
+        for &e in &self.inc[self.start[v] as usize..self.start[v + 1] as usize] {
+            self.stale[(e >> 2) as usize] = true;
+        }
+    }
+
+    /// [`quad_badness`] of quad `q`, from the cache unless a node of `q` moved since.
+    #[inline]
+    fn quad_state(&mut self, q: usize) -> (f64, bool) {
+        if self.stale[q] {
+            self.state[q] = quad_badness(self.quad_points(q));
+            self.stale[q] = false;
+        }
+        self.state[q]
+    }
+
+    fn invalid_quads(&mut self) -> Vec<usize> {
         (0..self.quads.len())
-            .filter(|&q| !quad_badness(self.quad_points(q)).1)
+            .filter(|&q| !self.quad_state(q).1)
             .collect()
     }
 
@@ -864,7 +890,7 @@ impl Work {
             for v in nodes {
                 if self.gather(v, ring) {
                     if let Some(p) = optimize_node(ring, self.pos[v], LaplaceKind::Plain, 40) {
-                        self.pos[v] = p;
+                        self.set_pos(v, p);
                         stats.optimized_moves += 1;
                     }
                 }
@@ -986,7 +1012,7 @@ impl Work {
                         k += 1.0;
                     }
                     if k > 0.0 {
-                        self.pos[v] = acc * (1.0 / k);
+                        self.set_pos(v, acc * (1.0 / k));
                     }
                 }
             }
@@ -994,7 +1020,7 @@ impl Work {
                 for &v in &nodes {
                     if self.gather(v, ring) {
                         if let Some(p) = optimize_node(ring, self.pos[v], LaplaceKind::Plain, 20) {
-                            self.pos[v] = p;
+                            self.set_pos(v, p);
                         }
                     }
                 }
@@ -1003,7 +1029,7 @@ impl Work {
                 stats.patches += 1;
             } else {
                 for (&v, &p) in nodes.iter().zip(&saved) {
-                    self.pos[v] = p;
+                    self.set_pos(v, p);
                 }
             }
         }
@@ -1025,7 +1051,7 @@ impl Work {
                     continue;
                 }
                 if let Some((p, rel)) = laplace_step(ring, self.pos[v], opts, free_bad, guard) {
-                    self.pos[v] = p;
+                    self.set_pos(v, p);
                     stats.laplace_moves += 1;
                     if rel >= opts.tolerance {
                         any = true;
@@ -1051,7 +1077,7 @@ impl Work {
         for _ in 0..opts.optimize_passes {
             let mut worst: Vec<(f64, usize)> = (0..self.quads.len())
                 .filter_map(|q| {
-                    let b = quad_badness(self.quad_points(q)).0;
+                    let b = self.quad_state(q).0;
                     (b > thr).then_some((b, q))
                 })
                 .collect();
@@ -1069,7 +1095,7 @@ impl Work {
                     if let Some(p) = found {
                         // Another pass only for moves that matter (not the last 1e-9).
                         moved += usize::from(significant(ring, self.pos[v], p, opts));
-                        self.pos[v] = p;
+                        self.set_pos(v, p);
                         stats.optimized_moves += 1;
                     }
                 }
@@ -1089,7 +1115,7 @@ impl Work {
         let mut mark = vec![false; self.pos.len()];
         for _ in 0..opts.optimize_passes {
             let bad: Vec<usize> = (0..self.quads.len())
-                .filter(|&q| quad_badness(self.quad_points(q)).0 > thr)
+                .filter(|&q| self.quad_state(q).0 > thr)
                 .collect();
             if bad.is_empty() {
                 return;
@@ -1099,7 +1125,7 @@ impl Work {
                 if self.gather(v, ring) {
                     if let Some(p) = optimize_node(ring, self.pos[v], opts.laplace, 20) {
                         moved += usize::from(significant(ring, self.pos[v], p, opts));
-                        self.pos[v] = p;
+                        self.set_pos(v, p);
                         stats.optimized_moves += 1;
                     }
                 }
@@ -1131,7 +1157,7 @@ impl Work {
                         moved += 1;
                         self.mark_around(v, &mut next);
                     }
-                    self.pos[v] = p;
+                    self.set_pos(v, p);
                     stats.optimized_moves += 1;
                 }
             }
