@@ -8,7 +8,8 @@
 //! | 0 | read and validate the input (geometry file, boundary nodes, `.poly`, Gmsh 1D mesh) | [`io`], [`validate`] |
 //! | 1 | discretize the permanent boundary (even node count, graded spacing) | [`boundary`] |
 //! | 2 | paving front as linked loops; node classes (end/side/corner/reversal) and edge states (1-1, 1-0, 0-1, 0-0) | [`front`], [`classify`] |
-//! | 3 | size control on the current and the other loops (eq. 1, the 1.5 rules, pausing; the special transition element of Fig. 4b is not implemented yet) | [`size`] |
+//! | 3 | size control on the current and the other loops (eq. 1, the 1.5 rules, pausing) | [`size`], [`pave`] |
+//! | 3 | the special transition element (Fig. 4b) where a fine front nears a coarse one | [`transition`] |
 //! | 3 | element generation from the chosen paving edge | [`generate`] |
 //! | 4 | local intersection detection and single-element resolution | [`intersect`] |
 //! | 5 | pre-adjustment: seam, transition seam, transplit seam | [`seam`] |
@@ -48,6 +49,7 @@ pub mod size;
 pub mod smooth;
 pub mod testing;
 pub mod trace;
+pub mod transition;
 pub mod validate;
 
 pub use domain::{BoundaryLoop, Domain, TagId};

@@ -18,11 +18,13 @@ use crate::classify::EdgeState;
 use crate::closure::{self, CloseMode};
 use crate::front::{EntryId, Front, LoopId};
 use crate::generate::{self, GenParams};
+use crate::geom::Point;
 use crate::intersect::entries_near;
 use crate::mesh::Mesh;
 use crate::seam;
-use crate::size::RATIO_LIMIT;
+use crate::size::{SizeField, RATIO_LIMIT};
 use crate::trace::Trace;
+use crate::transition;
 
 /// How the driver paces the fronts. The paving of a domain is a long chain of local
 /// decisions, so a different pacing gives a different, independent attempt: the pipeline
@@ -51,6 +53,9 @@ impl Strategy {
 
 /// Rows a stuck loop may be given by [`closure::ring`] before the lenient last resort.
 const MAX_RINGS: u8 = 4;
+/// Times one edge may wait because the size field ahead of it is finer (the fine front
+/// needs a few rows and transitions to get there).
+const FIELD_PAUSES: u8 = 32;
 use crate::{Domain, Error, MeshOptions, Result};
 
 /// Priority queue of front edges with lazy invalidation by entry stamps.
@@ -144,6 +149,15 @@ fn paused(
                     .contains(&x)
         }
     })
+}
+
+/// The point one `reach` into the region from the middle of edge `e`, and the edge's length.
+fn ahead(front: &Front, mesh: &Mesh, e: EntryId, reach: f64) -> (Point, f64) {
+    let (a, b) = (mesh.pos(front.node(e)), mesh.pos(front.node(front.next(e))));
+    let len = a.dist(b);
+    // The region lies to the left of every front edge.
+    let n = (b - a).perp() * (1.0 / len.max(f64::MIN_POSITIVE));
+    (a.lerp(b, 0.5) + n * (reach * len), len)
 }
 
 /// Entries within this many steps along the loop are neighbours, not an opposing front.
@@ -292,6 +306,13 @@ pub fn pave_with(
     let mut trace = Trace::open(opts.trace.as_deref())?;
     trace.front("start", &front, &mesh);
     let params = GenParams::default();
+    let field = SizeField::from_loops(
+        &domain
+            .loops
+            .iter()
+            .map(|l| l.points.clone())
+            .collect::<Vec<_>>(),
+    );
     let mut q = Queue {
         heap: BinaryHeap::new(),
         seq: 0,
@@ -360,6 +381,17 @@ pub fn pave_with(
             if deferred.len() < front.entry_slots() {
                 deferred.resize(front.entry_slots(), 0);
             }
+            // The size field's pause (§3.1.2 with the boundary's sizes): an edge 1.5×
+            // coarser than the field allows ahead of it waits for the finer front.
+            if strategy == Strategy::Patient && deferred[e.idx()] < FIELD_PAUSES {
+                let (p, len) = ahead(&front, &mesh, e, 1.0);
+                if len > RATIO_LIMIT * field.at(p) {
+                    // Each wait is one row longer: the finer front's rows are thinner.
+                    deferred[e.idx()] += 1;
+                    q.push(&front, &mesh, e, u32::from(deferred[e.idx()]));
+                    continue;
+                }
+            }
             if deferred[e.idx()] < strategy.max_pauses()
                 && paused(
                     &mut front,
@@ -372,6 +404,23 @@ pub fn pave_with(
                 deferred[e.idx()] += 1;
                 q.push(&front, &mesh, e, 1);
                 continue;
+            }
+            // A fine front the size field lets grow three times coarser: the transition
+            // element, with the edge as the middle, last or first of the template's three.
+            let (p, len) = ahead(&front, &mesh, e, 1.5);
+            if field.at(p) >= transition::SIZE_RATIO * len {
+                let mids = [e, front.prev(e), front.next(e)];
+                if let Some(touched) = mids
+                    .into_iter()
+                    .find_map(|m| transition::try_transition(&mut front, &mut mesh, m))
+                {
+                    trace.event("transition", serde_json::json!({"edge": e.0}));
+                    requeue(&mut front, &mesh, &mut q, &touched);
+                    check_front(opts, &mut front, &mesh, &lenient, || {
+                        format!("transition at step {steps} of '{}'", domain.name)
+                    })?;
+                    continue;
+                }
             }
             let Some(cand) = generate::best_candidate(&mut front, &mesh, e, &params) else {
                 continue; // stuck for now: re-queued when its neighbourhood changes

@@ -8,9 +8,15 @@
 //!
 //! When L/L0 or L0/L exceeds 1.5 the mean of the two is used, otherwise L0. With no such edge
 //! found (a loop without end nodes) L0 alone decides.
+//!
+//! Across the domain, [`SizeField`] says how large elements may grow where boundaries of
+//! very different spacing face each other: the boundary spacing spread inward at a bounded
+//! rate and never above the coarsest boundary edge. The driver uses it for the pause of
+//! §3.1.2 and for the transition element ([`crate::transition`]).
 
 use crate::classify::NodeClass;
 use crate::front::{EntryId, Front};
+use crate::geom::Point;
 use crate::mesh::Mesh;
 
 /// The ratio beyond which L and L0 are averaged (the paper's 1.5).
@@ -115,10 +121,160 @@ pub fn combine(l: Option<f64>, l0: f64) -> f64 {
     }
 }
 
+/// Rate at which the size field may grow with distance from the boundary (size per length).
+pub const GRADATION: f64 = 0.2;
+/// Cells along the longer side of the size field's grid.
+const FIELD_CELLS: usize = 128;
+
+/// The element size the boundary allows across the domain, on a uniform grid of cell
+/// centres over the boundary's box: `min over boundary edges b of (len(b) + GRADATION ·
+/// dist(p, b))`, capped at the longest boundary edge. The cells near each edge get that
+/// formula exactly; a Dijkstra sweep spreads it to the rest; a query interpolates the four
+/// centres around it (bilinear), so the field is continuous. The grid is centred on the box
+/// and symmetric, so that a rotation of the domain by a multiple of 90° gives the same
+/// field (to rounding), which keeps meshes invariant under such rotations.
+#[derive(Clone, Debug)]
+pub struct SizeField {
+    /// Centre of cell (0, 0).
+    origin: Point,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    h: Vec<f64>,
+}
+
+impl SizeField {
+    /// The field of the boundary loops `loops` (each a closed polygon).
+    pub fn from_loops(loops: &[Vec<Point>]) -> Self {
+        let bb = crate::geom::BBox::of(loops.iter().flatten().copied());
+        let side = bb.width().max(bb.height()).max(f64::MIN_POSITIVE);
+        let cell = side / (FIELD_CELLS - 2) as f64;
+        // An even number of cells each way, one cell of margin: symmetric about the centre.
+        let count = |w: f64| 2 * ((0.5 * w / cell).ceil() as usize).clamp(1, FIELD_CELLS / 2) + 2;
+        let (nx, ny) = (count(bb.width()), count(bb.height()));
+        let centre = bb.min.lerp(bb.max, 0.5);
+        let origin = Point::new(
+            centre.x - (0.5 * nx as f64 - 0.5) * cell,
+            centre.y - (0.5 * ny as f64 - 0.5) * cell,
+        );
+        let mut f = SizeField {
+            origin,
+            cell,
+            nx,
+            ny,
+            h: vec![f64::INFINITY; nx * ny],
+        };
+        let mut cap = 0.0f64;
+        for pts in loops {
+            for i in 0..pts.len() {
+                let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
+                let len = a.dist(b);
+                cap = cap.max(len);
+                // The exact formula at the centres within two cells of the edge.
+                let (x0, y0) = f.index_floor(Point::new(a.x.min(b.x), a.y.min(b.y)));
+                let (x1, y1) = f.index_floor(Point::new(a.x.max(b.x), a.y.max(b.y)));
+                for y in y0.saturating_sub(1)..=(y1 + 2).min(ny - 1) {
+                    for x in x0.saturating_sub(1)..=(x1 + 2).min(nx - 1) {
+                        let c = f.centre(x, y);
+                        let v = len + GRADATION * crate::intersect::point_segment_distance(c, a, b);
+                        let k = y * nx + x;
+                        f.h[k] = f.h[k].min(v);
+                    }
+                }
+            }
+        }
+        // Dijkstra over the 8-neighbour grid; values only fall, so a cell popped with its
+        // current value is final.
+        use std::cmp::Reverse;
+        #[derive(PartialEq, PartialOrd)]
+        struct Key(f64);
+        impl Eq for Key {}
+        impl Ord for Key {
+            fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+                self.0.total_cmp(&o.0)
+            }
+        }
+        let mut heap: std::collections::BinaryHeap<(Reverse<Key>, usize)> =
+            f.h.iter()
+                .enumerate()
+                .filter(|(_, v)| v.is_finite())
+                .map(|(i, &v)| (Reverse(Key(v)), i))
+                .collect();
+        let step = [
+            cell * GRADATION,
+            cell * GRADATION * std::f64::consts::SQRT_2,
+        ];
+        while let Some((Reverse(Key(v)), i)) = heap.pop() {
+            if v > f.h[i] {
+                continue;
+            }
+            let (x, y) = ((i % nx) as isize, (i / nx) as isize);
+            for dy in -1isize..=1 {
+                for dx in -1isize..=1 {
+                    let (u, w) = (x + dx, y + dy);
+                    if (dx, dy) == (0, 0) || u < 0 || w < 0 || u >= nx as isize || w >= ny as isize
+                    {
+                        continue;
+                    }
+                    let j = w as usize * nx + u as usize;
+                    let nv = v + step[(dx != 0 && dy != 0) as usize];
+                    if nv < f.h[j] {
+                        f.h[j] = nv;
+                        heap.push((Reverse(Key(nv)), j));
+                    }
+                }
+            }
+        }
+        for v in &mut f.h {
+            *v = v.min(cap);
+        }
+        f
+    }
+
+    fn centre(&self, x: usize, y: usize) -> Point {
+        Point::new(
+            self.origin.x + x as f64 * self.cell,
+            self.origin.y + y as f64 * self.cell,
+        )
+    }
+
+    /// Grid coordinates of `p` relative to the cell centres (clamped to the grid).
+    fn coords(&self, p: Point) -> (f64, f64) {
+        let gx = (p.x - self.origin.x) / self.cell;
+        let gy = (p.y - self.origin.y) / self.cell;
+        let clamp = |g: f64, n: usize| {
+            if g.is_finite() {
+                g.clamp(0.0, (n - 1) as f64)
+            } else {
+                0.0
+            }
+        };
+        (clamp(gx, self.nx), clamp(gy, self.ny))
+    }
+
+    fn index_floor(&self, p: Point) -> (usize, usize) {
+        let (gx, gy) = self.coords(p);
+        (gx as usize, gy as usize)
+    }
+
+    /// The size allowed at `p`.
+    pub fn at(&self, p: Point) -> f64 {
+        let (gx, gy) = self.coords(p);
+        let (x0, y0) = (
+            (gx as usize).min(self.nx - 2),
+            (gy as usize).min(self.ny - 2),
+        );
+        let (tx, ty) = (gx - x0 as f64, gy - y0 as f64);
+        let v = |x: usize, y: usize| self.h[y * self.nx + x];
+        let bottom = v(x0, y0) * (1.0 - tx) + v(x0 + 1, y0) * tx;
+        let top = v(x0, y0 + 1) * (1.0 - tx) + v(x0 + 1, y0 + 1) * tx;
+        bottom * (1.0 - ty) + top * ty
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geom::Point;
 
     /// The walk as first written: both ends of every edge classified by `atan2`.
     fn reference_nearest(
@@ -181,6 +337,52 @@ mod tests {
             }
         }
         assert!(found[0] > 0 && found[1] > 0, "{found:?}");
+    }
+
+    #[test]
+    fn the_size_field_grows_from_the_fine_side_and_stops_at_the_coarsest_edge() {
+        // A 10 × 10 square: bottom spacing 0.1, the other sides 1.
+        let mut pts: Vec<Point> = (0..100).map(|i| Point::new(0.1 * i as f64, 0.0)).collect();
+        pts.extend((0..10).map(|i| Point::new(10.0, i as f64)));
+        pts.extend((0..10).map(|i| Point::new(10.0 - i as f64, 10.0)));
+        pts.extend((0..10).map(|i| Point::new(0.0, 10.0 - i as f64)));
+        let f = SizeField::from_loops(&[pts]);
+        let near = f.at(Point::new(5.0, 0.02));
+        assert!((near - 0.1).abs() < 0.02, "{near}");
+        // Two units up: 0.1 + 0.2·2 within a cell's worth of error.
+        let mid = f.at(Point::new(5.0, 2.0));
+        assert!((mid - 0.5).abs() < 0.05, "{mid}");
+        // Far up it is capped by the coarse sides.
+        let top = f.at(Point::new(5.0, 8.0));
+        assert!((top - 1.0).abs() < 1e-9, "{top}");
+        // A uniform boundary gives a uniform field.
+        let sq: Vec<Point> = (0..40)
+            .map(|i| {
+                let t = i as f64 * 0.5;
+                match i / 10 {
+                    0 => Point::new(t, 0.0),
+                    1 => Point::new(5.0, t - 5.0),
+                    2 => Point::new(15.0 - t, 5.0),
+                    _ => Point::new(0.0, 20.0 - t),
+                }
+            })
+            .collect();
+        let u = SizeField::from_loops(&[sq]);
+        assert!((u.at(Point::new(2.5, 2.5)) - 0.5).abs() < 1e-9);
+        // Rotated by 90°, the field is the same (to rounding) at the rotated points.
+        let rot = |p: Point| Point::new(-p.y, p.x);
+        let pts: Vec<Point> = (0..100)
+            .map(|i| Point::new(0.1 * i as f64, 0.0))
+            .chain((0..10).map(|i| Point::new(10.0, i as f64)))
+            .chain((0..10).map(|i| Point::new(10.0 - i as f64, 10.0)))
+            .chain((0..10).map(|i| Point::new(0.0, 10.0 - i as f64)))
+            .collect();
+        let r = SizeField::from_loops(&[pts.iter().map(|&p| rot(p)).collect()]);
+        for k in 0..50 {
+            let p = Point::new(0.37 + 0.19 * k as f64, 0.11 + 0.2 * k as f64);
+            let (a, b) = (f.at(p), r.at(rot(p)));
+            assert!((a - b).abs() <= 1e-12 * a.abs(), "{p:?}: {a} vs {b}");
+        }
     }
 
     #[test]
