@@ -131,18 +131,7 @@ pub struct SmoothStats {
 pub(crate) fn corner_badness(prev: Point, cur: Point, next: Point) -> f64 {
     let u = next - cur;
     let v = prev - cur;
-    let l2 = u.dot(u) * v.dot(v);
-    if l2.is_nan() || l2 <= 0.0 || !l2.is_finite() {
-        return 5.0;
-    }
-    let d = u.dot(v);
-    if u.cross(v) > 0.0 {
-        // cos² θ: no square root on the common path.
-        d * d / l2
-    } else {
-        let c = d / l2.sqrt();
-        1.0 + (1.0 + c) * (1.0 + c)
-    }
+    corner_parts(u, v, u.dot(u), v.dot(v)).0
 }
 
 /// Badness of a corner whose QEAS is `qeas` (convex corners: `sin²(qeas · 90°)`).
@@ -193,24 +182,34 @@ struct Fixed {
 const THETA: f64 = 3.330_669_062_177_372_2e-16;
 
 /// One corner at `cur` with `u = next − cur`, `v = prev − cur` and their squared lengths:
-/// its badness (bit for bit [`corner_badness`]) and the cross product `u × v` with the
-/// bound under which its sign is not certain (see [`THETA`]).
+/// its badness ([`corner_badness`]: `cos² θ` without a square root when convex) and the cross
+/// product `u × v` with the bound under which its sign is not certain (see [`THETA`]).
 #[inline(always)]
 fn corner_parts(u: Point, v: Point, uu: f64, vv: f64) -> (f64, f64, f64) {
     let l2 = uu * vv;
     let (left, right) = (u.x * v.y, u.y * v.x);
     let cross = left - right;
     let uncertain = THETA * (left + right).abs();
-    let bad = if !(l2 > 0.0 && l2 < f64::INFINITY) {
-        5.0
-    } else if cross > 0.0 {
-        let d = u.dot(v);
+    let d = u.dot(v);
+    let finite = l2 > 0.0 && l2 < f64::INFINITY;
+    let bad = if cross > 0.0 && finite {
         d * d / l2
     } else {
-        let c = u.dot(v) / l2.sqrt();
-        1.0 + (1.0 + c) * (1.0 + c)
+        reflex_badness(l2, d, finite)
     };
     (bad, cross, uncertain)
+}
+
+/// The rare branches of [`corner_badness`] (reflex, inverted or degenerate corners), kept out
+/// of the inner loop.
+#[cold]
+#[inline(never)]
+fn reflex_badness(l2: f64, d: f64, finite: bool) -> f64 {
+    if !finite {
+        return 5.0;
+    }
+    let c = d / l2.sqrt();
+    1.0 + (1.0 + c) * (1.0 + c)
 }
 
 /// Exact `cross > 0` for a cross product from [`corner_parts`]: the sign of the float when
@@ -1372,6 +1371,23 @@ mod tests {
 
     /// The score as first written, corner by corner with [`corner_badness`] and [`orient`]:
     /// the reference the shared-edge evaluation must match bit for bit.
+    /// [`corner_badness`] as first written, branch by branch.
+    fn reference_badness(prev: Point, cur: Point, next: Point) -> f64 {
+        let u = next - cur;
+        let v = prev - cur;
+        let l2 = u.dot(u) * v.dot(v);
+        if l2.is_nan() || l2 <= 0.0 || !l2.is_finite() {
+            return 5.0;
+        }
+        let d = u.dot(v);
+        if u.cross(v) > 0.0 {
+            d * d / l2
+        } else {
+            let c = d / l2.sqrt();
+            1.0 + (1.0 + c) * (1.0 + c)
+        }
+    }
+
     fn reference_score(ring: &Ring, p: Point, exact: bool) -> Score {
         let mut s = Score {
             invalid: 0,
@@ -1382,9 +1398,9 @@ mod tests {
         };
         for &[a, b, c] in ring.quads() {
             let bads = [
-                corner_badness(c, p, a),
-                corner_badness(p, a, b),
-                corner_badness(b, c, p),
+                reference_badness(c, p, a),
+                reference_badness(p, a, b),
+                reference_badness(b, c, p),
             ];
             let ok = if exact {
                 orient(c, p, a) > 0.0 && orient(p, a, b) > 0.0 && orient(b, c, p) > 0.0
@@ -1392,7 +1408,7 @@ mod tests {
                 bads.iter().all(|&b| b < 1.0)
             };
             s.invalid += u32::from(!ok);
-            let mut quad_worst = corner_badness(a, b, c);
+            let mut quad_worst = reference_badness(a, b, c);
             for bad in bads {
                 quad_worst = quad_worst.max(bad);
                 s.worst = s.worst.max(bad);
