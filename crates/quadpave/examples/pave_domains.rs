@@ -1,6 +1,8 @@
 //! Pave every given domain file and print element counts, timings and validity.
 //! `cargo run --release -p quadpave --example pave_domains -- [--raw] [--no-cleanup] [--trace FILE] [--check] ../shared/domains/*.json`
 //! (`--check` verifies the front and every element after each paving step: debug builds only).
+//! The scale series, with peak memory: `for s in 1e3 1e4 1e5 1e6; do /usr/bin/time -f "%M KiB"
+//! target/release/examples/pave_domains ../shared/domains/scale_$s.json; done`.
 use quadpave::{io, quality, MeshOptions};
 
 fn main() {
@@ -58,11 +60,12 @@ fn main() {
         let ok = m.sanity_check(&d);
         let r = quality::report(&m.points, &m.quads);
         println!(
-            "{:<16} quads {:>7} pave {:>8.2?} total {:>8.2?} attempts {} valid {} | {}",
+            "{:<16} quads {:>7} pave {:>8.2?} total {:>8.2?} ({:.1} µs/quad) attempts {} valid {} | {}",
             d.name,
             m.quads.len(),
             tp,
             tt,
+            tt.as_secs_f64() * 1e6 / m.quads.len().max(1) as f64,
             attempts,
             ok.as_ref()
                 .map(|_| "yes".to_string())

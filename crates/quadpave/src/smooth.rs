@@ -750,6 +750,9 @@ struct Work {
     /// after one of its nodes moved: the passes scan every quad, the moves touch few.
     state: Vec<(f64, bool)>,
     stale: Vec<bool>,
+    /// Nodes whose last search (in the current phase) found nothing and whose quads have not
+    /// moved since: the same search would find nothing again, so it is skipped.
+    settled: Vec<bool>,
 }
 
 impl Work {
@@ -792,6 +795,7 @@ impl Work {
             movable,
             state: vec![(0.0, false); n_quads],
             stale: vec![true; n_quads],
+            settled: vec![false; ns],
         }
     }
 
@@ -828,7 +832,36 @@ impl Work {
     fn set_pos(&mut self, v: usize, p: Point) {
         self.pos[v] = p;
         for &e in &self.inc[self.start[v] as usize..self.start[v + 1] as usize] {
-            self.stale[(e >> 2) as usize] = true;
+            let q = (e >> 2) as usize;
+            self.stale[q] = true;
+            for &n in &self.quads[q] {
+                self.settled[n as usize] = false;
+            }
+        }
+    }
+
+    /// Run `search` on node `v` unless it is settled (see [`Work::settled`]); a move goes
+    /// through [`Work::set_pos`]. Returns the old and the new position of a move. The caller
+    /// clears `settled` when it starts a phase with another search.
+    fn search_node(
+        &mut self,
+        v: usize,
+        ring: &mut Ring,
+        search: impl FnOnce(&Ring, Point) -> Option<Point>,
+    ) -> Option<(Point, Point)> {
+        if self.settled[v] || !self.gather(v, ring) {
+            return None;
+        }
+        let old = self.pos[v];
+        match search(ring, old) {
+            Some(p) => {
+                self.set_pos(v, p);
+                Some((old, p))
+            }
+            None => {
+                self.settled[v] = true;
+                None
+            }
         }
     }
 
@@ -880,6 +913,7 @@ impl Work {
 
     fn untangle(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         let mut mark = vec![false; self.pos.len()];
+        self.settled.fill(false);
         for pass in 0..opts.untangle_passes {
             let bad = self.invalid_quads();
             if bad.is_empty() {
@@ -887,12 +921,10 @@ impl Work {
             }
             let nodes = self.nodes_of(&bad, pass > 0, &mut mark);
             for v in nodes {
-                if self.gather(v, ring) {
-                    if let Some(p) = optimize_node(ring, self.pos[v], LaplaceKind::Plain, 40) {
-                        self.set_pos(v, p);
-                        stats.optimized_moves += 1;
-                    }
-                }
+                let found = self.search_node(v, ring, |ring, p| {
+                    optimize_node(ring, p, LaplaceKind::Plain, 40)
+                });
+                stats.optimized_moves += usize::from(found.is_some());
             }
         }
     }
@@ -1073,6 +1105,7 @@ impl Work {
             ..opts.guard()
         };
         let mut mark = vec![false; self.pos.len()];
+        self.settled.fill(false);
         for _ in 0..opts.optimize_passes {
             let mut worst: Vec<(f64, usize)> = (0..self.quads.len())
                 .filter_map(|q| {
@@ -1088,15 +1121,13 @@ impl Work {
             let quads: Vec<usize> = worst.into_iter().map(|(_, q)| q).collect();
             let mut moved = 0;
             for v in self.nodes_of(&quads, false, &mut mark) {
-                if self.gather(v, ring) {
-                    let found =
-                        search::<false>(ring, self.pos[v], opts.laplace, 15, 0.08, 0.125, &guard);
-                    if let Some(p) = found {
-                        // Another pass only for moves that matter (not the last 1e-9).
-                        moved += usize::from(significant(ring, self.pos[v], p, opts));
-                        self.set_pos(v, p);
-                        stats.optimized_moves += 1;
-                    }
+                let found = self.search_node(v, ring, |ring, p| {
+                    search::<false>(ring, p, opts.laplace, 15, 0.08, 0.125, &guard)
+                });
+                if let Some((old, p)) = found {
+                    // Another pass only for moves that matter (not the last 1e-9).
+                    moved += usize::from(significant(ring, old, p, opts));
+                    stats.optimized_moves += 1;
                 }
             }
             if moved == 0 {
@@ -1112,6 +1143,7 @@ impl Work {
     fn rescue(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         let thr = badness_of_qeas(opts.rescue_above_qeas);
         let mut mark = vec![false; self.pos.len()];
+        self.settled.fill(false);
         for _ in 0..opts.optimize_passes {
             let bad: Vec<usize> = (0..self.quads.len())
                 .filter(|&q| self.quad_state(q).0 > thr)
@@ -1121,12 +1153,11 @@ impl Work {
             }
             let mut moved = 0;
             for v in self.nodes_of(&bad, true, &mut mark) {
-                if self.gather(v, ring) {
-                    if let Some(p) = optimize_node(ring, self.pos[v], opts.laplace, 20) {
-                        moved += usize::from(significant(ring, self.pos[v], p, opts));
-                        self.set_pos(v, p);
-                        stats.optimized_moves += 1;
-                    }
+                let found =
+                    self.search_node(v, ring, |ring, p| optimize_node(ring, p, opts.laplace, 20));
+                if let Some((old, p)) = found {
+                    moved += usize::from(significant(ring, old, p, opts));
+                    stats.optimized_moves += 1;
                 }
             }
             if moved == 0 {
