@@ -1,6 +1,7 @@
 //! Pave every given domain file and print element counts, timings and validity.
-//! `cargo run --release -p quadpave --example pave_domains -- [--raw] [--no-cleanup] [--trace FILE] [--check] ../shared/domains/*.json`
-//! (`--check` verifies the front and every element after each paving step: debug builds only).
+//! `cargo run --release -p quadpave --example pave_domains -- [--raw] [--no-cleanup] [--census] [--trace FILE] [--check] ../shared/domains/*.json`
+//! (`--check` verifies the front and every element after each paving step: debug builds only;
+//! `--census` prints the irregular configurations left, see `quadpave::cleanup::census`).
 //! The scale series, with peak memory: `for s in 1e3 1e4 1e5 1e6; do /usr/bin/time -f "%M KiB"
 //! target/release/examples/pave_domains ../shared/domains/scale_$s.json; done`.
 use quadpave::{io, quality, MeshOptions};
@@ -8,6 +9,7 @@ use quadpave::{io, quality, MeshOptions};
 fn main() {
     let mut opts = MeshOptions::default();
     let mut files = Vec::new();
+    let mut census = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -18,6 +20,7 @@ fn main() {
             }
             "--no-cleanup" => opts.cleanup = false,
             "--check" => opts.check_front = true,
+            "--census" => census = true,
             _ => files.push(a),
         }
     }
@@ -31,7 +34,8 @@ fn main() {
         };
         // The whole pipeline goes through the library (with its strategy retries); the
         // staged options run the first strategy's paving and only the steps asked for.
-        let (m, tp, tt, attempts) = if opts.cleanup && opts.smooth {
+        let mut census_line = None;
+        let (m, tp, tt, attempts) = if opts.cleanup && opts.smooth && !census {
             match quadpave::mesh_with_stats(&d, &opts) {
                 Ok((m, st)) => (m, st.pave, st.total, st.attempts),
                 Err(e) => {
@@ -54,6 +58,9 @@ fn main() {
             }
             if opts.smooth {
                 quadpave::smooth::smooth(&mut work, &Default::default());
+            }
+            if census {
+                census_line = Some(quadpave::cleanup::census::Census::of(&work).to_string());
             }
             (work.compact(), tp, t.elapsed(), 1)
         };
@@ -86,5 +93,8 @@ fn main() {
             "",
             bins.join(" / ")
         );
+        if let Some(c) = census_line {
+            println!("{:<16} {c}", "");
+        }
     }
 }

@@ -21,6 +21,7 @@
 //! operations until none applies (the deviation never grows and every operation lowers it or
 //! the quad count, so this ends; a pass limit guards it anyway).
 
+pub mod census;
 pub mod collapse;
 pub mod doublet;
 pub mod pillow;
