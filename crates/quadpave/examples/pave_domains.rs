@@ -1,5 +1,5 @@
 //! Pave every given domain file and print element counts, timings and validity.
-//! `cargo run --release -p quadpave --example pave_domains -- [--raw] [--no-cleanup] [--census] [--trace FILE] [--check] ../shared/domains/*.json`
+//! `cargo run --release -p quadpave --example pave_domains -- [--raw] [--no-cleanup] [--census] [--dump DIR] [--trace FILE] [--check] ../shared/domains/*.json`
 //! (`--check` verifies the front and every element after each paving step: debug builds only;
 //! `--census` prints the irregular configurations left, see `quadpave::cleanup::census`).
 //! The scale series, with peak memory: `for s in 1e3 1e4 1e5 1e6; do /usr/bin/time -f "%M KiB"
@@ -10,6 +10,7 @@ fn main() {
     let mut opts = MeshOptions::default();
     let mut files = Vec::new();
     let mut census = false;
+    let mut dump: Option<String> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -21,6 +22,7 @@ fn main() {
             "--no-cleanup" => opts.cleanup = false,
             "--check" => opts.check_front = true,
             "--census" => census = true,
+            "--dump" => dump = args.next(),
             _ => files.push(a),
         }
     }
@@ -64,6 +66,10 @@ fn main() {
             }
             (work.compact(), tp, t.elapsed(), 1)
         };
+        if let Some(dir) = &dump {
+            let path = format!("{dir}/{}.json", d.name);
+            std::fs::write(&path, io::json_mesh::write(&m)).expect("write the mesh");
+        }
         let ok = m.sanity_check(&d);
         let r = quality::report(&m.points, &m.quads);
         println!(

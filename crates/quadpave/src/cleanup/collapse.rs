@@ -32,8 +32,15 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
     done
 }
 
-/// Change of the valence deviation if quad `q` is collapsed along its diagonal `k`–`k+2`.
+/// Change of the valence deviation if quad `q` is collapsed along its diagonal `k`–`k+2`;
+/// `None` if that would leave a doublet or an empty boundary corner.
 fn gain(mesh: &Mesh, ctx: &Ctx, q: QuadId, k: usize) -> Option<i64> {
+    gain_with(mesh, ctx, q, k, false)
+}
+
+/// [`gain`], optionally allowing the collapse to leave doublets at the other diagonal's ends
+/// (a multi-step move removes them next).
+pub(crate) fn gain_with(mesh: &Mesh, ctx: &Ctx, q: QuadId, k: usize, doublets: bool) -> Option<i64> {
     let v = mesh.quad(q);
     let (a, b, c, d) = (v[k], v[(k + 1) % 4], v[(k + 2) % 4], v[(k + 3) % 4]);
     if mesh.is_fixed(a) || mesh.is_fixed(c) {
@@ -47,13 +54,15 @@ fn gain(mesh: &Mesh, ctx: &Ctx, q: QuadId, k: usize) -> Option<i64> {
     let change = after - before + ctx.dev_change(mesh, b, -1) + ctx.dev_change(mesh, d, -1);
     // b and d must keep at least two quads (interior) or one (boundary), otherwise the
     // collapse creates a doublet or an empty corner.
-    let keeps = |n: NodeId| mesh.quads_of(n).len() > if mesh.is_fixed(n) { 1 } else { 3 };
+    let keeps = |n: NodeId| {
+        mesh.quads_of(n).len() > if mesh.is_fixed(n) { 1 } else if doublets { 2 } else { 3 }
+    };
     (keeps(b) && keeps(d)).then_some(change)
 }
 
 /// Whether merging `a` and `c` keeps the mesh a manifold: their only common neighbours are
 /// `b` and `d`, and no other quad holds both.
-fn topologically_ok(mesh: &Mesh, a: NodeId, b: NodeId, c: NodeId, d: NodeId) -> bool {
+pub(crate) fn topologically_ok(mesh: &Mesh, a: NodeId, b: NodeId, c: NodeId, d: NodeId) -> bool {
     if has_edge(mesh, a, c) {
         return false;
     }
@@ -80,11 +89,21 @@ pub(crate) fn try_quad(mesh: &mut Mesh, ctx: &mut Ctx, q: QuadId) -> bool {
         return false;
     }
     let v = mesh.quad(q);
-    let (a, b, c, d) = (v[k], v[(k + 1) % 4], v[(k + 2) % 4], v[(k + 3) % 4]);
-    if !topologically_ok(mesh, a, b, c, d) {
-        return false;
+    let mut txn = Txn::begin(mesh, &v);
+    match apply(mesh, &mut txn, q, k) {
+        Some(seeds) => txn.finish(mesh, ctx, &seeds),
+        None => false,
     }
-    let mut txn = Txn::begin(mesh, &[a, b, c, d]);
+}
+
+/// Collapse quad `q` along its diagonal `k`–`k+2` if that keeps the mesh a manifold; returns
+/// the merged node and the other diagonal's ends.
+pub(crate) fn apply(mesh: &mut Mesh, txn: &mut Txn, q: QuadId, k: usize) -> Option<[NodeId; 3]> {
+    let v = mesh.quad(q);
+    let (a, b, c, d) = (v[k], v[(k + 1) % 4], v[(k + 2) % 4], v[(k + 3) % 4]);
+    if mesh.is_fixed(a) || mesh.is_fixed(c) || !topologically_ok(mesh, a, b, c, d) {
+        return None;
+    }
     let m = txn.add_node(mesh, mesh.pos(a).lerp(mesh.pos(c), 0.5));
     txn.remove_quad(mesh, q);
     for old in [a, c] {
@@ -95,7 +114,7 @@ pub(crate) fn try_quad(mesh: &mut Mesh, ctx: &mut Ctx, q: QuadId) -> bool {
         }
         txn.doom(old);
     }
-    txn.finish(mesh, ctx, &[m, b, d])
+    Some([m, b, d])
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@
 //! never be valid (its two angles at `n` add up to 360°), so this is always wanted.
 
 use super::{fan, Ctx, Txn};
-use crate::mesh::{Mesh, NodeId};
+use crate::mesh::{Mesh, NodeId, QuadId};
 
 /// Delete every doublet that can be removed validly; returns how many were.
 pub fn delete_doublets(mesh: &mut Mesh) -> usize {
@@ -36,21 +36,44 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
 
 /// Remove the doublet at `n` if `n` is one and the merged quad can be made valid.
 pub(crate) fn try_at(mesh: &mut Mesh, ctx: &mut Ctx, n: NodeId) -> bool {
-    if !mesh.node_alive(n) || mesh.is_fixed(n) || mesh.quads_of(n).len() != 2 {
+    if pattern(mesh, n).is_none() {
         return false;
     }
-    let Some(f) = fan(mesh, n) else { return false };
+    let mut seeds = mesh.neighbors(n);
+    seeds.push(n);
+    let mut txn = Txn::begin(mesh, &seeds);
+    match apply(mesh, &mut txn, n) {
+        Some(seeds) => txn.finish(mesh, ctx, &seeds),
+        None => false,
+    }
+}
+
+/// The doublet at `n` as its two quads and the nodes `a, b, c, d` of the merged quad
+/// (`a` and `c` are `n`'s edge neighbours, which lose a quad).
+fn pattern(mesh: &Mesh, n: NodeId) -> Option<(QuadId, QuadId, [NodeId; 4])> {
+    if !mesh.node_alive(n) || mesh.is_fixed(n) || mesh.quads_of(n).len() != 2 {
+        return None;
+    }
+    let f = fan(mesh, n)?;
     let (q1, [a, b, c]) = f[0];
     let (q2, [c2, d, a2]) = f[1];
-    if c2 != c || a2 != a || b == d {
-        return false;
-    }
-    let mut txn = Txn::begin(mesh, &[n, a, b, c, d]);
+    (c2 == c && a2 == a && b != d).then_some((q1, q2, [a, b, c, d]))
+}
+
+/// Change of the valence deviation if the doublet at `n` is removed (`None` if `n` is none).
+pub(crate) fn gain(mesh: &Mesh, ctx: &Ctx, n: NodeId) -> Option<i64> {
+    let (_, _, [a, _, c, _]) = pattern(mesh, n)?;
+    Some(ctx.dev_change(mesh, a, -1) + ctx.dev_change(mesh, c, -1) - ctx.dev(mesh, n, 2))
+}
+
+/// Merge the doublet's two quads; returns the merged quad's nodes.
+pub(crate) fn apply(mesh: &mut Mesh, txn: &mut Txn, n: NodeId) -> Option<[NodeId; 4]> {
+    let (q1, q2, quad) = pattern(mesh, n)?;
     txn.remove_quad(mesh, q1);
     txn.remove_quad(mesh, q2);
-    txn.add_quad(mesh, [a, b, c, d]);
+    txn.add_quad(mesh, quad);
     txn.doom(n);
-    txn.finish(mesh, ctx, &[a, b, c, d])
+    Some(quad)
 }
 
 #[cfg(test)]

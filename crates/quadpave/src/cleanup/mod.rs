@@ -10,6 +10,7 @@
 //! | merge specific nodes (quad-in-quad) | a quad of four 3-valent nodes inside four trapezoids: one quad instead of five | [`pillow`] |
 //! | 4-2 transform / edge swap | re-split the hexagon of two quads along another diagonal | [`swap`] |
 //! | insert an element at a 6-valent node | split the node in two, with a new quad between | [`split`] |
+//! | multi-step moves | up to three swaps / collapses / doublet deletions that carry a 3-5 pair to a partner and annihilate both | [`moves`] |
 //!
 //! They all reduce the *valence deviation*: `(quads − 4)²` summed over interior nodes plus
 //! `(quads − ideal)²` over boundary nodes (squared, so that one 6-valent node counts worse
@@ -24,6 +25,7 @@
 pub mod census;
 pub mod collapse;
 pub mod doublet;
+pub mod moves;
 pub mod pillow;
 pub mod split;
 pub mod swap;
@@ -65,6 +67,8 @@ pub struct CleanupStats {
     pub swaps: usize,
     pub splits: usize,
     pub pillows: usize,
+    /// Multi-step moves ([`moves`]).
+    pub moves: usize,
     /// Operations tried and rolled back because the result was invalid or worse.
     pub refused: usize,
     /// Valence deviation before and after.
@@ -76,7 +80,7 @@ pub struct CleanupStats {
 
 impl CleanupStats {
     pub fn operations(&self) -> usize {
-        self.doublets + self.collapses + self.swaps + self.splits + self.pillows
+        self.doublets + self.collapses + self.swaps + self.splits + self.pillows + self.moves
     }
 }
 
@@ -101,6 +105,9 @@ pub fn cleanup_with(mesh: &mut Mesh, opts: &CleanupOptions) -> CleanupStats {
         split::run(mesh, &mut ctx);
         swap::run(mesh, &mut ctx);
         doublet::run(mesh, &mut ctx);
+        if ctx.stats.operations() == before {
+            moves::run(mesh, &mut ctx);
+        }
         if ctx.stats.operations() == before {
             break;
         }
@@ -250,54 +257,91 @@ pub(crate) fn region_score(mesh: &Mesh, quads: &[QuadId]) -> RegionScore {
     s
 }
 
-/// A reversible batch of mesh edits.
+/// One recorded edit of a [`Txn`].
+#[derive(Copy, Clone, Debug)]
+enum Edit {
+    Added(QuadId),
+    Removed(QuadId, [NodeId; 4]),
+    Replaced(QuadId, [NodeId; 4]),
+    NewNode(NodeId),
+    Moved(NodeId, Point),
+    Doomed(NodeId),
+}
+
+/// A reversible batch of mesh edits, kept as an ordered log so that a search can undo its
+/// last steps ([`Txn::mark`], [`Txn::rollback_to`]) and try others.
 #[derive(Default)]
 pub(crate) struct Txn {
-    removed: Vec<[NodeId; 4]>,
-    added: Vec<QuadId>,
-    replaced: Vec<(QuadId, [NodeId; 4])>,
-    moved: Vec<(NodeId, Point)>,
-    new_nodes: Vec<NodeId>,
-    doomed: Vec<NodeId>,
+    log: Vec<Edit>,
     before: Option<RegionScore>,
+    /// The quads the score is taken over (those within one edge of the seeds at the start);
+    /// the score after the change is taken over what is left of them and the new quads.
+    region: Vec<QuadId>,
+    /// Quads removed and brought back by a partial rollback, old id → new id.
+    remap: Vec<(QuadId, QuadId)>,
 }
 
 impl Txn {
     /// Start a change around `seeds` (the nodes whose quads it edits).
     pub(crate) fn begin(mesh: &Mesh, seeds: &[NodeId]) -> Self {
-        let quads = region_quads(mesh, seeds);
+        let region = region_quads(mesh, seeds);
         Txn {
-            before: Some(region_score(mesh, &quads)),
-            ..Txn::default()
+            before: Some(region_score(mesh, &region)),
+            region,
+            log: Vec::new(),
+            remap: Vec::new(),
         }
     }
     pub(crate) fn remove_quad(&mut self, mesh: &mut Mesh, q: QuadId) {
-        self.removed.push(mesh.quad(q));
+        self.log.push(Edit::Removed(q, mesh.quad(q)));
         mesh.remove_quad(q);
     }
     pub(crate) fn add_quad(&mut self, mesh: &mut Mesh, nodes: [NodeId; 4]) -> QuadId {
         let q = mesh.add_quad(nodes);
-        self.added.push(q);
+        self.log.push(Edit::Added(q));
         q
     }
     pub(crate) fn replace_quad(&mut self, mesh: &mut Mesh, q: QuadId, nodes: [NodeId; 4]) {
-        self.replaced.push((q, mesh.quad(q)));
+        self.log.push(Edit::Replaced(q, mesh.quad(q)));
         mesh.replace_quad(q, nodes);
     }
     pub(crate) fn add_node(&mut self, mesh: &mut Mesh, p: Point) -> NodeId {
         let n = mesh.add_node(p);
-        self.new_nodes.push(n);
+        self.log.push(Edit::NewNode(n));
         n
     }
     /// Delete `n` on commit (it must have lost all its quads by then).
     pub(crate) fn doom(&mut self, n: NodeId) {
-        self.doomed.push(n);
+        self.log.push(Edit::Doomed(n));
+    }
+
+    /// A point to come back to with [`Txn::rollback_to`].
+    pub(crate) fn mark(&self) -> usize {
+        self.log.len()
     }
 
     /// Smooth around the changed nodes, then keep the change if the neighbourhood has no more
     /// invalid quads than before and its worst QEAS did not grow past `max(before, max_qeas)`;
     /// otherwise undo everything. Returns whether it was kept.
     pub(crate) fn finish(mut self, mesh: &mut Mesh, ctx: &mut Ctx, seeds: &[NodeId]) -> bool {
+        let ok = self.smooth_and_judge(mesh, ctx, seeds);
+        if ok {
+            self.commit(mesh);
+        } else {
+            ctx.stats.refused += 1;
+            self.rollback_to(mesh, 0);
+        }
+        ok
+    }
+
+    /// Undo everything without counting a refusal (a search that found nothing).
+    pub(crate) fn abort(mut self, mesh: &mut Mesh) {
+        self.rollback_to(mesh, 0);
+    }
+
+    /// Local smoothing around `seeds`, then whether the change is acceptable (see
+    /// [`Txn::finish`]). The node moves are logged, so a refusal can be rolled back.
+    pub(crate) fn smooth_and_judge(&mut self, mesh: &mut Mesh, ctx: &Ctx, seeds: &[NodeId]) -> bool {
         let mut nodes: Vec<NodeId> = Vec::new();
         for &s in seeds {
             if mesh.node_alive(s) && !mesh.quads_of(s).is_empty() {
@@ -311,49 +355,62 @@ impl Txn {
         // The changed nodes first, so that their neighbours adapt to them.
         nodes.sort_by_key(|n| !seeds.contains(n));
         for &n in &nodes {
-            self.moved.push((n, mesh.pos(n)));
+            self.log.push(Edit::Moved(n, mesh.pos(n)));
         }
         smooth_nodes(mesh, &nodes, ctx.opts.local_smoothing);
         let before = self.before.expect("Txn::begin sets it");
-        let after = region_score(mesh, &region_quads(mesh, seeds));
+        let mut quads = region_quads(mesh, seeds);
+        quads.extend(self.region.iter().copied().filter(|&q| mesh.quad_alive(q)));
+        quads.sort_unstable();
+        quads.dedup();
+        let after = region_score(mesh, &quads);
         // Every quad the operation made must be strictly convex, whatever was around it.
-        let made_valid = self
-            .added
-            .iter()
-            .chain(self.replaced.iter().map(|(q, _)| q))
-            .all(|&q| !mesh.quad_alive(q) || quad_is_valid(mesh.quad_points(q)));
-        let ok = made_valid
+        let made_valid = self.log.iter().all(|e| match *e {
+            Edit::Added(q) | Edit::Replaced(q, _) => {
+                !mesh.quad_alive(q) || quad_is_valid(mesh.quad_points(q))
+            }
+            _ => true,
+        });
+        made_valid
             && (after.invalid < before.invalid
                 || (after.invalid == before.invalid
-                    && after.worst <= before.worst.max(ctx.opts.max_qeas)));
-        if ok {
-            for &n in &self.doomed {
-                if mesh.quads_of(n).is_empty() {
+                    && after.worst <= before.worst.max(ctx.opts.max_qeas)))
+    }
+
+    pub(crate) fn commit(self, mesh: &mut Mesh) {
+        for e in &self.log {
+            if let Edit::Doomed(n) = *e {
+                if mesh.node_alive(n) && mesh.quads_of(n).is_empty() {
                     mesh.remove_node(n);
                 }
             }
-        } else {
-            ctx.stats.refused += 1;
-            self.rollback(mesh);
         }
-        ok
     }
 
-    fn rollback(self, mesh: &mut Mesh) {
-        for &(n, p) in self.moved.iter().rev() {
-            mesh.set_pos(n, p);
+    /// The id quad `q` has now (it changes when a rollback brings a removed quad back).
+    fn current(&self, mut q: QuadId) -> QuadId {
+        // New ids are always larger than old ones: this ends.
+        while let Some(r) = self.remap.iter().rev().find(|r| r.0 == q) {
+            q = r.1;
         }
-        for &q in self.added.iter().rev() {
-            mesh.remove_quad(q);
-        }
-        for &(q, old) in self.replaced.iter().rev() {
-            mesh.replace_quad(q, old);
-        }
-        for &nodes in &self.removed {
-            mesh.add_quad(nodes);
-        }
-        for &n in &self.new_nodes {
-            mesh.remove_node(n);
+        q
+    }
+
+    /// Undo the edits after `mark`, newest first. A removed quad comes back under a new id;
+    /// older edits of it are redirected to that id.
+    pub(crate) fn rollback_to(&mut self, mesh: &mut Mesh, mark: usize) {
+        while self.log.len() > mark {
+            match self.log.pop().expect("log is longer than mark") {
+                Edit::Added(q) => mesh.remove_quad(self.current(q)),
+                Edit::Removed(q, nodes) => {
+                    let n = mesh.add_quad(nodes);
+                    self.remap.push((q, n));
+                }
+                Edit::Replaced(q, old) => mesh.replace_quad(self.current(q), old),
+                Edit::NewNode(n) => mesh.remove_node(n),
+                Edit::Moved(n, p) => mesh.set_pos(n, p),
+                Edit::Doomed(_) => {}
+            }
         }
     }
 }

@@ -67,13 +67,14 @@ fn can_lose(mesh: &Mesh, n: NodeId) -> bool {
     mesh.quads_of(n).len() > if mesh.is_fixed(n) { 1 } else { 3 }
 }
 
-/// Swap edge `u-v` to the better of its two other diagonals if that lowers the deviation.
-pub(crate) fn try_edge(mesh: &mut Mesh, ctx: &mut Ctx, u: NodeId, v: NodeId) -> bool {
+/// The swaps of edge `u-v` that are possible, as (change of the valence deviation, the two
+/// new quads), best first.
+pub(crate) fn options(mesh: &Mesh, ctx: &Ctx, u: NodeId, v: NodeId) -> Vec<(i64, [[NodeId; 4]; 2])> {
     if mesh.is_boundary_edge(u, v) || !can_lose(mesh, u) || !can_lose(mesh, v) {
-        return false;
+        return Vec::new();
     }
     let Some((_, _, [p1, p2, p3, p4])) = hexagon(mesh, u, v) else {
-        return false;
+        return Vec::new();
     };
     let base = ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1);
     // Option A: diagonal p1-p3; option B: diagonal p2-p4.
@@ -81,31 +82,44 @@ pub(crate) fn try_edge(mesh: &mut Mesh, ctx: &mut Ctx, u: NodeId, v: NodeId) -> 
         (p1, p3, [[p1, p2, u, p3], [p3, p4, v, p1]]),
         (p2, p4, [[p2, u, p3, p4], [p4, v, p1, p2]]),
     ];
-    let mut scored: Vec<(i64, usize)> = options
+    let mut out: Vec<(i64, [[NodeId; 4]; 2])> = options
         .iter()
-        .enumerate()
-        .filter(|(_, (a, b, _))| !has_edge(mesh, *a, *b))
-        .map(|(i, (a, b, _))| {
+        .filter(|(a, b, _)| !has_edge(mesh, *a, *b))
+        .map(|&(a, b, quads)| {
             (
-                base + ctx.dev_change(mesh, *a, 1) + ctx.dev_change(mesh, *b, 1),
-                i,
+                base + ctx.dev_change(mesh, a, 1) + ctx.dev_change(mesh, b, 1),
+                quads,
             )
         })
-        .filter(|&(g, _)| g < 0)
         .collect();
-    scored.sort_unstable();
-    for (_, i) in scored {
-        let quads = options[i].2;
-        // A refused option is undone by re-adding the quads under new ids: look them up again.
-        let Some((q1, q2, _)) = hexagon(mesh, u, v) else {
+    out.sort_unstable_by_key(|o| o.0);
+    out
+}
+
+/// Re-split the hexagon around `u-v` into `quads` (one of [`options`]); returns the
+/// hexagon's nodes (the ones whose quads changed).
+pub(crate) fn apply(mesh: &mut Mesh, txn: &mut Txn, u: NodeId, v: NodeId, quads: [[NodeId; 4]; 2]) -> Option<[NodeId; 6]> {
+    let (q1, q2, [p1, p2, p3, p4]) = hexagon(mesh, u, v)?;
+    txn.remove_quad(mesh, q1);
+    txn.remove_quad(mesh, q2);
+    txn.add_quad(mesh, quads[0]);
+    txn.add_quad(mesh, quads[1]);
+    Some([u, v, p1, p2, p3, p4])
+}
+
+/// Swap edge `u-v` to the better of its two other diagonals if that lowers the deviation.
+pub(crate) fn try_edge(mesh: &mut Mesh, ctx: &mut Ctx, u: NodeId, v: NodeId) -> bool {
+    for (gain, quads) in options(mesh, ctx, u, v) {
+        if gain >= 0 {
+            break;
+        }
+        let Some((_, _, p)) = hexagon(mesh, u, v) else {
             return false;
         };
-        let mut txn = Txn::begin(mesh, &[u, v, p1, p2, p3, p4]);
-        txn.remove_quad(mesh, q1);
-        txn.remove_quad(mesh, q2);
-        txn.add_quad(mesh, quads[0]);
-        txn.add_quad(mesh, quads[1]);
-        if txn.finish(mesh, ctx, &[u, v, p1, p2, p3, p4]) {
+        let seeds = [u, v, p[0], p[1], p[2], p[3]];
+        let mut txn = Txn::begin(mesh, &seeds);
+        apply(mesh, &mut txn, u, v, quads);
+        if txn.finish(mesh, ctx, &seeds) {
             return true;
         }
     }
