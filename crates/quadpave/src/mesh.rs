@@ -182,6 +182,38 @@ impl Mesh {
         self.live_quads -= 1;
     }
 
+    /// Bring back a removed quad under its old id (for undo logs: ids stay stable, also
+    /// across [`Mesh::trim_dead_tail`]).
+    pub fn restore_quad(&mut self, q: QuadId, nodes: [NodeId; 4]) {
+        if self.quads.len() <= q.idx() {
+            self.quads.resize(q.idx() + 1, [NodeId(DEAD); 4]);
+        }
+        debug_assert!(!self.quad_alive(q), "quad {q:?} is alive");
+        for n in nodes {
+            debug_assert!(self.node_alive(n));
+            self.node_quads[n.idx()].push(q);
+        }
+        self.quads[q.idx()] = nodes;
+        self.live_quads += 1;
+    }
+
+    /// Drop the removed quads and nodes at the end of the id ranges, so that adding and
+    /// undoing the same edits again and again (a search) does not grow the mesh. Ids of live
+    /// quads and nodes do not change.
+    pub fn trim_dead_tail(&mut self) {
+        while self.quads.last().is_some_and(|q| q[0].0 == DEAD) {
+            self.quads.pop();
+        }
+        while self.pos.len() > self.n_fixed as usize
+            && !self.node_alive[self.pos.len() - 1]
+            && self.node_quads[self.pos.len() - 1].is_empty()
+        {
+            self.pos.pop();
+            self.node_alive.pop();
+            self.node_quads.pop();
+        }
+    }
+
     /// Replace the nodes of a quad in place (same id).
     pub fn replace_quad(&mut self, q: QuadId, nodes: [NodeId; 4]) {
         let old = self.quads[q.idx()];
