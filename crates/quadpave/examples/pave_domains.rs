@@ -56,7 +56,18 @@ fn main() {
             };
             let tp = t.elapsed();
             if opts.cleanup {
-                quadpave::cleanup::cleanup(&mut work);
+                // With --census, the clean-up is timed as the fastest of 5 runs on copies.
+                let mut fastest = std::time::Duration::MAX;
+                for _ in 0..if census { 5 } else { 0 } {
+                    let mut copy = work.clone();
+                    let t = std::time::Instant::now();
+                    quadpave::cleanup::cleanup(&mut copy);
+                    fastest = fastest.min(t.elapsed());
+                }
+                let st = quadpave::cleanup::cleanup(&mut work);
+                if census {
+                    println!("{:<16} clean-up {:.2?}: {st:?}", d.name, fastest);
+                }
             }
             if opts.smooth {
                 quadpave::smooth::smooth(&mut work, &Default::default());

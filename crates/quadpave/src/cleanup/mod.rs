@@ -10,7 +10,7 @@
 //! | merge specific nodes (quad-in-quad) | a quad of four 3-valent nodes inside four trapezoids: one quad instead of five | [`pillow`] |
 //! | 4-2 transform / edge swap | re-split the hexagon of two quads along another diagonal | [`swap`] |
 //! | insert an element at a 6-valent node | split the node in two, with a new quad between | [`split`] |
-//! | multi-step moves | up to three swaps / collapses / doublet deletions that carry a 3-5 pair to a partner and annihilate both | [`moves`] |
+//! | multi-step moves | up to four swaps / collapses / doublet deletions that carry a 3-5 pair to a partner and annihilate both | [`moves`] |
 //!
 //! They all reduce the *valence deviation*: `(quads − 4)²` summed over interior nodes plus
 //! `(quads − ideal)²` over boundary nodes (squared, so that one 6-valent node counts worse
@@ -46,6 +46,8 @@ pub struct CleanupOptions {
     /// An operation may leave its neighbourhood's worst QEAS higher than before only up to
     /// this value (the final smoothing improves it further).
     pub max_qeas: f64,
+    /// Most steps of a multi-step move ([`moves`]); 0 turns them off.
+    pub move_steps: usize,
 }
 
 impl Default for CleanupOptions {
@@ -54,6 +56,7 @@ impl Default for CleanupOptions {
             max_passes: 8,
             local_smoothing: 4,
             max_qeas: 0.6,
+            move_steps: 4,
         }
     }
 }
@@ -105,7 +108,7 @@ pub fn cleanup_with(mesh: &mut Mesh, opts: &CleanupOptions) -> CleanupStats {
         split::run(mesh, &mut ctx);
         swap::run(mesh, &mut ctx);
         doublet::run(mesh, &mut ctx);
-        if ctx.stats.operations() == before {
+        if ctx.stats.operations() == before && opts.move_steps > 0 {
             moves::run(mesh, &mut ctx);
         }
         if ctx.stats.operations() == before {
@@ -121,6 +124,12 @@ pub(crate) struct Ctx {
     ideal: Vec<u8>,
     opts: CleanupOptions,
     pub(crate) stats: CleanupStats,
+    /// Commits so far, and for each node the commit that last changed its quads: lets a
+    /// search skip a start whose neighbourhood did not change since it last failed there.
+    pub(crate) clock: u32,
+    pub(crate) changed_at: Vec<u32>,
+    /// For each node: one more than the clock when a multi-step move from it last failed.
+    pub(crate) failed_at: Vec<u32>,
 }
 
 impl Ctx {
@@ -146,6 +155,9 @@ impl Ctx {
             ideal,
             opts: opts.clone(),
             stats: CleanupStats::default(),
+            clock: 0,
+            changed_at: Vec::new(),
+            failed_at: Vec::new(),
         }
     }
 
@@ -277,8 +289,6 @@ pub(crate) struct Txn {
     /// The quads the score is taken over (those within one edge of the seeds at the start);
     /// the score after the change is taken over what is left of them and the new quads.
     region: Vec<QuadId>,
-    /// Quads removed and brought back by a partial rollback, old id → new id.
-    remap: Vec<(QuadId, QuadId)>,
 }
 
 impl Txn {
@@ -289,7 +299,6 @@ impl Txn {
             before: Some(region_score(mesh, &region)),
             region,
             log: Vec::new(),
-            remap: Vec::new(),
         }
     }
     pub(crate) fn remove_quad(&mut self, mesh: &mut Mesh, q: QuadId) {
@@ -326,7 +335,7 @@ impl Txn {
     pub(crate) fn finish(mut self, mesh: &mut Mesh, ctx: &mut Ctx, seeds: &[NodeId]) -> bool {
         let ok = self.smooth_and_judge(mesh, ctx, seeds);
         if ok {
-            self.commit(mesh);
+            self.commit(mesh, ctx);
         } else {
             ctx.stats.refused += 1;
             self.rollback_to(mesh, 0);
@@ -377,7 +386,23 @@ impl Txn {
                     && after.worst <= before.worst.max(ctx.opts.max_qeas)))
     }
 
-    pub(crate) fn commit(self, mesh: &mut Mesh) {
+    pub(crate) fn commit(self, mesh: &mut Mesh, ctx: &mut Ctx) {
+        ctx.clock += 1;
+        let mut touch = |n: NodeId| {
+            if ctx.changed_at.len() <= n.idx() {
+                ctx.changed_at.resize(n.idx() + 1, 0);
+            }
+            ctx.changed_at[n.idx()] = ctx.clock;
+        };
+        for e in &self.log {
+            match *e {
+                Edit::Added(q) | Edit::Replaced(q, _) if mesh.quad_alive(q) => {
+                    mesh.quad(q).into_iter().for_each(&mut touch)
+                }
+                Edit::Removed(_, nodes) | Edit::Replaced(_, nodes) => nodes.into_iter().for_each(&mut touch),
+                _ => {}
+            }
+        }
         for e in &self.log {
             if let Edit::Doomed(n) = *e {
                 if mesh.node_alive(n) && mesh.quads_of(n).is_empty() {
@@ -387,31 +412,20 @@ impl Txn {
         }
     }
 
-    /// The id quad `q` has now (it changes when a rollback brings a removed quad back).
-    fn current(&self, mut q: QuadId) -> QuadId {
-        // New ids are always larger than old ones: this ends.
-        while let Some(r) = self.remap.iter().rev().find(|r| r.0 == q) {
-            q = r.1;
-        }
-        q
-    }
-
-    /// Undo the edits after `mark`, newest first. A removed quad comes back under a new id;
-    /// older edits of it are redirected to that id.
+    /// Undo the edits after `mark`, newest first. Removed quads come back under their ids;
+    /// the slots of undone additions are dropped, so a long search does not grow the mesh.
     pub(crate) fn rollback_to(&mut self, mesh: &mut Mesh, mark: usize) {
         while self.log.len() > mark {
             match self.log.pop().expect("log is longer than mark") {
-                Edit::Added(q) => mesh.remove_quad(self.current(q)),
-                Edit::Removed(q, nodes) => {
-                    let n = mesh.add_quad(nodes);
-                    self.remap.push((q, n));
-                }
-                Edit::Replaced(q, old) => mesh.replace_quad(self.current(q), old),
+                Edit::Added(q) => mesh.remove_quad(q),
+                Edit::Removed(q, nodes) => mesh.restore_quad(q, nodes),
+                Edit::Replaced(q, old) => mesh.replace_quad(q, old),
                 Edit::NewNode(n) => mesh.remove_node(n),
                 Edit::Moved(n, p) => mesh.set_pos(n, p),
                 Edit::Doomed(_) => {}
             }
         }
+        mesh.trim_dead_tail();
     }
 }
 

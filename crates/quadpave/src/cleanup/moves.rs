@@ -2,7 +2,7 @@
 //! operation removes, but a few deviation-neutral steps (a swap that carries a 3-5 pair one
 //! edge further, a collapse that leaves a doublet) bring them next to a partner that the last
 //! step annihilates. From each irregular node this searches sequences of up to
-//! [`MAX_STEPS`] swaps, collapses and doublet deletions whose intermediate deviation never
+//! [`CleanupOptions::move_steps`](super::CleanupOptions::move_steps) swaps, collapses and doublet deletions whose intermediate deviation never
 //! rises more than [`SLACK`] above the start, and keeps the first sequence that lowers the
 //! valence deviation and passes the quality check of [`Txn`] after local smoothing. The search
 //! is purely topological (cheap valence counts); only a finished sequence is smoothed.
@@ -10,12 +10,10 @@
 use super::{collapse, doublet, swap, Ctx, Txn};
 use crate::mesh::{Mesh, NodeId, QuadId};
 
-/// Most steps in a move.
-pub const MAX_STEPS: usize = 3;
 /// How far the deviation may rise above its starting value in the middle of a move.
 const SLACK: i64 = 2;
 /// Candidates tried at each step, best first.
-const BRANCH: usize = 8;
+const BRANCH: usize = 4;
 
 /// One step of a move.
 #[derive(Copy, Clone, Debug)]
@@ -53,9 +51,10 @@ fn irregular(mesh: &Mesh, ctx: &Ctx, n: NodeId) -> bool {
 
 /// Search a move starting next to irregular node `s`; keep the first that works.
 pub(crate) fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId) -> bool {
-    // The quality before is judged over everything a move of MAX_STEPS steps can touch.
+    let steps = ctx.opts.move_steps;
+    // The quality before is judged over everything a move of that many steps can touch.
     let mut ring = vec![s];
-    for _ in 0..MAX_STEPS {
+    for _ in 0..steps {
         let mut next = ring.clone();
         for &n in &ring {
             next.extend(mesh.neighbors(n));
@@ -64,13 +63,34 @@ pub(crate) fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId) -> bool {
         next.dedup();
         ring = next;
     }
+    // A lone irregular node cannot vanish: a move needs a partner within reach.
+    let partner = ring.iter().any(|&n| {
+        n != s && ctx.dev(mesh, n, mesh.quads_of(n).len()) > 0 && !mesh.quads_of(n).is_empty()
+    });
+    if !partner {
+        return false;
+    }
+    // Nothing changed near a start that failed before: it fails again.
+    let changed = ring
+        .iter()
+        .map(|n| ctx.changed_at.get(n.idx()).copied().unwrap_or(0))
+        .max()
+        .unwrap_or(0);
+    if ctx.failed_at.get(s.idx()).is_some_and(|&t| t > 0 && t > changed) {
+        return false;
+    }
     let mut txn = Txn::begin(mesh, &ring);
     let mut seeds = Vec::new();
-    if search(mesh, ctx, &mut txn, &[s], MAX_STEPS, 0, &mut seeds) {
-        txn.commit(mesh);
+    if search(mesh, ctx, &mut txn, &[s], steps, 0, &mut seeds) {
+        txn.commit(mesh, ctx);
         true
     } else {
         txn.abort(mesh);
+        if ctx.failed_at.len() <= s.idx() {
+            ctx.failed_at.resize(s.idx() + 1, 0);
+        }
+        // Stamped after the current clock, so that any later commit nearby clears it.
+        ctx.failed_at[s.idx()] = ctx.clock + 1;
         false
     }
 }
@@ -86,8 +106,10 @@ fn search(
     acc: i64,
     seeds: &mut Vec<NodeId>,
 ) -> bool {
-    let first = steps_left == MAX_STEPS;
-    for (g, step) in candidates(mesh, ctx, around).into_iter().take(BRANCH) {
+    let first = steps_left == ctx.opts.move_steps;
+    // The largest step gain still worth a look: a finishing one on the last step.
+    let max_gain = if steps_left == 1 { -acc - 1 } else { SLACK - acc };
+    for (g, step) in candidates(mesh, ctx, around, max_gain).into_iter().take(BRANCH) {
         let total = acc + g;
         // A single improving step is the plain operations' job.
         let finishing = total < 0 && !first;
@@ -116,7 +138,9 @@ fn search(
 }
 
 /// The steps possible at the quads of `around`, best (lowest deviation change) first.
-fn candidates(mesh: &Mesh, ctx: &Ctx, around: &[NodeId]) -> Vec<(i64, Step)> {
+/// Steps that change the deviation by more than `max_gain` are left out (swaps cheaply:
+/// their diagonal's ends can lower it by at most 2).
+fn candidates(mesh: &Mesh, ctx: &Ctx, around: &[NodeId], max_gain: i64) -> Vec<(i64, Step)> {
     let mut quads: Vec<QuadId> = Vec::new();
     for &n in around {
         if mesh.node_alive(n) {
@@ -142,6 +166,9 @@ fn candidates(mesh: &Mesh, ctx: &Ctx, around: &[NodeId]) -> Vec<(i64, Step)> {
     edges.sort_unstable();
     edges.dedup();
     for (u, v) in edges {
+        if ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1) - 2 > max_gain {
+            continue;
+        }
         for (g, quads) in swap::options(mesh, ctx, u, v) {
             out.push((g, Step::Swap(u, v, quads)));
         }
@@ -151,6 +178,7 @@ fn candidates(mesh: &Mesh, ctx: &Ctx, around: &[NodeId]) -> Vec<(i64, Step)> {
             out.push((g, Step::Doublet(n)));
         }
     }
+    out.retain(|c| c.0 <= max_gain);
     out.sort_by_key(|c| c.0);
     out
 }
@@ -170,5 +198,100 @@ fn apply(mesh: &mut Mesh, txn: &mut Txn, step: Step) -> Option<Vec<NodeId>> {
             Some(out)
         }
         Step::Doublet(n) => doublet::apply(mesh, txn, n).map(|s| s.to_vec()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::{assert_valid, interior_valences};
+    use super::super::{cleanup_with, CleanupOptions};
+    use super::*;
+    use crate::smooth::{smooth, SmoothOptions};
+
+    /// The 3-3 diamond of `collapse::tests::diamond_mesh` (a 4x4 grid whose centre node is
+    /// split in two 3-valent nodes, with 5-valent nodes left and right), pulled apart by a
+    /// deviation-neutral swap next to it, then smoothed valid:
+    ///
+    /// ```text
+    ///   +----+----+----+----+          irregular nodes afterwards: two 3s and two 5s,
+    ///   |    |    |    |    |          no longer around one quad — no single collapse,
+    ///   +----+---n1----+----+          swap, split or doublet deletion lowers the
+    ///   |    |  /   \  |    |          deviation, so only a multi-step move (swap back,
+    ///   +---(5)      (5)----+          then collapse) removes them
+    ///   |    |  \   /  \    |
+    ///   +----+---n2-----+---+
+    /// ```
+    fn pulled_apart_diamond() -> (Mesh, crate::Domain) {
+        let (mut mesh, domain, n1, n2) = super::super::collapse::tests::diamond_mesh();
+        let mut ctx = Ctx::new(&mesh, &CleanupOptions::default());
+        let mut edges: Vec<(NodeId, NodeId)> = mesh
+            .live_quads()
+            .filter(|&q| mesh.quad(q).iter().any(|&x| x == n1 || x == n2))
+            .flat_map(|q| {
+                let v = mesh.quad(q);
+                (0..4).map(move |k| (v[k].min(v[(k + 1) % 4]), v[k].max(v[(k + 1) % 4])))
+            })
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        for (u, v) in edges {
+            for (g, quads) in swap::options(&mesh, &ctx, u, v) {
+                if g != 0 {
+                    continue;
+                }
+                let mut txn = Txn::begin(&mesh, &[u, v]);
+                swap::apply(&mut mesh, &mut txn, u, v, quads);
+                smooth(&mut mesh, &SmoothOptions::default());
+                let mut plain = mesh.clone();
+                let opts = CleanupOptions {
+                    move_steps: 0,
+                    ..CleanupOptions::default()
+                };
+                if cleanup_with(&mut plain, &opts).operations() == 0
+                    && crate::smooth::test_meshes::report(&mesh).invalid_elements == 0
+                {
+                    txn.commit(&mut mesh, &mut ctx);
+                    return (mesh, domain);
+                }
+                txn.abort(&mut mesh);
+            }
+        }
+        panic!("no neutral swap separates the diamond");
+    }
+
+    #[test]
+    fn a_pulled_apart_diamond_needs_a_multi_step_move() {
+        let (mut mesh, domain) = pulled_apart_diamond();
+        assert_valid(&mesh, &domain);
+        let before = interior_valences(&mesh);
+        assert_ne!(before, vec![4; before.len()]);
+        assert_eq!(mesh.quad_count(), 17);
+        assert_eq!(multi_step_moves(&mut mesh), 1);
+        assert_eq!(mesh.quad_count(), 16);
+        assert_eq!(interior_valences(&mesh), vec![4; 9]);
+        assert_valid(&mesh, &domain);
+        assert_eq!(multi_step_moves(&mut mesh), 0);
+    }
+
+    #[test]
+    fn a_regular_grid_is_left_alone() {
+        let (mut mesh, domain, _) = crate::smooth::test_meshes::grid(5, 5);
+        let before = mesh.clone();
+        assert_eq!(multi_step_moves(&mut mesh), 0);
+        assert_eq!(mesh.compact(), before.compact());
+        assert_valid(&mesh, &domain);
+    }
+
+    #[test]
+    fn moves_keep_the_triangle_split_mesh_valid_and_never_raise_the_deviation() {
+        for n in [3, 4, 6] {
+            let (mut mesh, domain) = super::super::tests::tri_split_mesh(n);
+            let mut ctx = Ctx::new(&mesh, &CleanupOptions::default());
+            let before = ctx.total_deviation(&mesh);
+            let done = run(&mut mesh, &mut ctx);
+            assert_valid(&mesh, &domain);
+            assert!(ctx.total_deviation(&mesh) <= before);
+            assert!(done == 0 || ctx.total_deviation(&mesh) < before, "{n}: {done} moves");
+        }
     }
 }
