@@ -699,21 +699,32 @@ fn search<const EXACT: bool>(
     if h0.is_nan() || h0 <= 0.0 {
         return accept_exact(ring, p, x);
     }
+    // The eight directions in a frame turned toward the first neighbour (not the axes), so
+    // that the search, which takes each improving direction in turn, gives the same result
+    // for a copy of the mesh turned by 90°: the mesh topology does not depend on the
+    // orientation of the domain.
+    let first = ring.quads().first().map_or(p, |q| q[0]);
+    let (fx, fy) = (first.x - p.x, first.y - p.y);
+    let len = fx.hypot(fy);
+    if !(len > 0.0) {
+        return accept_exact(ring, p, x);
+    }
+    let (ux, uy) = (fx / len, fy / len);
     const D: f64 = std::f64::consts::FRAC_1_SQRT_2;
-    const DIRS: [(f64, f64); 8] = [
-        (1.0, 0.0),
-        (0.0, 1.0),
-        (-1.0, 0.0),
-        (0.0, -1.0),
-        (D, D),
-        (-D, D),
-        (-D, -D),
-        (D, -D),
+    let dirs: [(f64, f64); 8] = [
+        (ux, uy),
+        (-uy, ux),
+        (-ux, -uy),
+        (uy, -ux),
+        (D * (ux - uy), D * (uy + ux)),
+        (D * (-uy - ux), D * (ux - uy)),
+        (D * (uy - ux), D * (-ux - uy)),
+        (D * (ux + uy), D * (uy - ux)),
     ];
     let mut h = h0;
     for _ in 0..iterations {
         let mut improved = false;
-        for (dx, dy) in DIRS {
+        for (dx, dy) in dirs {
             let y = Point::new(x.x + dx * h, x.y + dy * h);
             if let Some(s) = trial(y, &best) {
                 best = s;
