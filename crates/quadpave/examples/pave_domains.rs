@@ -1,7 +1,8 @@
 //! Pave every given domain file and print element counts, timings and validity.
-//! `cargo run --release -p quadpave --example pave_domains -- [--raw] [--no-cleanup] [--census] [--dump DIR] [--trace FILE] [--check] ../shared/domains/*.json`
+//! `cargo run --release -p quadpave --example pave_domains -- [--raw] [--no-cleanup] [--census] [--move-steps N] [--dump DIR] [--trace FILE] [--check] ../shared/domains/*.json`
 //! (`--check` verifies the front and every element after each paving step: debug builds only;
-//! `--census` prints the irregular configurations left, see `quadpave::cleanup::census`).
+//! `--census` prints the irregular configurations left, see `quadpave::cleanup::census`, and
+//! the clean-up's time and counts; `--move-steps N` sets `CleanupOptions::move_steps`).
 //! The scale series, with peak memory: `for s in 1e3 1e4 1e5 1e6; do /usr/bin/time -f "%M KiB"
 //! target/release/examples/pave_domains ../shared/domains/scale_$s.json; done`.
 use quadpave::{io, quality, MeshOptions};
@@ -11,6 +12,7 @@ fn main() {
     let mut files = Vec::new();
     let mut census = false;
     let mut dump: Option<String> = None;
+    let mut cleanup_opts = quadpave::cleanup::CleanupOptions::default();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -23,6 +25,10 @@ fn main() {
             "--check" => opts.check_front = true,
             "--census" => census = true,
             "--dump" => dump = args.next(),
+            "--move-steps" => {
+                cleanup_opts.move_steps = args.next().and_then(|v| v.parse().ok()).expect("--move-steps N");
+                census = true;
+            }
             _ => files.push(a),
         }
     }
@@ -61,10 +67,10 @@ fn main() {
                 for _ in 0..if census { 5 } else { 0 } {
                     let mut copy = work.clone();
                     let t = std::time::Instant::now();
-                    quadpave::cleanup::cleanup(&mut copy);
+                    quadpave::cleanup::cleanup_with(&mut copy, &cleanup_opts);
                     fastest = fastest.min(t.elapsed());
                 }
-                let st = quadpave::cleanup::cleanup(&mut work);
+                let st = quadpave::cleanup::cleanup_with(&mut work, &cleanup_opts);
                 if census {
                     println!("{:<16} clean-up {:.2?}: {st:?}", d.name, fastest);
                 }
