@@ -101,7 +101,7 @@ impl Default for SmoothOptions {
             max_sweeps: 15,
             tolerance: 0.005,
             free_qeas: 0.05,
-            optimize_above_qeas: 0.3,
+            optimize_above_qeas: 0.25,
             optimize_passes: 4,
             untangle_passes: 12,
             angle_passes: 12,

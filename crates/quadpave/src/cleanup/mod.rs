@@ -55,7 +55,7 @@ impl Default for CleanupOptions {
         CleanupOptions {
             max_passes: 8,
             local_smoothing: 4,
-            max_qeas: 0.6,
+            max_qeas: 0.5,
             move_steps: 4,
         }
     }
