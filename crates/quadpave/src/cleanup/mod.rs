@@ -413,7 +413,8 @@ impl Txn {
     }
 
     /// Undo the edits after `mark`, newest first. Removed quads come back under their ids;
-    /// the slots of undone additions are dropped, so a long search does not grow the mesh.
+    /// after a full rollback the slots of undone additions are dropped, so the many searches
+    /// of a clean-up do not grow the mesh.
     pub(crate) fn rollback_to(&mut self, mesh: &mut Mesh, mark: usize) {
         while self.log.len() > mark {
             match self.log.pop().expect("log is longer than mark") {
@@ -425,7 +426,10 @@ impl Txn {
                 Edit::Doomed(_) => {}
             }
         }
-        mesh.trim_dead_tail();
+        // Only once nothing is left to undo: older edits of the log may still name the slots.
+        if mark == 0 {
+            mesh.trim_dead_tail();
+        }
     }
 }
 
@@ -484,6 +488,35 @@ pub(crate) mod tests {
             fan(&mesh, id[0][1]).is_none(),
             "boundary node has an open fan"
         );
+    }
+
+    /// Found by the random domains: a move whose first step added a quad and removed it
+    /// again, then tried and undid a deeper step, had that quad's slot dropped while the log
+    /// still named it (index out of bounds when judging).
+    #[test]
+    fn txn_partial_and_full_rollbacks_restore_the_mesh() {
+        let (mut mesh, domain, id) = crate::smooth::test_meshes::grid(3, 3);
+        let original = mesh.compact();
+        let slots = mesh.quad_slots();
+        let ctx = Ctx::new(&mesh, &CleanupOptions::default());
+        let mut txn = Txn::begin(&mesh, &[id[1][1], id[2][2]]);
+        let q = mesh.quads_of(id[1][1])[0];
+        let nodes = mesh.quad(q);
+        txn.remove_quad(&mut mesh, q);
+        let added = txn.add_quad(&mut mesh, nodes);
+        txn.replace_quad(&mut mesh, added, [nodes[1], nodes[2], nodes[3], nodes[0]]);
+        txn.remove_quad(&mut mesh, added);
+        let mark = txn.mark();
+        txn.add_quad(&mut mesh, nodes);
+        txn.add_node(&mut mesh, Point::new(0.5, 0.5));
+        txn.rollback_to(&mut mesh, mark);
+        assert!(!mesh.quad_alive(q) && !mesh.quad_alive(added));
+        // The log still names `added`: judging must not trip over it.
+        let _ = txn.smooth_and_judge(&mut mesh, &ctx, &[id[1][1]]);
+        txn.rollback_to(&mut mesh, 0);
+        assert_eq!(mesh.compact(), original);
+        assert_eq!(mesh.quad_slots(), slots);
+        assert_valid(&mesh, &domain);
     }
 
     #[test]
