@@ -306,7 +306,7 @@ pub fn pave_with(
     let mut trace = Trace::open(opts.trace.as_deref())?;
     trace.front("start", &front, &mesh);
     let params = GenParams::default();
-    let field = SizeField::from_loops(
+    let mut field = SizeField::from_loops(
         &domain
             .loops
             .iter()
@@ -386,6 +386,9 @@ pub fn pave_with(
             if strategy == Strategy::Patient && deferred[e.idx()] < FIELD_PAUSES {
                 let (p, len) = ahead(&front, &mesh, e, 1.0);
                 if len > RATIO_LIMIT * field.at(p) {
+                    if deferred[e.idx()] == 0 {
+                        field.mark_coarse(p, transition::NEAR_FACTOR * len);
+                    }
                     // Each wait is one row longer: the finer front's rows are thinner.
                     deferred[e.idx()] += 1;
                     q.push(&front, &mesh, e, u32::from(deferred[e.idx()]));
@@ -401,14 +404,19 @@ pub fn pave_with(
                     &mut near,
                 )
             {
+                if deferred[e.idx()] == 0 {
+                    let (p, len) = ahead(&front, &mesh, e, 0.5);
+                    field.mark_coarse(p, transition::NEAR_FACTOR * len);
+                }
                 deferred[e.idx()] += 1;
                 q.push(&front, &mesh, e, 1);
                 continue;
             }
-            // A fine front the size field lets grow three times coarser: the transition
-            // element, with the edge as the middle, last or first of the template's three.
+            // A fine front near a waiting coarse one, where the size field lets it grow
+            // 2.5× coarser: the transition element ("only when absolutely necessary"), with
+            // the edge as the middle, last or first of the template's three.
             let (p, len) = ahead(&front, &mesh, e, 1.5);
-            if field.at(p) >= transition::SIZE_RATIO * len {
+            if field.coarse_near(p) && field.at(p) >= transition::SIZE_RATIO * len {
                 let mids = [e, front.prev(e), front.next(e)];
                 if let Some(touched) = mids
                     .into_iter()

@@ -123,8 +123,9 @@ pub fn combine(l: Option<f64>, l0: f64) -> f64 {
 
 /// Rate at which the size field may grow with distance from the boundary (size per length).
 pub const GRADATION: f64 = 0.2;
-/// Cells along the longer side of the size field's grid.
-const FIELD_CELLS: usize = 128;
+/// Fewest and most cells along the longer side of the size field's grid.
+const FIELD_CELLS_MIN: usize = 128;
+const FIELD_CELLS_MAX: usize = 2048;
 
 /// The element size the boundary allows across the domain, on a uniform grid of cell
 /// centres over the boundary's box: `min over boundary edges b of (len(b) + GRADATION ·
@@ -141,6 +142,8 @@ pub struct SizeField {
     nx: usize,
     ny: usize,
     h: Vec<f64>,
+    /// Cells a paused coarse front is near ([`SizeField::mark_coarse`]).
+    coarse: Vec<bool>,
 }
 
 impl SizeField {
@@ -148,9 +151,16 @@ impl SizeField {
     pub fn from_loops(loops: &[Vec<Point>]) -> Self {
         let bb = crate::geom::BBox::of(loops.iter().flatten().copied());
         let side = bb.width().max(bb.height()).max(f64::MIN_POSITIVE);
-        let cell = side / (FIELD_CELLS - 2) as f64;
+        // Cells of about the finest boundary edge resolve the growth from it, between
+        // FIELD_CELLS_MIN and FIELD_CELLS_MAX along the longer side.
+        let finest = loops
+            .iter()
+            .flat_map(|l| (0..l.len()).map(move |i| l[i].dist(l[(i + 1) % l.len()])))
+            .fold(f64::INFINITY, f64::min);
+        let cells = (side / finest).clamp(FIELD_CELLS_MIN as f64, FIELD_CELLS_MAX as f64);
+        let cell = side / cells.round();
         // An even number of cells each way, one cell of margin: symmetric about the centre.
-        let count = |w: f64| 2 * ((0.5 * w / cell).ceil() as usize).clamp(1, FIELD_CELLS / 2) + 2;
+        let count = |w: f64| 2 * ((0.5 * w / cell).ceil() as usize).max(1) + 2;
         let (nx, ny) = (count(bb.width()), count(bb.height()));
         let centre = bb.min.lerp(bb.max, 0.5);
         let origin = Point::new(
@@ -163,6 +173,7 @@ impl SizeField {
             nx,
             ny,
             h: vec![f64::INFINITY; nx * ny],
+            coarse: vec![false; nx * ny],
         };
         let mut cap = 0.0f64;
         for pts in loops {
@@ -255,6 +266,22 @@ impl SizeField {
     fn index_floor(&self, p: Point) -> (usize, usize) {
         let (gx, gy) = self.coords(p);
         (gx as usize, gy as usize)
+    }
+
+    /// Record that a coarse front waits within `r` of `p` (a square around it).
+    pub fn mark_coarse(&mut self, p: Point, r: f64) {
+        let (x0, y0) = self.index_floor(Point::new(p.x - r, p.y - r));
+        let (x1, y1) = self.index_floor(Point::new(p.x + r, p.y + r));
+        for y in y0..=(y1 + 1).min(self.ny - 1) {
+            self.coarse[y * self.nx + x0..=y * self.nx + (x1 + 1).min(self.nx - 1)].fill(true);
+        }
+    }
+
+    /// Whether a coarse front waits near `p` (see [`SizeField::mark_coarse`]).
+    pub fn coarse_near(&self, p: Point) -> bool {
+        let (gx, gy) = self.coords(p);
+        let (x, y) = (gx.round() as usize, gy.round() as usize);
+        self.coarse[y * self.nx + x]
     }
 
     /// The size allowed at `p`.
@@ -367,7 +394,12 @@ mod tests {
                 }
             })
             .collect();
-        let u = SizeField::from_loops(&[sq]);
+        let mut u = SizeField::from_loops(&[sq]);
+        // Marks of a waiting coarse front cover a square around it, nothing else.
+        assert!(!u.coarse_near(Point::new(1.0, 1.0)));
+        u.mark_coarse(Point::new(1.0, 1.0), 0.5);
+        assert!(u.coarse_near(Point::new(1.0, 1.0)) && u.coarse_near(Point::new(1.4, 0.6)));
+        assert!(!u.coarse_near(Point::new(3.0, 3.0)));
         assert!((u.at(Point::new(2.5, 2.5)) - 0.5).abs() < 1e-9);
         // Rotated by 90°, the field is the same (to rounding) at the rotated points.
         let rot = |p: Point| Point::new(-p.y, p.x);

@@ -19,8 +19,10 @@
 //! keeps its length (and parity), the row over it has a third of the edges. It is the
 //! standard 3-to-1 transition: `m1`, `m2` become 3-valent, `t0`, `t1` 5-valent, so it is
 //! only used where the size difference is large and near (the paper: "if it is less than
-//! absolutely necessary, the special element will not be inserted"), which the driver
-//! decides from the coarse front's pause scan ([`crate::pave`]).
+//! absolutely necessary, the special element will not be inserted"): the driver
+//! ([`crate::pave`]) tries it on a fine edge when the size field ([`crate::size::SizeField`])
+//! lets elements grow [`SIZE_RATIO`] times coarser just ahead of it *and* a paused coarse
+//! front waits within [`NEAR_FACTOR`] of its own edge length there.
 //!
 //! The paper's figure is not in its text; the template here is our reading of it. The raw
 //! corners are at worst about 45° (QEAS 0.5); `m1`, `m2` are interior at once and the
@@ -32,10 +34,11 @@ use crate::intersect::{front_node_inside, segment_hits_front};
 use crate::mesh::Mesh;
 use crate::quality::quad_quality;
 
-/// A coarse front edge this many times longer than a fine front edge near it (within
-/// [`NEAR_FACTOR`] of its length) asks for transition elements on the fine one.
+/// The size field must allow elements this many times longer than a fine front edge for a
+/// transition element there.
 pub const SIZE_RATIO: f64 = 2.5;
-/// "Short distance": how many coarse edge lengths away the fine front may be.
+/// "Short distance": how many of its edge lengths away a paused coarse front marks the
+/// region where transition elements may be inserted.
 pub const NEAR_FACTOR: f64 = 3.0;
 /// Height of the coarse edge above the fine front, in fine edge lengths.
 const HEIGHT: f64 = 1.5;

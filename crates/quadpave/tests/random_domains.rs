@@ -140,7 +140,7 @@ fn regression_fixtures_match_the_generator() {
 #[test]
 fn regression_fixtures_mesh() {
     let saved = regressions();
-    assert!(saved.len() >= 17, "regression fixtures missing");
+    assert!(saved.len() >= 18, "regression fixtures missing");
     let failures: Vec<(u64, String)> = saved
         .into_iter()
         .filter_map(|(seed, d)| mesh_checked(&d).err().map(|e| (seed, e)))
