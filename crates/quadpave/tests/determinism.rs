@@ -5,8 +5,8 @@
 //! - Exact invariance: scalings by 2^-10 and 2^10 are exact in floating point, so a mesher
 //!   without hidden absolute tolerances gives the same mesh scaled, bit for bit (asserted).
 //!   A 90° rotation ((x, y) → (-y, x)) is exact too: the paving of the rotated domain is
-//!   the rotated paving, bit for bit (asserted); the whole pipeline must mesh it, its
-//!   differences are printed.
+//!   the rotated paving, bit for bit, and the whole pipeline keeps element count, valence
+//!   and QEAS histograms (asserted).
 //! - Inexact transforms (translation by (1e3, -2e3), scalings by 1e-3 and 1e3) round the
 //!   coordinates, so the meshes may legitimately differ: they must mesh (asserted), and the
 //!   differences are printed (`--nocapture`).
@@ -190,20 +190,18 @@ fn power_of_two_scaling_scales_the_mesh_exactly() {
 }
 
 /// A 90° rotation is exact, and the paver decides everything by exact predicates and
-/// two-term sums (which rotate exactly): its mesh of the rotated domain has the same
-/// connectivity (asserted) and the nodes rotated bit for bit, but for those the local
-/// untangling of a lenient closure moved (printed). The whole pipeline must mesh the
-/// rotated domains; its clean-up and smoother add longer sums (a corner's badness, a ring's
-/// score) whose last bits depend on the axes, so their choices may differ: the differences
-/// are printed, not asserted.
+/// two-term sums (which rotate exactly), the smoother searches in a frame turned with the
+/// mesh: the paving of the rotated domain is the rotated paving, same connectivity and every
+/// node bit for bit, and the whole pipeline gives the same element count, valence and QEAS
+/// histograms (all asserted).
 ///
-/// History: at commit 0a9089a `complex` (valence 3/4/5: 72/2088/86 -> 70/2092/84) and
-/// `perforated` changed their valence histograms; the paving itself became exact with the
-/// trig-free node classification. With the size field (transition elements), `complex`'s
-/// raw paving (an inverted quad left by a lenient closure) is smoothed differently:
-/// 2713 vs 2712 elements after clean-up, paving identical.
+/// History: at commit 0a9089a the paver changed `complex`'s valence 3/4/5 (72/2088/86 ->
+/// 70/2092/84) until the trig-free node classification; with the transition element
+/// (bc8d216) `complex`'s raw paving kept an inverted quad whose untangling, by an
+/// axis-aligned pattern search, moved 6 nodes differently (2733 vs 2731 elements) until the
+/// search frame turned toward the first neighbour (7df47a2).
 #[test]
-fn exact_rotation_keeps_the_paving() {
+fn exact_rotation_keeps_the_mesh() {
     let t = Transform::Rotate90;
     for name in DOMAINS {
         let d = domain(name);
@@ -214,23 +212,22 @@ fn exact_rotation_keeps_the_paving() {
         };
         let (base, m) = (raw(&d), raw(&t.domain(&d)));
         assert_eq!(m.quads, base.quads, "{name} rotated: paving connectivity");
-        // Nodes are rotated bit for bit, except those the local untangling of a lenient
-        // closure moved (it is the smoother's pattern search): printed.
-        let (mut inexact, mut worst) = (0usize, 0.0f64);
-        for (p, q) in m.points.iter().zip(&base.points) {
-            let r = t.apply(*q);
-            if *p != r {
-                inexact += 1;
-                worst = worst.max(p.dist(r));
-            }
-        }
-        println!("{name}: paving rotated, {inexact} nodes off, by up to {worst:e}");
+        let moved = m
+            .points
+            .iter()
+            .zip(&base.points)
+            .filter(|(p, q)| **p != t.apply(**q))
+            .count();
+        assert_eq!(moved, 0, "{name} rotated: {moved} paved nodes not rotated exactly");
     }
     let found = differences(&[t]);
     assert!(found.failed.is_empty(), "{:?}", found.failed);
-    for line in topology_changes(&found.differ) {
-        println!("full pipeline, not asserted: {line}");
-    }
+    let changed: Vec<String> = found
+        .differ
+        .iter()
+        .map(|(n, t, a, b)| format!("{n} {t:?}: {a:?} -> {b:?}"))
+        .collect();
+    assert!(changed.is_empty(), "not invariant:\n{}", changed.join("\n"));
 }
 
 /// Found by this test: at commit 0a9089a `complex` scaled by 1e3 did not mesh ("paving
