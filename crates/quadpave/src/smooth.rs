@@ -851,29 +851,34 @@ impl Work {
         }
     }
 
-    /// Run `search` on node `v` unless it is settled (see [`Work::settled`]); a move goes
-    /// through [`Work::set_pos`]. Returns the old and the new position of a move. The caller
-    /// clears `settled` when it starts a phase with another search.
-    fn search_node(
+    /// Run `search` (a new position and what else it tells) on node `v` unless it is
+    /// settled (see [`Work::settled`]); a move goes through [`Work::set_pos`]. Returns the old
+    /// position with the search's answer. A phase with another search starts with
+    /// [`Work::unsettle`].
+    fn search_node<T>(
         &mut self,
         v: usize,
         ring: &mut Ring,
-        search: impl FnOnce(&Ring, Point) -> Option<Point>,
-    ) -> Option<(Point, Point)> {
+        search: impl FnOnce(&Ring, Point) -> Option<(Point, T)>,
+    ) -> Option<(Point, Point, T)> {
         if self.settled[v] || !self.gather(v, ring) {
             return None;
         }
         let old = self.pos[v];
         match search(ring, old) {
-            Some(p) => {
+            Some((p, t)) => {
                 self.set_pos(v, p);
-                Some((old, p))
+                Some((old, p, t))
             }
             None => {
                 self.settled[v] = true;
                 None
             }
         }
+    }
+
+    fn unsettle(&mut self) {
+        self.settled.fill(false);
     }
 
     /// [`quad_badness`] of quad `q`, from the cache unless a node of `q` moved since.
@@ -924,7 +929,7 @@ impl Work {
 
     fn untangle(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         let mut mark = vec![false; self.pos.len()];
-        self.settled.fill(false);
+        self.unsettle();
         for pass in 0..opts.untangle_passes {
             let bad = self.invalid_quads();
             if bad.is_empty() {
@@ -933,7 +938,7 @@ impl Work {
             let nodes = self.nodes_of(&bad, pass > 0, &mut mark);
             for v in nodes {
                 let found = self.search_node(v, ring, |ring, p| {
-                    optimize_node(ring, p, LaplaceKind::Plain, 40)
+                    optimize_node(ring, p, LaplaceKind::Plain, 40).map(|q| (q, ()))
                 });
                 stats.optimized_moves += usize::from(found.is_some());
             }
@@ -1083,17 +1088,22 @@ impl Work {
         let guard = opts.guard();
         // Only nodes next to a node that moved noticeably in the last sweep are visited:
         // after the first sweeps most of a paved mesh is at rest.
+        // A node visited after its neighbour moved, and left where it was, is woken for the
+        // next sweep but skipped there unless something moved since (see `Work::settled`).
         let mut active = self.movable.clone();
         let mut next = vec![false; active.len()];
+        self.unsettle();
         for _ in 0..opts.max_sweeps {
             stats.sweeps += 1;
             let mut any = false;
             for v in 0..self.movable.len() {
-                if !active[v] || !self.gather(v, ring) {
+                if !active[v] {
                     continue;
                 }
-                if let Some((p, rel)) = laplace_step(ring, self.pos[v], opts, free_bad, guard) {
-                    self.set_pos(v, p);
+                let found = self.search_node(v, ring, |ring, p| {
+                    laplace_step(ring, p, opts, free_bad, guard)
+                });
+                if let Some((_, _, rel)) = found {
                     stats.laplace_moves += 1;
                     if rel >= opts.tolerance {
                         any = true;
@@ -1116,7 +1126,7 @@ impl Work {
             ..opts.guard()
         };
         let mut mark = vec![false; self.pos.len()];
-        self.settled.fill(false);
+        self.unsettle();
         for _ in 0..opts.optimize_passes {
             let mut worst: Vec<(f64, usize)> = (0..self.quads.len())
                 .filter_map(|q| {
@@ -1133,9 +1143,9 @@ impl Work {
             let mut moved = 0;
             for v in self.nodes_of(&quads, false, &mut mark) {
                 let found = self.search_node(v, ring, |ring, p| {
-                    search::<false>(ring, p, opts.laplace, 15, 0.08, 0.125, &guard)
+                    search::<false>(ring, p, opts.laplace, 15, 0.08, 0.125, &guard).map(|q| (q, ()))
                 });
-                if let Some((old, p)) = found {
+                if let Some((old, p, ())) = found {
                     // Another pass only for moves that matter (not the last 1e-9).
                     moved += usize::from(significant(ring, old, p, opts));
                     stats.optimized_moves += 1;
@@ -1154,7 +1164,7 @@ impl Work {
     fn rescue(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         let thr = badness_of_qeas(opts.rescue_above_qeas);
         let mut mark = vec![false; self.pos.len()];
-        self.settled.fill(false);
+        self.unsettle();
         for _ in 0..opts.optimize_passes {
             let bad: Vec<usize> = (0..self.quads.len())
                 .filter(|&q| self.quad_state(q).0 > thr)
@@ -1164,9 +1174,10 @@ impl Work {
             }
             let mut moved = 0;
             for v in self.nodes_of(&bad, true, &mut mark) {
-                let found =
-                    self.search_node(v, ring, |ring, p| optimize_node(ring, p, opts.laplace, 20));
-                if let Some((old, p)) = found {
+                let found = self.search_node(v, ring, |ring, p| {
+                    optimize_node(ring, p, opts.laplace, 20).map(|q| (q, ()))
+                });
+                if let Some((old, p, ())) = found {
                     moved += usize::from(significant(ring, old, p, opts));
                     stats.optimized_moves += 1;
                 }
@@ -1185,20 +1196,23 @@ impl Work {
         let guard = opts.guard();
         let mut active = self.movable.clone();
         let mut next = vec![false; active.len()];
+        self.unsettle();
         for _ in 0..opts.angle_passes {
             let mut moved = 0;
             for v in 0..self.movable.len() {
-                if !active[v] || !self.gather(v, ring) {
+                if !active[v] {
                     continue;
                 }
-                if let Some(p) = optimize_node_guarded(ring, self.pos[v], opts.laplace, 12, guard) {
+                let found = self.search_node(v, ring, |ring, p| {
+                    optimize_node_guarded(ring, p, opts.laplace, 12, guard).map(|q| (q, ()))
+                });
+                if let Some((old, p, ())) = found {
                     // Tiny moves do not wake the neighbours: passes end instead of polishing
                     // the last digits.
-                    if significant(ring, self.pos[v], p, opts) {
+                    if significant(ring, old, p, opts) {
                         moved += 1;
                         self.mark_around(v, &mut next);
                     }
-                    self.set_pos(v, p);
                     stats.optimized_moves += 1;
                 }
             }
