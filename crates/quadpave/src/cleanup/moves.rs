@@ -109,7 +109,7 @@ fn search(
     let first = steps_left == ctx.opts.move_steps;
     // The largest step gain still worth a look: a finishing one on the last step.
     let max_gain = if steps_left == 1 { -acc - 1 } else { SLACK - acc };
-    for (g, step) in candidates(mesh, ctx, around, max_gain).into_iter().take(BRANCH) {
+    for (g, step) in candidates(mesh, ctx, around, max_gain) {
         let total = acc + g;
         // A single improving step is the plain operations' job.
         let finishing = total < 0 && !first;
@@ -137,7 +137,7 @@ fn search(
     false
 }
 
-/// The steps possible at the quads of `around`, best (lowest deviation change) first.
+/// The [`BRANCH`] best steps possible at the quads of `around` (lowest deviation change first).
 /// Steps that change the deviation by more than `max_gain` are left out (swaps cheaply:
 /// their diagonal's ends can lower it by at most 2).
 fn candidates(mesh: &Mesh, ctx: &Ctx, around: &[NodeId], max_gain: i64) -> Vec<(i64, Step)> {
@@ -179,8 +179,15 @@ fn candidates(mesh: &Mesh, ctx: &Ctx, around: &[NodeId], max_gain: i64) -> Vec<(
         }
     }
     out.retain(|c| c.0 <= max_gain);
-    out.sort_by_key(|c| c.0);
-    out
+    // The BRANCH best, ties in enumeration order (as a stable sort would give them).
+    let mut keyed: Vec<(i64, usize, Step)> =
+        out.into_iter().enumerate().map(|(i, (g, s))| (g, i, s)).collect();
+    if keyed.len() > BRANCH {
+        keyed.select_nth_unstable_by_key(BRANCH - 1, |k| (k.0, k.1));
+        keyed.truncate(BRANCH);
+    }
+    keyed.sort_unstable_by_key(|k| (k.0, k.1));
+    keyed.into_iter().map(|(g, _, s)| (g, s)).collect()
 }
 
 /// Do one step; returns the nodes whose quads changed.

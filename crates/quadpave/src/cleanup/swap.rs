@@ -35,10 +35,11 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
 
 /// The hexagon around edge `u-v`: quads `u,v,p1,p2` and `v,u,p3,p4`.
 fn hexagon(mesh: &Mesh, u: NodeId, v: NodeId) -> Option<(QuadId, QuadId, [NodeId; 4])> {
-    let qs: Vec<QuadId> = mesh.edge_quads(u, v).collect();
-    if qs.len() != 2 {
+    let mut it = mesh.edge_quads(u, v);
+    let (Some(q1), Some(q2), None) = (it.next(), it.next(), it.next()) else {
         return None;
-    }
+    };
+    let qs = [q1, q2];
     let rot = |q: QuadId, first: NodeId| {
         let n = mesh.quad(q);
         let k = n.iter().position(|&x| x == first)?;
@@ -67,33 +68,38 @@ fn can_lose(mesh: &Mesh, n: NodeId) -> bool {
     mesh.quads_of(n).len() > if mesh.is_fixed(n) { 1 } else { 3 }
 }
 
-/// The swaps of edge `u-v` that are possible, as (change of the valence deviation, the two
-/// new quads), best first.
-pub(crate) fn options(mesh: &Mesh, ctx: &Ctx, u: NodeId, v: NodeId) -> Vec<(i64, [[NodeId; 4]; 2])> {
-    if mesh.is_boundary_edge(u, v) || !can_lose(mesh, u) || !can_lose(mesh, v) {
-        return Vec::new();
+/// The swaps of edge `u-v` that are possible (at most two), as (change of the valence
+/// deviation, the two new quads), best first.
+pub(crate) fn options(
+    mesh: &Mesh,
+    ctx: &Ctx,
+    u: NodeId,
+    v: NodeId,
+) -> impl Iterator<Item = (i64, [[NodeId; 4]; 2])> {
+    let mut out = [None, None];
+    if !mesh.is_boundary_edge(u, v) && can_lose(mesh, u) && can_lose(mesh, v) {
+        if let Some((_, _, [p1, p2, p3, p4])) = hexagon(mesh, u, v) {
+            let base = ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1);
+            // Option A: diagonal p1-p3; option B: diagonal p2-p4.
+            let options = [
+                (p1, p3, [[p1, p2, u, p3], [p3, p4, v, p1]]),
+                (p2, p4, [[p2, u, p3, p4], [p4, v, p1, p2]]),
+            ];
+            for (slot, &(a, b, quads)) in out.iter_mut().zip(&options) {
+                if !has_edge(mesh, a, b) {
+                    let g = base + ctx.dev_change(mesh, a, 1) + ctx.dev_change(mesh, b, 1);
+                    *slot = Some((g, quads));
+                }
+            }
+            // Best first; the first option wins a tie.
+            if let [Some(a), Some(b)] = out {
+                if b.0 < a.0 {
+                    out = [Some(b), Some(a)];
+                }
+            }
+        }
     }
-    let Some((_, _, [p1, p2, p3, p4])) = hexagon(mesh, u, v) else {
-        return Vec::new();
-    };
-    let base = ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1);
-    // Option A: diagonal p1-p3; option B: diagonal p2-p4.
-    let options = [
-        (p1, p3, [[p1, p2, u, p3], [p3, p4, v, p1]]),
-        (p2, p4, [[p2, u, p3, p4], [p4, v, p1, p2]]),
-    ];
-    let mut out: Vec<(i64, [[NodeId; 4]; 2])> = options
-        .iter()
-        .filter(|(a, b, _)| !has_edge(mesh, *a, *b))
-        .map(|&(a, b, quads)| {
-            (
-                base + ctx.dev_change(mesh, a, 1) + ctx.dev_change(mesh, b, 1),
-                quads,
-            )
-        })
-        .collect();
-    out.sort_unstable_by_key(|o| o.0);
-    out
+    out.into_iter().flatten()
 }
 
 /// Re-split the hexagon around `u-v` into `quads` (one of [`options`]); returns the
