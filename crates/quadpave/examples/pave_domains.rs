@@ -1,8 +1,10 @@
 //! Pave every given domain file and print element counts, timings and validity.
-//! `cargo run --release -p quadpave --example pave_domains -- [--raw] [--no-cleanup] [--census] [--move-steps N] [--dump DIR] [--trace FILE] [--check] ../shared/domains/*.json`
+//! `cargo run --release -p quadpave --example pave_domains -- [--raw] [--no-cleanup] [--census] [--move-steps N] [--dump DIR] [--svg DIR] [--trace FILE] [--check] ../shared/domains/*.json`
 //! (`--check` verifies the front and every element after each paving step: debug builds only;
 //! `--census` prints the irregular configurations left, see `quadpave::cleanup::census`, and
-//! the clean-up's time and counts; `--move-steps N` sets `CleanupOptions::move_steps`).
+//! the clean-up's time and counts; `--move-steps N` sets `CleanupOptions::move_steps`;
+//! `--dump DIR` and `--svg DIR` write each mesh as DIR/NAME.json and DIR/NAME.svg, the README
+//! pictures are `--svg docs/img`).
 //! The scale series, with peak memory: `for s in 1e3 1e4 1e5 1e6; do /usr/bin/time -f "%M KiB"
 //! target/release/examples/pave_domains ../shared/domains/scale_$s.json; done`.
 use quadpave::{io, quality, MeshOptions};
@@ -12,6 +14,7 @@ fn main() {
     let mut files = Vec::new();
     let mut census = false;
     let mut dump: Option<String> = None;
+    let mut svg: Option<String> = None;
     let mut cleanup_opts = quadpave::cleanup::CleanupOptions::default();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
@@ -25,6 +28,7 @@ fn main() {
             "--check" => opts.check_front = true,
             "--census" => census = true,
             "--dump" => dump = args.next(),
+            "--svg" => svg = args.next(),
             "--move-steps" => {
                 cleanup_opts.move_steps = args.next().and_then(|v| v.parse().ok()).expect("--move-steps N");
                 census = true;
@@ -86,6 +90,11 @@ fn main() {
         if let Some(dir) = &dump {
             let path = format!("{dir}/{}.json", d.name);
             std::fs::write(&path, io::json_mesh::write(&m)).expect("write the mesh");
+        }
+        if let Some(dir) = &svg {
+            let path = format!("{dir}/{}.svg", d.name);
+            let pic = io::mesh_to_string(&m, io::OutputFormat::Svg);
+            std::fs::write(&path, pic).expect("write the picture");
         }
         let ok = m.sanity_check(&d);
         let r = quality::report(&m.points, &m.quads);
