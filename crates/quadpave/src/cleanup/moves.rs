@@ -63,10 +63,22 @@ pub(crate) fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId) -> bool {
         next.dedup();
         ring = next;
     }
-    // A lone irregular node cannot vanish: a move needs a partner within reach.
-    let partner = ring.iter().any(|&n| {
-        n != s && ctx.dev(mesh, n, mesh.quads_of(n).len()) > 0 && !mesh.quads_of(n).is_empty()
-    });
+    // Every step keeps the sum of (4 - quads) over the interior nodes it touches, so the
+    // deviation (the sum of squares) can only fall if the neighbourhood holds charges of both
+    // signs, a charge of 2 or more (a doublet, a 6-valent node), or a boundary node off its
+    // ideal count; a lone node, or a group of 5s, cannot improve.
+    let charge = |n: NodeId| 4 - mesh.quads_of(n).len() as i64;
+    let sign = charge(s).signum();
+    let partner = charge(s).abs() >= 2
+        || ring.iter().any(|&n| {
+            if mesh.quads_of(n).is_empty() {
+                false
+            } else if mesh.is_fixed(n) {
+                ctx.dev(mesh, n, mesh.quads_of(n).len()) > 0
+            } else {
+                charge(n).signum() == -sign || charge(n).abs() >= 2
+            }
+        });
     if !partner {
         return false;
     }
