@@ -56,6 +56,8 @@ const MAX_RINGS: u8 = 4;
 /// Times one edge may wait because the size field ahead of it is finer (the fine front
 /// needs a few rows and transitions to get there).
 const FIELD_PAUSES: u8 = 32;
+/// A transplit seam's split edges must stay this fraction of the size field long.
+const SPLIT_FLOOR: f64 = 0.6;
 use crate::{Domain, Error, MeshOptions, Result};
 
 /// Priority queue of front edges with lazy invalidation by entry stamps.
@@ -448,7 +450,8 @@ pub fn pave_with(
                 let x = touched[k];
                 k += 1;
                 if front.alive(x) && seam::wants_seam(&front, &mesh, x) {
-                    if let Some(more) = seam::try_seam(&mut front, &mut mesh, x) {
+                    let floor = SPLIT_FLOOR * field.at(mesh.pos(front.node(x)));
+                    if let Some(more) = seam::try_seam(&mut front, &mut mesh, x, floor) {
                         trace.event("seam", serde_json::json!({"entry": x.0}));
                         touched.extend(more);
                     }
@@ -520,7 +523,7 @@ pub fn pave_with(
                     && front.loop_len(front.loop_of(e)) > 4
                     && seam::wants_seam(&front, &mesh, e)
                 {
-                    if seam::try_seam(&mut front, &mut mesh, e).is_some() {
+                    if seam::try_seam(&mut front, &mut mesh, e, f64::INFINITY).is_some() {
                         trace.event("seam", serde_json::json!({"entry": e.0}));
                         bridged = true;
                     }

@@ -7,6 +7,12 @@
 //! the merged node is placed on the longer edge at the shorter edge's length from `x`, so
 //! the element beside it keeps its size. A seam is refused when it would leave any element
 //! non-convex or make the front cross itself.
+//!
+//! When one edge is over [`TRANSPLIT_RATIO`] times the other (the paper's transplit seam,
+//! FASTQ's wedge before a pinch), the long edge is split first: the element behind it is
+//! remeshed by the 3-to-1 template ([`crate::transition`]'s four quads), which puts two
+//! nodes on the long edge, and the seam then joins the short edge to a third of the long
+//! one. If that seam is refused the split is undone.
 
 use crate::front::{EntryId, Front};
 use crate::geom::{is_strictly_convex, Point};
@@ -19,6 +25,10 @@ pub const SEAM_ANGLE_DEG: f64 = 30.0;
 pub const SEAM_ANGLE_CROWDED_DEG: f64 = 55.0;
 /// Length ratio above which the transition seam placement is used.
 pub const TRANSITION_RATIO: f64 = 1.8;
+/// Length ratio above which the long edge is split before seaming (FASTQ: 2.5).
+pub const TRANSPLIT_RATIO: f64 = 2.5;
+/// Smallest corner (degrees) of the quads of a transplit.
+const TRANSPLIT_MIN_CORNER_DEG: f64 = 15.0;
 
 /// Whether entry `x` wants a seam.
 pub fn wants_seam(front: &Front, mesh: &Mesh, x: EntryId) -> bool {
@@ -48,12 +58,109 @@ fn quad_convex(
     is_strictly_convex(&p)
 }
 
-/// Try to seam at entry `x`. Returns the entries to re-queue, or `None` if refused.
-pub fn try_seam(front: &mut Front, mesh: &mut Mesh, x: EntryId) -> Option<Vec<EntryId>> {
+/// Try to seam at entry `x` (splitting a much longer edge first: the transplit seam, when
+/// its thirds stay at least `split_floor` long — the driver passes a fraction of the size
+/// field there, so that splits never carry a fine size into a coarse region without end;
+/// `f64::INFINITY` for no split). Returns the entries to re-queue, or `None` if refused
+/// (nothing changed).
+pub fn try_seam(
+    front: &mut Front,
+    mesh: &mut Mesh,
+    x: EntryId,
+    split_floor: f64,
+) -> Option<Vec<EntryId>> {
     let lp = front.loop_of(x);
     if front.loop_len(lp) <= 4 {
         return None; // closure's job
     }
+    let (la, lb) = (front.edge_len(mesh, front.prev(x)), front.edge_len(mesh, x));
+    if (la > TRANSPLIT_RATIO * lb || lb > TRANSPLIT_RATIO * la) && la.max(lb) / 3.0 >= split_floor {
+        if let Some(out) = transplit(front, mesh, x, la > lb) {
+            return Some(out);
+        }
+    }
+    seam_at(front, mesh, x)
+}
+
+/// The transplit seam at `x`: split the long front edge at `x` (the one before `x` when
+/// `before`) into three by remeshing the element behind it with the 3-to-1 template, then
+/// seam; undone if the seam is refused.
+fn transplit(front: &mut Front, mesh: &mut Mesh, x: EntryId, before: bool) -> Option<Vec<EntryId>> {
+    // The long edge runs p → q on the front; its element runs q → p.
+    let (p, q) = if before {
+        (front.prev(x), x)
+    } else {
+        (x, front.next(x))
+    };
+    let (np, nq) = (front.node(p), front.node(q));
+    let behind: Vec<QuadId> = mesh.edge_quads(np, nq).collect();
+    let &[quad] = behind.as_slice() else {
+        return None;
+    };
+    let old = mesh.quad(quad);
+    let i = (0..4).find(|&i| old[i] == nq && old[(i + 1) % 4] == np)?;
+    let u = [0, 1, 2, 3].map(|k| old[(i + k) % 4]);
+    let c = u.map(|n| mesh.pos(n));
+    // Bilinear map of the element, u0 → u1 along the long edge, u3 → u2 opposite.
+    let at = |s: f64, t: f64| {
+        c[0] * ((1.0 - s) * (1.0 - t))
+            + c[1] * (s * (1.0 - t))
+            + c[2] * (s * t)
+            + c[3] * ((1.0 - s) * t)
+    };
+    let (w1, w2) = (c[0].lerp(c[1], 1.0 / 3.0), c[0].lerp(c[1], 2.0 / 3.0));
+    let (m1, m2) = (at(0.4, 0.3), at(0.6, 0.3));
+    let quads = [
+        [c[0], w1, m1, c[3]],
+        [w1, w2, m2, m1],
+        [w2, c[1], c[2], m2],
+        [m1, m2, c[2], c[3]],
+    ];
+    if !quads.iter().all(|q| {
+        is_strictly_convex(q)
+            && crate::quality::quad_quality(*q).min_angle >= TRANSPLIT_MIN_CORNER_DEG
+    }) {
+        return None;
+    }
+    let [a1, a2, b1, b2] = [w1, w2, m1, m2].map(|pt| mesh.add_node(pt));
+    mesh.replace_quad(quad, [u[0], a1, b1, u[3]]);
+    let added = [
+        mesh.add_quad([a1, a2, b2, b1]),
+        mesh.add_quad([a2, u[1], u[2], b2]),
+        mesh.add_quad([b1, b2, u[2], u[3]]),
+    ];
+    let lp = front.loop_of(x);
+    let len = front.loop_len(lp);
+    let row = front.row(p).max(front.row(q));
+    let e2 = front.new_entry(a2, lp, row);
+    let e1 = front.new_entry(a1, lp, row);
+    front.link(mesh, p, e2);
+    front.link(mesh, e2, e1);
+    front.link(mesh, e1, q);
+    front.set_loop_len(lp, len + 2);
+    if let Some(mut out) = seam_at(front, mesh, x) {
+        out.extend([p, e2, e1, q].into_iter().filter(|&y| front.alive(y)));
+        return Some(out);
+    }
+    // Undo: the front first (its edges are filed by position), then the mesh.
+    front.kill(e1);
+    front.kill(e2);
+    front.link(mesh, p, q);
+    front.set_loop_len(lp, len);
+    for qd in added.into_iter().rev() {
+        mesh.remove_quad(qd);
+    }
+    mesh.replace_quad(quad, old);
+    for n in [b2, b1, a2, a1] {
+        mesh.remove_node(n);
+    }
+    mesh.trim_dead_tail();
+    None
+}
+
+/// The seam itself at `x` (see the module docs).
+fn seam_at(front: &mut Front, mesh: &mut Mesh, x: EntryId) -> Option<Vec<EntryId>> {
+    let lp = front.loop_of(x);
     let ea = front.prev(x);
     let eb = front.next(x);
     let (na, nb, nx) = (front.node(ea), front.node(eb), front.node(x));
@@ -174,4 +281,59 @@ pub fn try_seam(front: &mut Front, mesh: &mut Mesh, x: EntryId) -> Option<Vec<En
     front.set_loop_len(lp, len);
     front.set_head(lp, stay);
     Some(vec![e_before, stay, e_after])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generate::{apply, Candidate, Corner};
+    use crate::Domain;
+
+    /// A boundary corner of 100° at `j` with a short boundary edge after it; an element
+    /// on the edge before `j` leaves 20° at `j` between its side (three times longer) and
+    /// that short edge: the side is split in three, then seamed.
+    #[test]
+    fn a_long_edge_is_split_before_the_seam() {
+        let (s80, c80) = 80f64.to_radians().sin_cos();
+        let pts = vec![
+            Point::new(0.0, 0.0),
+            Point::new(4.0, 0.0),
+            Point::new(4.0 + c80, s80),
+            Point::new(6.0, 5.0),
+            Point::new(6.0, 9.0),
+            Point::new(-2.0, 9.0),
+            Point::new(-2.0, 4.0),
+            Point::new(-1.0, 1.0),
+        ];
+        let n = pts.len();
+        let d = Domain::from_loops("corner", vec![pts]);
+        let mut mesh = Mesh::from_domain(&d);
+        let mut front = Front::from_boundary(&mesh, &[n]);
+        let cand = Candidate {
+            e: EntryId(0),
+            left: Corner::New(Point::new(3.0 * c80, 3.0 * s80)),
+            right: Corner::New(Point::new(4.0 - 3.0 * c80, 3.0 * s80)),
+            score: 0.0,
+        };
+        apply(&mut front, &mut mesh, &cand);
+        let x = EntryId(1);
+        let deg = front.angle(&mesh, x).to_degrees();
+        assert!(
+            (deg - 20.0).abs() < 1e-9 && wants_seam(&front, &mesh, x),
+            "{deg}"
+        );
+        let lp = front.loop_of(x);
+        assert_eq!(front.loop_len(lp), n + 2);
+        let before = mesh.pos(front.node(front.prev(x)));
+        try_seam(&mut front, &mut mesh, x, 0.0).expect("transplit seam");
+        // Split into the template's four quads (two more front edges), then two edges sewn.
+        assert_eq!(mesh.quad_count(), 4);
+        assert_eq!(front.loop_len(lp), n + 2);
+        front.sanity_check(&mesh).unwrap();
+        for q in mesh.live_quads() {
+            assert!(is_strictly_convex(&mesh.quad_points(q)), "{q:?}");
+        }
+        // The far node of the long edge stayed where it was (the seam used a third of it).
+        assert!(mesh.live_nodes().any(|v| mesh.pos(v) == before));
+    }
 }
