@@ -30,7 +30,10 @@ fn main() {
             "--dump" => dump = args.next(),
             "--svg" => svg = args.next(),
             "--move-steps" => {
-                cleanup_opts.move_steps = args.next().and_then(|v| v.parse().ok()).expect("--move-steps N");
+                cleanup_opts.move_steps = args
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .expect("--move-steps N");
                 census = true;
             }
             _ => files.push(a),

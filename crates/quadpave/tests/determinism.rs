@@ -218,7 +218,10 @@ fn exact_rotation_keeps_the_mesh() {
             .zip(&base.points)
             .filter(|(p, q)| **p != t.apply(**q))
             .count();
-        assert_eq!(moved, 0, "{name} rotated: {moved} paved nodes not rotated exactly");
+        assert_eq!(
+            moved, 0,
+            "{name} rotated: {moved} paved nodes not rotated exactly"
+        );
     }
     let found = differences(&[t]);
     assert!(found.failed.is_empty(), "{:?}", found.failed);

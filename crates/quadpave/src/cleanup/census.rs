@@ -136,8 +136,15 @@ mod tests {
         // Two 3-valent nodes (n1, n2, joined) and two 5-valent ones: one cluster of four.
         let (mesh, _, _, _) = super::super::collapse::tests::diamond_mesh();
         let c = Census::of(&mesh);
-        assert_eq!((c.valence3, c.valence5, c.chains, c.chain_nodes), (2, 2, 1, 4));
+        assert_eq!(
+            (c.valence3, c.valence5, c.chains, c.chain_nodes),
+            (2, 2, 1, 4)
+        );
         // (1,2) is joined to the boundary node (0,2).
-        assert_eq!((c.boundary_under, c.boundary_over, c.near_boundary), (0, 0, 1), "{c}");
+        assert_eq!(
+            (c.boundary_under, c.boundary_over, c.near_boundary),
+            (0, 0, 1),
+            "{c}"
+        );
     }
 }

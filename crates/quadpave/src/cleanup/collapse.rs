@@ -40,7 +40,13 @@ fn gain(mesh: &Mesh, ctx: &Ctx, q: QuadId, k: usize) -> Option<i64> {
 
 /// [`gain`], optionally allowing the collapse to leave doublets at the other diagonal's ends
 /// (a multi-step move removes them next).
-pub(crate) fn gain_with(mesh: &Mesh, ctx: &Ctx, q: QuadId, k: usize, doublets: bool) -> Option<i64> {
+pub(crate) fn gain_with(
+    mesh: &Mesh,
+    ctx: &Ctx,
+    q: QuadId,
+    k: usize,
+    doublets: bool,
+) -> Option<i64> {
     let v = mesh.quad(q);
     let (a, b, c, d) = (v[k], v[(k + 1) % 4], v[(k + 2) % 4], v[(k + 3) % 4]);
     if mesh.is_fixed(a) || mesh.is_fixed(c) {
@@ -55,7 +61,14 @@ pub(crate) fn gain_with(mesh: &Mesh, ctx: &Ctx, q: QuadId, k: usize, doublets: b
     // b and d must keep at least two quads (interior) or one (boundary), otherwise the
     // collapse creates a doublet or an empty corner.
     let keeps = |n: NodeId| {
-        mesh.quads_of(n).len() > if mesh.is_fixed(n) { 1 } else if doublets { 2 } else { 3 }
+        mesh.quads_of(n).len()
+            > if mesh.is_fixed(n) {
+                1
+            } else if doublets {
+                2
+            } else {
+                3
+            }
     };
     (keeps(b) && keeps(d)).then_some(change)
 }

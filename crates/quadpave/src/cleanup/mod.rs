@@ -350,7 +350,12 @@ impl Txn {
 
     /// Local smoothing around `seeds`, then whether the change is acceptable (see
     /// [`Txn::finish`]). The node moves are logged, so a refusal can be rolled back.
-    pub(crate) fn smooth_and_judge(&mut self, mesh: &mut Mesh, ctx: &Ctx, seeds: &[NodeId]) -> bool {
+    pub(crate) fn smooth_and_judge(
+        &mut self,
+        mesh: &mut Mesh,
+        ctx: &Ctx,
+        seeds: &[NodeId],
+    ) -> bool {
         let mut nodes: Vec<NodeId> = Vec::new();
         for &s in seeds {
             if mesh.node_alive(s) && !mesh.quads_of(s).is_empty() {
@@ -399,7 +404,9 @@ impl Txn {
                 Edit::Added(q) | Edit::Replaced(q, _) if mesh.quad_alive(q) => {
                     mesh.quad(q).into_iter().for_each(&mut touch)
                 }
-                Edit::Removed(_, nodes) | Edit::Replaced(_, nodes) => nodes.into_iter().for_each(&mut touch),
+                Edit::Removed(_, nodes) | Edit::Replaced(_, nodes) => {
+                    nodes.into_iter().for_each(&mut touch)
+                }
                 _ => {}
             }
         }

@@ -31,7 +31,10 @@ pub fn multi_step_moves(mesh: &mut Mesh) -> usize {
 }
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
-    let starts: Vec<NodeId> = mesh.live_nodes().filter(|&n| irregular(mesh, ctx, n)).collect();
+    let starts: Vec<NodeId> = mesh
+        .live_nodes()
+        .filter(|&n| irregular(mesh, ctx, n))
+        .collect();
     let mut done = 0;
     for s in starts {
         if irregular(mesh, ctx, s) && try_from(mesh, ctx, s) {
@@ -88,7 +91,11 @@ pub(crate) fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId) -> bool {
         .map(|n| ctx.changed_at.get(n.idx()).copied().unwrap_or(0))
         .max()
         .unwrap_or(0);
-    if ctx.failed_at.get(s.idx()).is_some_and(|&t| t > 0 && t > changed) {
+    if ctx
+        .failed_at
+        .get(s.idx())
+        .is_some_and(|&t| t > 0 && t > changed)
+    {
         return false;
     }
     let mut txn = Txn::begin(mesh, &ring);
@@ -120,7 +127,11 @@ fn search(
 ) -> bool {
     let first = steps_left == ctx.opts.move_steps;
     // The largest step gain still worth a look: a finishing one on the last step.
-    let max_gain = if steps_left == 1 { -acc - 1 } else { SLACK - acc };
+    let max_gain = if steps_left == 1 {
+        -acc - 1
+    } else {
+        SLACK - acc
+    };
     for (g, step) in candidates(mesh, ctx, around, max_gain) {
         let total = acc + g;
         // A single improving step is the plain operations' job.
@@ -192,8 +203,11 @@ fn candidates(mesh: &Mesh, ctx: &Ctx, around: &[NodeId], max_gain: i64) -> Vec<(
     }
     out.retain(|c| c.0 <= max_gain);
     // The BRANCH best, ties in enumeration order (as a stable sort would give them).
-    let mut keyed: Vec<(i64, usize, Step)> =
-        out.into_iter().enumerate().map(|(i, (g, s))| (g, i, s)).collect();
+    let mut keyed: Vec<(i64, usize, Step)> = out
+        .into_iter()
+        .enumerate()
+        .map(|(i, (g, s))| (g, i, s))
+        .collect();
     if keyed.len() > BRANCH {
         keyed.select_nth_unstable_by_key(BRANCH - 1, |k| (k.0, k.1));
         keyed.truncate(BRANCH);
@@ -310,7 +324,10 @@ mod tests {
             let done = run(&mut mesh, &mut ctx);
             assert_valid(&mesh, &domain);
             assert!(ctx.total_deviation(&mesh) <= before);
-            assert!(done == 0 || ctx.total_deviation(&mesh) < before, "{n}: {done} moves");
+            assert!(
+                done == 0 || ctx.total_deviation(&mesh) < before,
+                "{n}: {done} moves"
+            );
         }
     }
 }

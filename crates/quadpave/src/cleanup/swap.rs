@@ -104,7 +104,13 @@ pub(crate) fn options(
 
 /// Re-split the hexagon around `u-v` into `quads` (one of [`options`]); returns the
 /// hexagon's nodes (the ones whose quads changed).
-pub(crate) fn apply(mesh: &mut Mesh, txn: &mut Txn, u: NodeId, v: NodeId, quads: [[NodeId; 4]; 2]) -> Option<[NodeId; 6]> {
+pub(crate) fn apply(
+    mesh: &mut Mesh,
+    txn: &mut Txn,
+    u: NodeId,
+    v: NodeId,
+    quads: [[NodeId; 4]; 2],
+) -> Option<[NodeId; 6]> {
     let (q1, q2, [p1, p2, p3, p4]) = hexagon(mesh, u, v)?;
     txn.remove_quad(mesh, q1);
     txn.remove_quad(mesh, q2);
