@@ -12,7 +12,7 @@
 //! | 3 | the special transition element (Fig. 4b) where a fine front nears a coarse one | [`transition`] |
 //! | 3 | element generation from the chosen paving edge | [`generate`] |
 //! | 4 | local intersection detection and single-element resolution | [`intersect`] |
-//! | 5 | pre-adjustment: seam and transition seam (no transplit seam yet) | [`seam`] |
+//! | 5 | pre-adjustment: seam, transition seam, transplit seam | [`seam`] |
 //! | 6 | closure of small loops (2/4/6 templates, general even-loop closure) | [`closure`] |
 //! |   | the paving driver that runs steps 2–6 | [`pave`] |
 //! | 7 | topological clean-up | [`cleanup`] |

@@ -56,8 +56,9 @@ const MAX_RINGS: u8 = 4;
 /// Times one edge may wait because the size field ahead of it is finer (the fine front
 /// needs a few rows and transitions to get there).
 const FIELD_PAUSES: u8 = 32;
-/// A transplit seam's split edges must stay this fraction of the size field long.
-const SPLIT_FLOOR: f64 = 0.6;
+/// A transplit seam's split edges must stay at least the size field long (0.6 of it ran
+/// `scale_1e6`'s paving into minutes of ever finer splits).
+const SPLIT_FLOOR: f64 = 1.0;
 use crate::{Domain, Error, MeshOptions, Result};
 
 /// Priority queue of front edges with lazy invalidation by entry stamps.
