@@ -18,6 +18,7 @@ use crate::front::{EntryId, Front};
 use crate::geom::{is_strictly_convex, Point};
 use crate::intersect::segment_hits_front;
 use crate::mesh::{Mesh, NodeId, QuadId};
+use crate::transition::template;
 
 /// Seam below this angle at entries with few edges (FASTQ: 20°–30°).
 pub const SEAM_ANGLE_DEG: f64 = 30.0;
@@ -110,12 +111,7 @@ fn transplit(front: &mut Front, mesh: &mut Mesh, x: EntryId, before: bool) -> Op
     };
     let (w1, w2) = (c[0].lerp(c[1], 1.0 / 3.0), c[0].lerp(c[1], 2.0 / 3.0));
     let (m1, m2) = (at(0.4, 0.3), at(0.6, 0.3));
-    let quads = [
-        [c[0], w1, m1, c[3]],
-        [w1, w2, m2, m1],
-        [w2, c[1], c[2], m2],
-        [m1, m2, c[2], c[3]],
-    ];
+    let quads = template([c[0], w1, w2, c[1]], [m1, m2], [c[3], c[2]]);
     if !quads.iter().all(|q| {
         is_strictly_convex(q)
             && crate::quality::quad_quality(*q).min_angle >= TRANSPLIT_MIN_CORNER_DEG
@@ -123,12 +119,9 @@ fn transplit(front: &mut Front, mesh: &mut Mesh, x: EntryId, before: bool) -> Op
         return None;
     }
     let [a1, a2, b1, b2] = [w1, w2, m1, m2].map(|pt| mesh.add_node(pt));
-    mesh.replace_quad(quad, [u[0], a1, b1, u[3]]);
-    let added = [
-        mesh.add_quad([a1, a2, b2, b1]),
-        mesh.add_quad([a2, u[1], u[2], b2]),
-        mesh.add_quad([b1, b2, u[2], u[3]]),
-    ];
+    let [first, rest @ ..] = template([u[0], a1, a2, u[1]], [b1, b2], [u[3], u[2]]);
+    mesh.replace_quad(quad, first);
+    let added = rest.map(|q| mesh.add_quad(q));
     let lp = front.loop_of(x);
     let len = front.loop_len(lp);
     let row = front.row(p).max(front.row(q));

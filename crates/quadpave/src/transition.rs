@@ -57,6 +57,18 @@ const EDGE_RATIO: f64 = 1.6;
 /// Smallest corner of a template quad (degrees).
 const MIN_CORNER_DEG: f64 = 25.0;
 
+/// The four quads `A, B, C, D` of the template on the fine side `f = [f0, f1, f2, f3]`,
+/// the inner nodes `m = [m1, m2]` and the coarse side `t = [t0, t1]`, counter-clockwise (for
+/// positions or node ids alike; the transplit seam uses it too).
+pub fn template<T: Copy>(f: [T; 4], m: [T; 2], t: [T; 2]) -> [[T; 4]; 4] {
+    [
+        [f[0], f[1], m[0], t[0]],
+        [f[1], f[2], m[1], m[0]],
+        [f[2], f[3], t[1], m[1]],
+        [m[0], m[1], t[1], t[0]],
+    ]
+}
+
 /// Unit direction at entry `x` into the region, splitting its front angle in half.
 fn bisector(front: &Front, mesh: &Mesh, x: EntryId) -> Point {
     let p = mesh.pos(front.node(x));
@@ -148,12 +160,7 @@ pub fn try_transition(front: &mut Front, mesh: &mut Mesh, mid: EntryId) -> Optio
         End::Existing(x) => (mesh.pos(front.node(x)), Some(front.node(x))),
     };
     let ((t0, nt0), (t1, nt1)) = (corner(lay.t0), corner(lay.t1));
-    let quads = [
-        [p0, p1, m1, t0],
-        [p1, p2, m2, m1],
-        [p2, p3, t1, m2],
-        [m1, m2, t1, t0],
-    ];
+    let quads = template([p0, p1, p2, p3], [m1, m2], [t0, t1]);
     for q in &quads {
         if !is_strictly_convex(q) || quad_quality(*q).min_angle < MIN_CORNER_DEG {
             return None;
@@ -185,10 +192,9 @@ pub fn try_transition(front: &mut Front, mesh: &mut Mesh, mid: EntryId) -> Optio
     let (a, b) = (mesh.add_node(m1), mesh.add_node(m2));
     let c = nt0.unwrap_or_else(|| mesh.add_node(t0));
     let d = nt1.unwrap_or_else(|| mesh.add_node(t1));
-    mesh.add_quad([n0, n1, a, c]);
-    mesh.add_quad([n1, n2, b, a]);
-    mesh.add_quad([n2, n3, d, b]);
-    mesh.add_quad([a, b, d, c]);
+    for q in template([n0, n1, n2, n3], [a, b], [c, d]) {
+        mesh.add_quad(q);
+    }
     let lp = front.loop_of(mid);
     let row = front.row(f1).max(front.row(f2)) + 1;
     let mut seq = Vec::with_capacity(4);

@@ -158,6 +158,15 @@ fn topology_changes(diffs: &[(String, Transform, Shape, Shape)]) -> Vec<String> 
         .collect()
 }
 
+/// Nodes of `m` that are not exactly `t` applied to the same node of `base`.
+fn not_mapped(m: &QuadMesh, base: &QuadMesh, t: Transform) -> usize {
+    m.points
+        .iter()
+        .zip(&base.points)
+        .filter(|(p, q)| **p != t.apply(**q))
+        .count()
+}
+
 /// Scaling by a power of two changes no mantissa, so a scale-free mesher must give the same
 /// mesh with every node scaled: asserted bit for bit (stronger than the histograms).
 #[test]
@@ -174,12 +183,7 @@ fn power_of_two_scaling_scales_the_mesh_exactly() {
                 "{name} scaled by 2^{e}: element count"
             );
             assert_eq!(m.quads, base.quads, "{name} scaled by 2^{e}: connectivity");
-            let moved = m
-                .points
-                .iter()
-                .zip(&base.points)
-                .filter(|(p, q)| **p != t.apply(**q))
-                .count();
+            let moved = not_mapped(&m, &base, t);
             assert_eq!(
                 moved, 0,
                 "{name} scaled by 2^{e}: {moved} nodes not scaled exactly"
@@ -212,12 +216,7 @@ fn exact_rotation_keeps_the_mesh() {
         };
         let (base, m) = (raw(&d), raw(&t.domain(&d)));
         assert_eq!(m.quads, base.quads, "{name} rotated: paving connectivity");
-        let moved = m
-            .points
-            .iter()
-            .zip(&base.points)
-            .filter(|(p, q)| **p != t.apply(**q))
-            .count();
+        let moved = not_mapped(&m, &base, t);
         assert_eq!(
             moved, 0,
             "{name} rotated: {moved} paved nodes not rotated exactly"
