@@ -90,12 +90,7 @@ pub fn project(
     let u = (mesh.pos(front.node(other)) - px).normalized();
     // Rotate into the region: counter-clockwise from i→j at the left end, clockwise from
     // j→i at the right end.
-    let (s, c) = if left {
-        theta.sin_cos()
-    } else {
-        (-theta).sin_cos()
-    };
-    let dir = Point::new(u.x * c - u.y * s, u.x * s + u.y * c);
+    let dir = u.rotated(if left { theta } else { -theta }.sin_cos());
     let h = size::combine(l, size::reference_l0(front, mesh, x)) * params.growth;
     let dist = if theta < std::f64::consts::FRAC_PI_2 {
         h / theta.sin().max(0.5)

@@ -50,6 +50,11 @@ impl Point {
     pub fn perp(self) -> Point {
         Point::new(-self.y, self.x)
     }
+    /// Turned counter-clockwise by the angle whose sine and cosine are given.
+    #[inline]
+    pub fn rotated(self, (sin, cos): (f64, f64)) -> Point {
+        Point::new(self.x * cos - self.y * sin, self.x * sin + self.y * cos)
+    }
     #[inline]
     pub fn lerp(self, o: Point, t: f64) -> Point {
         self + (o - self) * t

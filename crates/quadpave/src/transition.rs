@@ -73,9 +73,7 @@ pub fn template<T: Copy>(f: [T; 4], m: [T; 2], t: [T; 2]) -> [[T; 4]; 4] {
 fn bisector(front: &Front, mesh: &Mesh, x: EntryId) -> Point {
     let p = mesh.pos(front.node(x));
     let u = (mesh.pos(front.node(front.next(x))) - p).normalized();
-    let half = 0.5 * front.angle(mesh, x);
-    let (s, c) = half.sin_cos();
-    Point::new(u.x * c - u.y * s, u.x * s + u.y * c)
+    u.rotated((0.5 * front.angle(mesh, x)).sin_cos())
 }
 
 /// An outer corner `t0` / `t1` of the template.
