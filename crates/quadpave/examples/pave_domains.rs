@@ -50,9 +50,15 @@ fn main() {
         // The whole pipeline goes through the library (with its strategy retries); the
         // staged options run the first strategy's paving and only the steps asked for.
         let mut census_line = None;
-        let (m, tp, tt, attempts) = if opts.cleanup && opts.smooth && !census {
+        let (m, tp, stages, tt, attempts) = if opts.cleanup && opts.smooth && !census {
             match quadpave::mesh_with_stats(&d, &opts) {
-                Ok((m, st)) => (m, st.pave, st.total, st.attempts),
+                Ok((m, st)) => (
+                    m,
+                    st.pave,
+                    Some((st.cleanup, st.smooth)),
+                    st.total,
+                    st.attempts,
+                ),
                 Err(e) => {
                     println!("{f}: {e}");
                     continue;
@@ -88,7 +94,7 @@ fn main() {
             if census {
                 census_line = Some(quadpave::cleanup::census::Census::of(&work).to_string());
             }
-            (work.compact(), tp, t.elapsed(), 1)
+            (work.compact(), tp, None, t.elapsed(), 1)
         };
         if let Some(dir) = &dump {
             let path = format!("{dir}/{}.json", d.name);
@@ -102,10 +108,13 @@ fn main() {
         let ok = m.sanity_check(&d);
         let r = quality::report(&m.points, &m.quads);
         println!(
-            "{:<16} quads {:>7} pave {:>8.2?} total {:>8.2?} ({:.1} µs/quad) attempts {} valid {} | {}",
+            "{:<16} quads {:>7} pave {:>8.2?}{} total {:>8.2?} ({:.1} µs/quad) attempts {} valid {} | {}",
             d.name,
             m.quads.len(),
             tp,
+            stages
+                .map(|(c, s)| format!(" clean-up {c:>8.2?} smooth {s:>8.2?}"))
+                .unwrap_or_default(),
             tt,
             tt.as_secs_f64() * 1e6 / m.quads.len().max(1) as f64,
             attempts,

@@ -100,7 +100,17 @@ pub(crate) fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId) -> bool {
     }
     let mut txn = Txn::begin(mesh, &ring);
     let mut seeds = Vec::new();
-    if search(mesh, ctx, &mut txn, &[s], steps, 0, &mut seeds) {
+    let mut scratch = Scratch::default();
+    if search(
+        mesh,
+        ctx,
+        &mut txn,
+        &[s],
+        steps,
+        0,
+        &mut seeds,
+        &mut scratch,
+    ) {
         txn.commit(mesh, ctx);
         true
     } else {
@@ -124,6 +134,7 @@ fn search(
     steps_left: usize,
     acc: i64,
     seeds: &mut Vec<NodeId>,
+    scratch: &mut Scratch,
 ) -> bool {
     let first = steps_left == ctx.opts.move_steps;
     // The largest step gain still worth a look: a finishing one on the last step.
@@ -132,7 +143,8 @@ fn search(
     } else {
         SLACK - acc
     };
-    for (g, step) in candidates(mesh, ctx, around, max_gain) {
+    let best = candidates(mesh, ctx, around, max_gain, scratch);
+    for (g, step) in best.iter() {
         let total = acc + g;
         // A single improving step is the plain operations' job.
         let finishing = total < 0 && !first;
@@ -151,7 +163,16 @@ fn search(
                 return true;
             }
             ctx.stats.refused += 1;
-        } else if search(mesh, ctx, txn, &changed, steps_left - 1, total, seeds) {
+        } else if search(
+            mesh,
+            ctx,
+            txn,
+            &changed,
+            steps_left - 1,
+            total,
+            seeds,
+            scratch,
+        ) {
             return true;
         }
         txn.rollback_to(mesh, mark);
@@ -160,11 +181,21 @@ fn search(
     false
 }
 
-/// The [`BRANCH`] best steps possible at the quads of `around` (lowest deviation change first).
-/// Steps that change the deviation by more than `max_gain` are left out (swaps cheaply:
-/// their diagonal's ends can lower it by at most 2).
-fn candidates(mesh: &Mesh, ctx: &Ctx, around: &[NodeId], max_gain: i64) -> Vec<(i64, Step)> {
-    let mut quads: Vec<QuadId> = Vec::new();
+/// The [`BRANCH`] best steps possible at the quads of `around` (lowest deviation change first,
+/// ties in enumeration order: collapses quad by quad, then swaps edge by edge, then doublet
+/// deletions). Steps that change the deviation by more than `max_gain` are left out. Once
+/// [`BRANCH`] steps are held, a later one can only enter with a strictly lower change, so the
+/// limit tightens as they are found and most edges are dismissed on a bound (a swap's new
+/// diagonal ends lower the deviation by at most 2).
+fn candidates(
+    mesh: &Mesh,
+    ctx: &Ctx,
+    around: &[NodeId],
+    max_gain: i64,
+    scratch: &mut Scratch,
+) -> Best {
+    let Scratch { quads, edges } = scratch;
+    quads.clear();
     for &n in around {
         if mesh.node_alive(n) {
             quads.extend_from_slice(mesh.quads_of(n));
@@ -172,12 +203,12 @@ fn candidates(mesh: &Mesh, ctx: &Ctx, around: &[NodeId], max_gain: i64) -> Vec<(
     }
     quads.sort_unstable();
     quads.dedup();
-    let mut edges: Vec<(NodeId, NodeId)> = Vec::new();
-    let mut out = Vec::new();
-    for &q in &quads {
+    edges.clear();
+    let mut best = Best::new(max_gain);
+    for &q in quads.iter() {
         for k in 0..2 {
             if let Some(g) = collapse::gain_with(mesh, ctx, q, k, true) {
-                out.push((g, Step::Collapse(mesh.quad(q), k)));
+                best.offer(g, || Step::Collapse(mesh.quad(q), k));
             }
         }
         let v = mesh.quad(q);
@@ -188,32 +219,71 @@ fn candidates(mesh: &Mesh, ctx: &Ctx, around: &[NodeId], max_gain: i64) -> Vec<(
     }
     edges.sort_unstable();
     edges.dedup();
-    for (u, v) in edges {
-        if ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1) - 2 > max_gain {
+    for &(u, v) in edges.iter() {
+        if ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1) - 2 > best.limit() {
             continue;
         }
-        for (g, quads) in swap::options(mesh, ctx, u, v) {
-            out.push((g, Step::Swap(u, v, quads)));
-        }
+        swap::options_within(mesh, ctx, u, v, &mut |g, quads| {
+            best.offer(g, || Step::Swap(u, v, quads));
+            best.limit()
+        });
     }
     for &n in around {
         if let Some(g) = doublet::gain(mesh, ctx, n) {
-            out.push((g, Step::Doublet(n)));
+            best.offer(g, || Step::Doublet(n));
         }
     }
-    out.retain(|c| c.0 <= max_gain);
-    // The BRANCH best, ties in enumeration order (as a stable sort would give them).
-    let mut keyed: Vec<(i64, usize, Step)> = out
-        .into_iter()
-        .enumerate()
-        .map(|(i, (g, s))| (g, i, s))
-        .collect();
-    if keyed.len() > BRANCH {
-        keyed.select_nth_unstable_by_key(BRANCH - 1, |k| (k.0, k.1));
-        keyed.truncate(BRANCH);
+    best
+}
+
+/// Reused buffers of [`candidates`].
+#[derive(Default)]
+struct Scratch {
+    quads: Vec<QuadId>,
+    edges: Vec<(NodeId, NodeId)>,
+}
+
+/// The [`BRANCH`] lowest deviation changes offered, earliest first among equals, at most
+/// `max_gain`, sorted.
+struct Best {
+    len: usize,
+    items: [(i64, Step); BRANCH],
+    max_gain: i64,
+}
+
+impl Best {
+    fn new(max_gain: i64) -> Self {
+        Best {
+            len: 0,
+            items: [(0, Step::Doublet(NodeId(0))); BRANCH],
+            max_gain,
+        }
     }
-    keyed.sort_unstable_by_key(|k| (k.0, k.1));
-    keyed.into_iter().map(|(g, _, s)| (g, s)).collect()
+    /// The highest change that can still enter.
+    fn limit(&self) -> i64 {
+        if self.len < BRANCH {
+            self.max_gain
+        } else {
+            self.items[BRANCH - 1].0 - 1
+        }
+    }
+    /// Offer a step with change `g` (made only if it enters); offers come in enumeration
+    /// order, so a later one never displaces an equal earlier one.
+    fn offer(&mut self, g: i64, step: impl FnOnce() -> Step) {
+        if g > self.limit() {
+            return;
+        }
+        let mut i = self.len.min(BRANCH - 1);
+        self.len = (self.len + 1).min(BRANCH);
+        while i > 0 && self.items[i - 1].0 > g {
+            self.items[i] = self.items[i - 1];
+            i -= 1;
+        }
+        self.items[i] = (g, step());
+    }
+    fn iter(&self) -> impl Iterator<Item = (i64, Step)> + '_ {
+        self.items[..self.len].iter().copied()
+    }
 }
 
 /// Do one step; returns the nodes whose quads changed.

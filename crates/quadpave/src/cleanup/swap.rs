@@ -76,30 +76,43 @@ pub(crate) fn options(
     u: NodeId,
     v: NodeId,
 ) -> impl Iterator<Item = (i64, [[NodeId; 4]; 2])> {
-    let mut out = [None, None];
-    if !mesh.is_boundary_edge(u, v) && can_lose(mesh, u) && can_lose(mesh, v) {
-        if let Some((_, _, [p1, p2, p3, p4])) = hexagon(mesh, u, v) {
-            let base = ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1);
-            // Option A: diagonal p1-p3; option B: diagonal p2-p4.
-            let options = [
-                (p1, p3, [[p1, p2, u, p3], [p3, p4, v, p1]]),
-                (p2, p4, [[p2, u, p3, p4], [p4, v, p1, p2]]),
-            ];
-            for (slot, &(a, b, quads)) in out.iter_mut().zip(&options) {
-                if !has_edge(mesh, a, b) {
-                    let g = base + ctx.dev_change(mesh, a, 1) + ctx.dev_change(mesh, b, 1);
-                    *slot = Some((g, quads));
-                }
-            }
-            // Best first; the first option wins a tie.
-            if let [Some(a), Some(b)] = out {
-                if b.0 < a.0 {
-                    out = [Some(b), Some(a)];
-                }
-            }
+    let mut out = Vec::with_capacity(2);
+    options_within(mesh, ctx, u, v, &mut |g, quads| {
+        out.push((g, quads));
+        i64::MAX
+    });
+    out.into_iter()
+}
+
+/// [`options`] handed to `take` best first, leaving out those that change the deviation by
+/// more than what `take` returns (`take` returns the limit for the next one; the diagonal's
+/// check, the dearest part, is skipped for the options over it).
+pub(crate) fn options_within(
+    mesh: &Mesh,
+    ctx: &Ctx,
+    u: NodeId,
+    v: NodeId,
+    take: &mut impl FnMut(i64, [[NodeId; 4]; 2]) -> i64,
+) {
+    if mesh.is_boundary_edge(u, v) || !can_lose(mesh, u) || !can_lose(mesh, v) {
+        return;
+    }
+    let Some((_, _, [p1, p2, p3, p4])) = hexagon(mesh, u, v) else {
+        return;
+    };
+    let base = ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1);
+    // Option A: diagonal p1-p3; option B: diagonal p2-p4. The first wins a tie.
+    let ga = base + ctx.dev_change(mesh, p1, 1) + ctx.dev_change(mesh, p3, 1);
+    let gb = base + ctx.dev_change(mesh, p2, 1) + ctx.dev_change(mesh, p4, 1);
+    let a = (ga, p1, p3, [[p1, p2, u, p3], [p3, p4, v, p1]]);
+    let b = (gb, p2, p4, [[p2, u, p3, p4], [p4, v, p1, p2]]);
+    let order = if gb < ga { [b, a] } else { [a, b] };
+    let mut limit = i64::MAX;
+    for (g, x, y, quads) in order {
+        if g <= limit && !has_edge(mesh, x, y) {
+            limit = take(g, quads);
         }
     }
-    out.into_iter().flatten()
 }
 
 /// Re-split the hexagon around `u-v` into `quads` (one of [`options`]); returns the
