@@ -32,8 +32,7 @@ pub mod swap;
 
 use crate::geom::{interior_angle, orient, Point};
 use crate::mesh::{Mesh, NodeId, QuadId};
-use crate::quality::quad_quality;
-use crate::smooth::smooth_nodes;
+use crate::smooth::{badness_of_qeas, quad_badness, smooth_nodes};
 
 /// Options of the clean-up.
 #[derive(Clone, Debug)]
@@ -222,7 +221,9 @@ pub(crate) fn has_edge(mesh: &Mesh, a: NodeId, b: NodeId) -> bool {
     mesh.edge_quads(a, b).next().is_some()
 }
 
-/// (invalid quads, worst QEAS of the valid ones) of a set of quads.
+/// (invalid quads, worst corner of the valid ones) of a set of quads. The worst corner is
+/// measured by its badness (`cos²`, see [`crate::smooth::corner_badness`]), which orders
+/// convex corners exactly like QEAS does, without the QEAS's arc tangents.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub(crate) struct RegionScore {
     invalid: usize,
@@ -259,9 +260,9 @@ pub(crate) fn region_score(mesh: &Mesh, quads: &[QuadId]) -> RegionScore {
         if !mesh.quad_alive(q) {
             continue;
         }
-        let p = mesh.quad_points(q);
-        if quad_is_valid(p) {
-            s.worst = s.worst.max(quad_quality(p).qeas);
+        let (bad, valid) = quad_badness(mesh.quad_points(q));
+        if valid {
+            s.worst = s.worst.max(bad);
         } else {
             s.invalid += 1;
         }
@@ -388,7 +389,7 @@ impl Txn {
         made_valid
             && (after.invalid < before.invalid
                 || (after.invalid == before.invalid
-                    && after.worst <= before.worst.max(ctx.opts.max_qeas)))
+                    && after.worst <= before.worst.max(badness_of_qeas(ctx.opts.max_qeas))))
     }
 
     pub(crate) fn commit(self, mesh: &mut Mesh, ctx: &mut Ctx) {
