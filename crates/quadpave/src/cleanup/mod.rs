@@ -216,6 +216,34 @@ pub(crate) fn fan(mesh: &Mesh, n: NodeId) -> Option<Vec<(QuadId, [NodeId; 3])>> 
     (out.last().unwrap().1[2] == out[0].1[0]).then_some(out)
 }
 
+/// Visit marks over node or quad ids, all cleared at once by starting a new generation.
+#[derive(Default)]
+pub(crate) struct Marks {
+    generation: u32,
+    at: Vec<u32>,
+}
+
+impl Marks {
+    /// Forget every mark.
+    pub(crate) fn clear(&mut self) {
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.at.fill(0);
+            self.generation = 1;
+        }
+    }
+    /// Mark `i`; true if it was not marked yet.
+    #[inline]
+    pub(crate) fn insert(&mut self, i: usize) -> bool {
+        if self.at.len() <= i {
+            self.at.resize(i + 1, 0);
+        }
+        let fresh = self.at[i] != self.generation;
+        self.at[i] = self.generation;
+        fresh
+    }
+}
+
 /// Whether `a-b` is an edge of the mesh.
 pub(crate) fn has_edge(mesh: &Mesh, a: NodeId, b: NodeId) -> bool {
     mesh.edge_quads(a, b).next().is_some()
@@ -295,7 +323,10 @@ pub(crate) struct Txn {
 impl Txn {
     /// Start a change around `seeds` (the nodes whose quads it edits).
     pub(crate) fn begin(mesh: &Mesh, seeds: &[NodeId]) -> Self {
-        let region = region_quads(mesh, seeds);
+        Txn::begin_over(mesh, region_quads(mesh, seeds))
+    }
+    /// Start a change judged over the quads `region` (the [`region_quads`] of its seeds).
+    pub(crate) fn begin_over(mesh: &Mesh, region: Vec<QuadId>) -> Self {
         Txn {
             before: Some(region_score(mesh, &region)),
             region,

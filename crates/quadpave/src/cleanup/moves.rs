@@ -36,8 +36,9 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
         .filter(|&n| irregular(mesh, ctx, n))
         .collect();
     let mut done = 0;
+    let mut scratch = Scratch::default();
     for s in starts {
-        if irregular(mesh, ctx, s) && try_from(mesh, ctx, s) {
+        if irregular(mesh, ctx, s) && try_from(mesh, ctx, s, &mut scratch) {
             done += 1;
         }
     }
@@ -53,19 +54,37 @@ fn irregular(mesh: &Mesh, ctx: &Ctx, n: NodeId) -> bool {
 }
 
 /// Search a move starting next to irregular node `s`; keep the first that works.
-pub(crate) fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId) -> bool {
+fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId, scratch: &mut Scratch) -> bool {
     let steps = ctx.opts.move_steps;
-    // The quality before is judged over everything a move of that many steps can touch.
-    let mut ring = vec![s];
-    for _ in 0..steps {
-        let mut next = ring.clone();
-        for &n in &ring {
-            next.extend(mesh.neighbors(n));
+    // The quality before is judged over everything a move of that many steps can touch: the
+    // quads within one edge of the nodes `steps` edges from `s` (breadth first; the ring is
+    // the nodes up to `steps` edges away).
+    let (nodes, marks) = (&mut scratch.nodes, &mut scratch.marks);
+    nodes.clear();
+    marks.clear();
+    nodes.push(s);
+    marks.insert(s.idx());
+    let mut ring_len = 0;
+    let mut from = 0;
+    for level in 0..=steps {
+        let to = nodes.len();
+        if level == steps {
+            ring_len = to;
         }
-        next.sort_unstable();
-        next.dedup();
-        ring = next;
+        for i in from..to {
+            for &q in mesh.quads_of(nodes[i]) {
+                let v = mesh.quad(q);
+                let k = v.iter().position(|&x| x == nodes[i]).unwrap_or(0);
+                for m in [v[(k + 1) % 4], v[(k + 3) % 4]] {
+                    if marks.insert(m.idx()) {
+                        nodes.push(m);
+                    }
+                }
+            }
+        }
+        from = to;
     }
+    let ring = &nodes[..ring_len];
     // Every step keeps the sum of (4 - quads) over the interior nodes it touches, so the
     // deviation (the sum of squares) can only fall if the neighbourhood holds charges of both
     // signs, a charge of 2 or more (a doublet, a 6-valent node), or a boundary node off its
@@ -98,19 +117,19 @@ pub(crate) fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId) -> bool {
     {
         return false;
     }
-    let mut txn = Txn::begin(mesh, &ring);
+    let quad_marks = &mut scratch.quad_marks;
+    quad_marks.clear();
+    let mut region = Vec::new();
+    for &n in nodes.iter() {
+        for &q in mesh.quads_of(n) {
+            if quad_marks.insert(q.idx()) {
+                region.push(q);
+            }
+        }
+    }
+    let mut txn = Txn::begin_over(mesh, region);
     let mut seeds = Vec::new();
-    let mut scratch = Scratch::default();
-    if search(
-        mesh,
-        ctx,
-        &mut txn,
-        &[s],
-        steps,
-        0,
-        &mut seeds,
-        &mut scratch,
-    ) {
+    if search(mesh, ctx, &mut txn, &[s], steps, 0, &mut seeds, scratch) {
         txn.commit(mesh, ctx);
         true
     } else {
@@ -194,7 +213,7 @@ fn candidates(
     max_gain: i64,
     scratch: &mut Scratch,
 ) -> Best {
-    let Scratch { quads, edges } = scratch;
+    let Scratch { quads, edges, .. } = scratch;
     quads.clear();
     for &n in around {
         if mesh.node_alive(n) {
@@ -236,11 +255,14 @@ fn candidates(
     best
 }
 
-/// Reused buffers of [`candidates`].
+/// Reused buffers of a search.
 #[derive(Default)]
 struct Scratch {
     quads: Vec<QuadId>,
     edges: Vec<(NodeId, NodeId)>,
+    nodes: Vec<NodeId>,
+    marks: super::Marks,
+    quad_marks: super::Marks,
 }
 
 /// The [`BRANCH`] lowest deviation changes offered, earliest first among equals, at most

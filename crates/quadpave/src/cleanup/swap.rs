@@ -33,34 +33,33 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
     done
 }
 
-/// The hexagon around edge `u-v`: quads `u,v,p1,p2` and `v,u,p3,p4`.
+/// The hexagon around edge `u-v`: quads `u,v,p1,p2` and `v,u,p3,p4`. `None` unless exactly two
+/// quads share the edge, one on each side, and the six nodes differ.
 fn hexagon(mesh: &Mesh, u: NodeId, v: NodeId) -> Option<(QuadId, QuadId, [NodeId; 4])> {
-    let mut it = mesh.edge_quads(u, v);
-    let (Some(q1), Some(q2), None) = (it.next(), it.next(), it.next()) else {
-        return None;
-    };
-    let qs = [q1, q2];
-    let rot = |q: QuadId, first: NodeId| {
+    let (mut left, mut right, mut count) = (None, None, 0);
+    for &q in mesh.quads_of(u) {
         let n = mesh.quad(q);
-        let k = n.iter().position(|&x| x == first)?;
-        Some([n[k], n[(k + 1) % 4], n[(k + 2) % 4], n[(k + 3) % 4]])
-    };
-    let (mut q1, mut q2) = (qs[0], qs[1]);
-    if rot(q1, u)?[1] != v {
-        std::mem::swap(&mut q1, &mut q2);
+        let k = n.iter().position(|&x| x == u)?;
+        let (next, far, prev) = (n[(k + 1) % 4], n[(k + 2) % 4], n[(k + 3) % 4]);
+        if next == v {
+            // u, v, p1, p2
+            count += 1;
+            left = left.or(Some((q, [far, prev])));
+        } else if prev == v {
+            // v, u, p3, p4
+            count += 1;
+            right = right.or(Some((q, [next, far])));
+        }
     }
-    let a = rot(q1, u)?;
-    let b = rot(q2, v)?;
-    if a[1] != v || b[1] != u {
+    let (Some((q1, [p1, p2])), Some((q2, [p3, p4])), 2) = (left, right, count) else {
         return None;
-    }
-    let p = [a[2], a[3], b[2], b[3]];
-    let mut all = [u, v, p[0], p[1], p[2], p[3]];
+    };
+    let mut all = [u, v, p1, p2, p3, p4];
     all.sort_unstable();
     if all.windows(2).any(|w| w[0] == w[1]) {
         return None;
     }
-    Some((q1, q2, p))
+    Some((q1, q2, [p1, p2, p3, p4]))
 }
 
 /// Whether a node keeps enough quads after losing one.
