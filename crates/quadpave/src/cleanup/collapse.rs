@@ -3,7 +3,7 @@
 //! `b` and `d` lose a quad each. Done only when it lowers the valence deviation, e.g. a
 //! 3-5-3-5 diamond becomes one regular node with two regular neighbours.
 
-use super::{has_edge, Ctx, Txn};
+use super::{has_edge, quad_live, Ctx, Op, Txn};
 use crate::mesh::{Mesh, NodeId, QuadId};
 
 /// Collapse every diamond that lowers the valence deviation; returns how many were.
@@ -15,17 +15,22 @@ pub fn collapse_diamonds(mesh: &mut Mesh) -> usize {
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
     let mut done = 0;
     // Quads next to a 3-valent interior node, the only ones that can qualify.
-    let cands: Vec<QuadId> = mesh
-        .live_quads()
-        .filter(|&q| {
-            mesh.quad(q)
+    let cands = ctx.work(mesh, Op::Collapse, true, |mesh, q| {
+        let q = QuadId(q);
+        mesh.quad_alive(q)
+            && mesh
+                .quad(q)
                 .iter()
                 .any(|&n| !mesh.is_fixed(n) && mesh.quads_of(n).len() == 3)
-        })
-        .collect();
+    });
     for q in cands {
-        if mesh.quad_alive(q) && try_quad(mesh, ctx, q) {
+        if !quad_live(mesh, q) {
+            continue;
+        }
+        if ctx.must_try(mesh, Op::Collapse, true, q) && try_quad(mesh, ctx, QuadId(q)) {
             done += 1;
+        } else {
+            ctx.keep(Op::Collapse, q);
         }
     }
     ctx.stats.collapses += done;

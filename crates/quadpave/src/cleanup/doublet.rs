@@ -2,7 +2,7 @@
 //! `n,a,b,c` and `n,c,d,a` is removed and the two quads become `a,b,c,d`. A doublet can
 //! never be valid (its two angles at `n` add up to 360°), so this is always wanted.
 
-use super::{fan, Ctx, Txn};
+use super::{fan, node_live, Ctx, Op, Txn};
 use crate::mesh::{Mesh, NodeId, QuadId};
 
 /// Delete every doublet that can be removed validly; returns how many were.
@@ -16,14 +16,19 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
     // Removing one doublet can create another next to it: repeat (each removal deletes a
     // quad, so this ends).
     loop {
-        let cands: Vec<NodeId> = mesh
-            .live_nodes()
-            .filter(|&n| !mesh.is_fixed(n) && mesh.quads_of(n).len() == 2)
-            .collect();
+        let cands = ctx.work(mesh, Op::Doublet, false, |mesh, n| {
+            let n = NodeId(n);
+            mesh.node_alive(n) && !mesh.is_fixed(n) && mesh.quads_of(n).len() == 2
+        });
         let before = done;
         for n in cands {
-            if try_at(mesh, ctx, n) {
+            if !node_live(mesh, n) {
+                continue;
+            }
+            if ctx.must_try(mesh, Op::Doublet, false, n) && try_at(mesh, ctx, NodeId(n)) {
                 done += 1;
+            } else {
+                ctx.keep(Op::Doublet, n);
             }
         }
         if done == before {

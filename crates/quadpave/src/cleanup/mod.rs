@@ -110,6 +110,7 @@ pub fn cleanup_with(mesh: &mut Mesh, opts: &CleanupOptions) -> CleanupStats {
         if ctx.stats.operations() == before && opts.move_steps > 0 {
             moves::run(mesh, &mut ctx);
         }
+        ctx.trim_change_log();
         if ctx.stats.operations() == before {
             break;
         }
@@ -129,6 +130,46 @@ pub(crate) struct Ctx {
     pub(crate) changed_at: Vec<u32>,
     /// For each node: one more than the clock when a multi-step move from it last failed.
     pub(crate) failed_at: Vec<u32>,
+    /// For each node: the last commit that changed a quad or moved a node within
+    /// [`READ_RADIUS`] quads of it, i.e. anything a single operation there looks at.
+    near_change_at: Vec<u32>,
+    /// The nodes stamped in `near_change_at`, in order (with repeats): what the
+    /// [`Worklist`]s have to look at again.
+    near_change_log: Vec<NodeId>,
+    /// One work list per single operation, indexed by [`Op`].
+    lists: [Worklist; 5],
+    marks: Marks,
+    quad_marks: Marks,
+}
+
+/// How many quads away from its candidate (node, or any node of its quad) a single operation
+/// reads the mesh: its seeds are within one quad, the nodes it smooths within two, and their
+/// quads' corners, whose positions the smoothing and the judging read, within three.
+const READ_RADIUS: usize = 3;
+
+/// The single operations that keep work lists (see [`Ctx::work`]).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub(crate) enum Op {
+    Doublet,
+    Pillow,
+    Collapse,
+    Split,
+    Swap,
+}
+
+/// What a single operation still has to look at. Its first run scans the whole mesh; a later
+/// run looks at the candidates that failed before and the ones near a change since, and
+/// tries only those near a change since they were last tried: a try that reads nothing
+/// changed fails again.
+#[derive(Default)]
+struct Worklist {
+    started: bool,
+    /// Candidates that failed (or were skipped) in the last run.
+    pending: Vec<u32>,
+    /// How much of `Ctx::near_change_log` the last run took in.
+    consumed: usize,
+    /// For each candidate: one more than the clock when it was last tried (0: never).
+    tried_at: Vec<u32>,
 }
 
 impl Ctx {
@@ -157,6 +198,142 @@ impl Ctx {
             clock: 0,
             changed_at: Vec::new(),
             failed_at: Vec::new(),
+            near_change_at: Vec::new(),
+            near_change_log: Vec::new(),
+            lists: Default::default(),
+            marks: Marks::default(),
+            quad_marks: Marks::default(),
+        }
+    }
+
+    /// The candidates (node ids, or quad ids for `quads`) that operation `op` has to look at
+    /// now, in id order, each satisfying `wanted`: all of them on its first run, afterwards
+    /// the ones pending from its last run and those near a change since. Go through them
+    /// with [`Ctx::must_try`] and hand the ones that were not done to [`Ctx::keep`].
+    pub(crate) fn work(
+        &mut self,
+        mesh: &Mesh,
+        op: Op,
+        quads: bool,
+        wanted: impl Fn(&Mesh, u32) -> bool,
+    ) -> Vec<u32> {
+        let log_len = self.near_change_log.len();
+        let list = &mut self.lists[op as usize];
+        let mut out = if !list.started {
+            list.started = true;
+            let slots = if quads {
+                mesh.quad_slots()
+            } else {
+                mesh.node_slots()
+            };
+            (0..slots as u32).filter(|&x| wanted(mesh, x)).collect()
+        } else {
+            // Each candidate once (the log repeats nodes), then in id order.
+            let mut out = std::mem::take(&mut list.pending);
+            let seen = &mut self.marks;
+            seen.clear();
+            out.retain(|&x| seen.insert(x as usize));
+            let nodes = &mut self.quad_marks;
+            nodes.clear();
+            for &n in &self.near_change_log[list.consumed..] {
+                if !mesh.node_alive(n) || !nodes.insert(n.idx()) {
+                    continue;
+                }
+                if quads {
+                    for &q in mesh.quads_of(n) {
+                        if seen.insert(q.idx()) {
+                            out.push(q.0);
+                        }
+                    }
+                } else if seen.insert(n.idx()) {
+                    out.push(n.0);
+                }
+            }
+            // Ids past the end were dropped (see `Mesh::trim_dead_tail`).
+            let slots = if quads {
+                mesh.quad_slots()
+            } else {
+                mesh.node_slots()
+            };
+            out.retain(|&x| (x as usize) < slots && wanted(mesh, x));
+            out.sort_unstable();
+            out
+        };
+        list.consumed = log_len;
+        out.shrink_to_fit();
+        out
+    }
+
+    /// Whether candidate `x` of `op` (from [`Ctx::work`]) has to be tried: on the first run
+    /// always, later only if something it reads changed since its last try. Records the try.
+    pub(crate) fn must_try(&mut self, mesh: &Mesh, op: Op, quads: bool, x: u32) -> bool {
+        let changed = if quads {
+            mesh.quad(QuadId(x))
+                .iter()
+                .map(|n| self.near_change_at.get(n.idx()).copied().unwrap_or(0))
+                .max()
+                .unwrap_or(0)
+        } else {
+            self.near_change_at.get(x as usize).copied().unwrap_or(0)
+        };
+        let list = &mut self.lists[op as usize];
+        let i = x as usize;
+        if list.tried_at.len() <= i {
+            list.tried_at.resize(i + 1, 0);
+        }
+        let last = list.tried_at[i];
+        if last != 0 && changed < last {
+            return false;
+        }
+        list.tried_at[i] = self.clock + 1;
+        true
+    }
+
+    /// Candidate `x` of `op` was not done (failed or skipped): look at it on the next run.
+    pub(crate) fn keep(&mut self, op: Op, x: u32) {
+        self.lists[op as usize].pending.push(x);
+    }
+
+    /// Stamp the nodes within [`READ_RADIUS`] quads of `touched` with the current clock.
+    fn mark_near(&mut self, mesh: &Mesh, touched: &[NodeId]) {
+        let clock = self.clock;
+        let mut nodes: Vec<NodeId> = Vec::with_capacity(touched.len() * 16);
+        self.marks.clear();
+        for &n in touched {
+            if mesh.node_alive(n) && self.marks.insert(n.idx()) {
+                nodes.push(n);
+            }
+        }
+        let mut from = 0;
+        for _ in 0..READ_RADIUS {
+            let to = nodes.len();
+            for i in from..to {
+                for &q in mesh.quads_of(nodes[i]) {
+                    for m in mesh.quad(q) {
+                        if self.marks.insert(m.idx()) {
+                            nodes.push(m);
+                        }
+                    }
+                }
+            }
+            from = to;
+        }
+        let len = mesh.node_slots();
+        if self.near_change_at.len() < len {
+            self.near_change_at.resize(len, 0);
+        }
+        for &n in &nodes {
+            self.near_change_at[n.idx()] = clock;
+        }
+        self.near_change_log.extend_from_slice(&nodes);
+    }
+
+    /// Drop the part of the change log that every work list has taken in.
+    fn trim_change_log(&mut self) {
+        let done = self.lists.iter().map(|l| l.consumed).min().unwrap_or(0);
+        self.near_change_log.drain(..done);
+        for l in &mut self.lists {
+            l.consumed -= done;
         }
     }
 
@@ -242,6 +419,17 @@ impl Marks {
         self.at[i] = self.generation;
         fresh
     }
+}
+
+/// Whether quad id `q` names a live quad (ids past the end, dropped by
+/// [`Mesh::trim_dead_tail`], do not).
+pub(crate) fn quad_live(mesh: &Mesh, q: u32) -> bool {
+    (q as usize) < mesh.quad_slots() && mesh.quad_alive(QuadId(q))
+}
+
+/// Whether node id `n` names a live node (see [`quad_live`]).
+pub(crate) fn node_live(mesh: &Mesh, n: u32) -> bool {
+    (n as usize) < mesh.node_slots() && mesh.node_alive(NodeId(n))
 }
 
 /// Whether `a-b` is an edge of the mesh.
@@ -425,11 +613,13 @@ impl Txn {
 
     pub(crate) fn commit(self, mesh: &mut Mesh, ctx: &mut Ctx) {
         ctx.clock += 1;
+        let mut touched: Vec<NodeId> = Vec::new();
         let mut touch = |n: NodeId| {
             if ctx.changed_at.len() <= n.idx() {
                 ctx.changed_at.resize(n.idx() + 1, 0);
             }
             ctx.changed_at[n.idx()] = ctx.clock;
+            touched.push(n);
         };
         for e in &self.log {
             match *e {
@@ -443,12 +633,15 @@ impl Txn {
             }
         }
         for e in &self.log {
-            if let Edit::Doomed(n) = *e {
-                if mesh.node_alive(n) && mesh.quads_of(n).is_empty() {
-                    mesh.remove_node(n);
+            match *e {
+                Edit::Doomed(n) if mesh.node_alive(n) && mesh.quads_of(n).is_empty() => {
+                    mesh.remove_node(n)
                 }
+                Edit::Moved(n, _) => touched.push(n),
+                _ => {}
             }
         }
+        ctx.mark_near(mesh, &touched);
     }
 
     /// Undo the edits after `mark`, newest first. Removed quads come back under their ids;

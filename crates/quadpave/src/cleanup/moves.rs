@@ -233,16 +233,18 @@ fn candidates(
         let v = mesh.quad(q);
         for k in 0..4 {
             let (a, b) = (v[k], v[(k + 1) % 4]);
-            edges.push((a.min(b), a.max(b)));
+            // (lower id, higher id) as one key: sorts like the pair.
+            edges.push((a.min(b).0 as u64) << 32 | a.max(b).0 as u64);
         }
     }
     edges.sort_unstable();
     edges.dedup();
-    for &(u, v) in edges.iter() {
+    for &key in edges.iter() {
+        let (u, v) = (NodeId((key >> 32) as u32), NodeId(key as u32));
         if ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1) - 2 > best.limit() {
             continue;
         }
-        swap::options_within(mesh, ctx, u, v, &mut |g, quads| {
+        swap::options_within(mesh, ctx, u, v, best.limit(), &mut |g, quads| {
             best.offer(g, || Step::Swap(u, v, quads));
             best.limit()
         });
@@ -259,7 +261,7 @@ fn candidates(
 #[derive(Default)]
 struct Scratch {
     quads: Vec<QuadId>,
-    edges: Vec<(NodeId, NodeId)>,
+    edges: Vec<u64>,
     nodes: Vec<NodeId>,
     marks: super::Marks,
     quad_marks: super::Marks,

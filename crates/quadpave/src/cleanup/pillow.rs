@@ -5,7 +5,7 @@
 //! loses one quad. Loop closures leave this pattern behind (a ring of elements around a last
 //! small loop), with 5-valent outer nodes, so it usually removes eight irregular nodes.
 
-use super::{Ctx, Txn};
+use super::{quad_live, Ctx, Op, Txn};
 use crate::mesh::{Mesh, NodeId, QuadId};
 
 /// Remove every quad-in-quad that lowers the valence deviation; returns how many.
@@ -15,14 +15,19 @@ pub fn remove_pillows(mesh: &mut Mesh) -> usize {
 }
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
-    let cands: Vec<QuadId> = mesh
-        .live_quads()
-        .filter(|&q| mesh.quad(q).iter().all(|&n| is_inner(mesh, n)))
-        .collect();
+    let cands = ctx.work(mesh, Op::Pillow, true, |mesh, q| {
+        let q = QuadId(q);
+        mesh.quad_alive(q) && mesh.quad(q).iter().all(|&n| is_inner(mesh, n))
+    });
     let mut done = 0;
     for q in cands {
-        if mesh.quad_alive(q) && try_quad(mesh, ctx, q) {
+        if !quad_live(mesh, q) {
+            continue;
+        }
+        if ctx.must_try(mesh, Op::Pillow, true, q) && try_quad(mesh, ctx, QuadId(q)) {
             done += 1;
+        } else {
+            ctx.keep(Op::Pillow, q);
         }
     }
     ctx.stats.pillows += done;

@@ -3,7 +3,7 @@
 //! quads in half, and a new quad `e_i, n1, e_j, n2` fills the gap. A 6-valent node becomes two
 //! regular ones; `e_i` and `e_j` gain a quad, so the best pair has 3-valent ends.
 
-use super::{fan, Ctx, Txn};
+use super::{fan, node_live, Ctx, Op, Txn};
 use crate::geom::Point;
 use crate::mesh::{Mesh, NodeId, QuadId};
 
@@ -15,13 +15,18 @@ pub fn split_high_valence(mesh: &mut Mesh) -> usize {
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
     let mut done = 0;
-    let cands: Vec<NodeId> = mesh
-        .live_nodes()
-        .filter(|&n| !mesh.is_fixed(n) && mesh.quads_of(n).len() >= 5)
-        .collect();
+    let cands = ctx.work(mesh, Op::Split, false, |mesh, n| {
+        let n = NodeId(n);
+        mesh.node_alive(n) && !mesh.is_fixed(n) && mesh.quads_of(n).len() >= 5
+    });
     for n in cands {
-        if try_at(mesh, ctx, n) {
+        if !node_live(mesh, n) {
+            continue;
+        }
+        if ctx.must_try(mesh, Op::Split, false, n) && try_at(mesh, ctx, NodeId(n)) {
             done += 1;
+        } else {
+            ctx.keep(Op::Split, n);
         }
     }
     ctx.stats.splits += done;

@@ -3,7 +3,7 @@
 //! `p2-p4`. `u` and `v` lose a quad, the new diagonal's ends gain one. Done only when it
 //! lowers the valence deviation (e.g. a 5-5 edge between two 3-valent corners).
 
-use super::{has_edge, Ctx, Txn};
+use super::{has_edge, quad_live, Ctx, Op, Txn};
 use crate::mesh::{Mesh, NodeId, QuadId};
 
 /// Do every edge swap that lowers the valence deviation; returns how many were done.
@@ -14,10 +14,19 @@ pub fn swap_edges(mesh: &mut Mesh) -> usize {
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
     let mut done = 0;
-    let cands: Vec<QuadId> = mesh.live_quads().collect();
+    let cands = ctx.work(mesh, Op::Swap, true, |mesh, q| mesh.quad_alive(QuadId(q)));
     for q in cands {
+        if !quad_live(mesh, q) {
+            continue;
+        }
+        let q = QuadId(q);
+        if !ctx.must_try(mesh, Op::Swap, true, q.0) {
+            ctx.keep(Op::Swap, q.0);
+            continue;
+        }
+        let mut swapped = false;
         for k in 0..4 {
-            if !mesh.quad_alive(q) {
+            if !quad_live(mesh, q.0) {
                 break;
             }
             let v = mesh.quad(q);
@@ -25,8 +34,12 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
             // Each interior edge is seen from both of its quads; take it once.
             if u < w && try_edge(mesh, ctx, u, w) {
                 done += 1;
+                swapped = true;
                 break;
             }
+        }
+        if !swapped {
+            ctx.keep(Op::Swap, q.0);
         }
     }
     ctx.stats.swaps += done;
@@ -54,9 +67,17 @@ fn hexagon(mesh: &Mesh, u: NodeId, v: NodeId) -> Option<(QuadId, QuadId, [NodeId
     let (Some((q1, [p1, p2])), Some((q2, [p3, p4])), 2) = (left, right, count) else {
         return None;
     };
-    let mut all = [u, v, p1, p2, p3, p4];
-    all.sort_unstable();
-    if all.windows(2).any(|w| w[0] == w[1]) {
+    // u, v, p1, p2 are the corners of one quad, u, v, p3, p4 of the other.
+    let first = [u, v, p1, p2];
+    if p1 == p2
+        || p3 == p4
+        || p1 == u
+        || p1 == v
+        || p2 == u
+        || p2 == v
+        || first.contains(&p3)
+        || first.contains(&p4)
+    {
         return None;
     }
     Some((q1, q2, [p1, p2, p3, p4]))
@@ -69,6 +90,7 @@ fn can_lose(mesh: &Mesh, n: NodeId) -> bool {
 
 /// The swaps of edge `u-v` that are possible (at most two), as (change of the valence
 /// deviation, the two new quads), best first.
+#[cfg(test)]
 pub(crate) fn options(
     mesh: &Mesh,
     ctx: &Ctx,
@@ -76,7 +98,7 @@ pub(crate) fn options(
     v: NodeId,
 ) -> impl Iterator<Item = (i64, [[NodeId; 4]; 2])> {
     let mut out = Vec::with_capacity(2);
-    options_within(mesh, ctx, u, v, &mut |g, quads| {
+    options_within(mesh, ctx, u, v, i64::MAX, &mut |g, quads| {
         out.push((g, quads));
         i64::MAX
     });
@@ -84,13 +106,14 @@ pub(crate) fn options(
 }
 
 /// [`options`] handed to `take` best first, leaving out those that change the deviation by
-/// more than what `take` returns (`take` returns the limit for the next one; the diagonal's
-/// check, the dearest part, is skipped for the options over it).
+/// more than `limit`, then more than what `take` returned (the diagonal's check, the
+/// dearest part, is skipped for the options over the limit).
 pub(crate) fn options_within(
     mesh: &Mesh,
     ctx: &Ctx,
     u: NodeId,
     v: NodeId,
+    mut limit: i64,
     take: &mut impl FnMut(i64, [[NodeId; 4]; 2]) -> i64,
 ) {
     if mesh.is_boundary_edge(u, v) || !can_lose(mesh, u) || !can_lose(mesh, v) {
@@ -106,7 +129,6 @@ pub(crate) fn options_within(
     let a = (ga, p1, p3, [[p1, p2, u, p3], [p3, p4, v, p1]]);
     let b = (gb, p2, p4, [[p2, u, p3, p4], [p4, v, p1, p2]]);
     let order = if gb < ga { [b, a] } else { [a, b] };
-    let mut limit = i64::MAX;
     for (g, x, y, quads) in order {
         if g <= limit && !has_edge(mesh, x, y) {
             limit = take(g, quads);
@@ -133,10 +155,13 @@ pub(crate) fn apply(
 
 /// Swap edge `u-v` to the better of its two other diagonals if that lowers the deviation.
 pub(crate) fn try_edge(mesh: &mut Mesh, ctx: &mut Ctx, u: NodeId, v: NodeId) -> bool {
-    for (gain, quads) in options(mesh, ctx, u, v) {
-        if gain >= 0 {
-            break;
-        }
+    // The options that lower the deviation, best first.
+    let mut found = [None, None];
+    options_within(mesh, ctx, u, v, -1, &mut |_, quads| {
+        found[usize::from(found[0].is_some())] = Some(quads);
+        -1
+    });
+    for quads in found.into_iter().flatten() {
         let Some((_, _, p)) = hexagon(mesh, u, v) else {
             return false;
         };
