@@ -143,6 +143,7 @@ def assert_report_matches(report: dict, points: np.ndarray, quads: np.ndarray) -
     close(report["max_angle"], m["max_angle"].max(), "max_angle")
     close(report["min_scaled_jacobian"], m["scaled_jacobian"].min(), "min_scaled_jacobian")
     close(report["max_aspect_ratio"], m["aspect_ratio"].max(), "max_aspect_ratio")
+    assert report["stretched_elements"] == int((m["aspect_ratio"] > 10.0).sum())
     bins = report["qeas_histogram"]
     assert [b["count"] for b in bins] == histogram(m["qeas"])
     assert [b["from"] for b in bins] == QEAS_BINS[:-1]

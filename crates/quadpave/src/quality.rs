@@ -81,6 +81,10 @@ pub fn qeas_bin(qeas: f64) -> usize {
     (1..6).take_while(|&i| qeas >= QEAS_BIN_EDGES[i]).count()
 }
 
+/// Aspect ratio (longest over shortest edge) above which [`QualityReport`] counts a quad as
+/// stretched.
+pub const STRETCHED_ASPECT: f64 = 10.0;
+
 /// Quality of every quad of a mesh, in quad order. Large meshes are evaluated on the rayon
 /// pool in chunks; each value depends on its quad alone and the results are collected in
 /// quad order, so the output is the same whatever the number of threads.
@@ -120,6 +124,9 @@ pub struct QualityReport {
     pub max_angle: f64,
     pub min_scaled_jacobian: f64,
     pub max_aspect_ratio: f64,
+    /// Quads whose aspect ratio exceeds [`STRETCHED_ASPECT`]: slivers and quads with a
+    /// vanishing edge, which QEAS and the scaled Jacobian do not see.
+    pub stretched_elements: usize,
     /// Quads with a scaled Jacobian ≤ 0 (inverted or not convex).
     pub invalid_elements: usize,
     /// Nodes not on a boundary edge (an edge used by one quad only).
@@ -154,7 +161,7 @@ pub fn report(points: &[Point], quads: &[[u32; 4]]) -> QualityReport {
     let (mut sum, mut max_q) = (0.0, 0.0f64);
     let (mut min_a, mut max_a) = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut min_sj, mut max_ar) = (f64::INFINITY, 0.0f64);
-    let mut invalid = 0;
+    let (mut invalid, mut stretched) = (0, 0);
     for q in &per {
         bins[qeas_bin(q.qeas)] += 1;
         sum += q.qeas;
@@ -164,6 +171,7 @@ pub fn report(points: &[Point], quads: &[[u32; 4]]) -> QualityReport {
         min_sj = min_sj.min(q.scaled_jacobian);
         max_ar = max_ar.max(q.aspect_ratio);
         invalid += usize::from(q.scaled_jacobian <= 0.0);
+        stretched += usize::from(q.aspect_ratio > STRETCHED_ASPECT);
     }
     let pct = |c: usize, of: usize| {
         if of == 0 {
@@ -210,6 +218,7 @@ pub fn report(points: &[Point], quads: &[[u32; 4]]) -> QualityReport {
         max_angle: finite_or_zero(max_a),
         min_scaled_jacobian: finite_or_zero(min_sj),
         max_aspect_ratio: finite_or_zero(max_ar),
+        stretched_elements: stretched,
         invalid_elements: invalid,
         interior_nodes: interior,
         irregular_interior_nodes: irregular,
@@ -264,7 +273,7 @@ impl QualityReport {
     pub fn summary(&self) -> String {
         format!(
             "{} quads, {} nodes, QEAS<0.1 {:.2} %, mean QEAS {:.3}, max QEAS {:.3}, angles {:.1}°–{:.1}°, \
-             min scaled Jacobian {:.3}, irregular interior nodes {} ({:.2} %)",
+             min scaled Jacobian {:.3}, max aspect ratio {:.1}, irregular interior nodes {} ({:.2} %)",
             self.elements,
             self.nodes,
             self.percent_in_bin(0),
@@ -273,6 +282,7 @@ impl QualityReport {
             self.min_angle,
             self.max_angle,
             self.min_scaled_jacobian,
+            self.max_aspect_ratio,
             self.irregular_interior_nodes,
             self.irregular_percent
         )
@@ -311,7 +321,11 @@ impl fmt::Display for QualityReport {
             self.min_angle, self.max_angle
         )?;
         writeln!(f, "scaled Jacobian    min {:.4}", self.min_scaled_jacobian)?;
-        writeln!(f, "aspect ratio       max {:.3}", self.max_aspect_ratio)?;
+        writeln!(
+            f,
+            "aspect ratio       max {:.3}   above {STRETCHED_ASPECT}: {}",
+            self.max_aspect_ratio, self.stretched_elements
+        )?;
         if self.invalid_elements > 0 {
             writeln!(
                 f,
@@ -389,6 +403,26 @@ mod tests {
         );
         assert_eq!(r.valence_histogram, vec![0, 0, 0, 0, 4]);
         assert_eq!(r.invalid_elements, 0);
+        assert_eq!(r.stretched_elements, 0);
+    }
+
+    #[test]
+    fn report_counts_stretched_quads() {
+        // A 1×3 strip of squares, then the middle column squeezed to widths 0.09 and 0.11:
+        // aspect ratios 1/0.09 (above 10) and 1/0.11 (below).
+        let (mut pts, quads) = grid(3, 1);
+        let r = report(&pts, &quads);
+        assert_eq!(r.stretched_elements, 0);
+        for p in pts.iter_mut().filter(|p| p.x == 2.0) {
+            p.x = 1.09;
+        }
+        let r = report(&pts, &quads);
+        assert!((r.max_aspect_ratio - 1.0 / 0.09).abs() < 1e-9);
+        assert_eq!(r.stretched_elements, 1);
+        pts.iter_mut()
+            .filter(|p| p.x == 1.09)
+            .for_each(|p| p.x = 1.11);
+        assert_eq!(report(&pts, &quads).stretched_elements, 0);
     }
 
     #[test]

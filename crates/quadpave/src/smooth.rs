@@ -193,11 +193,34 @@ fn corner_parts(u: Point, v: Point, uu: f64, vv: f64) -> (f64, f64, f64) {
     let d = u.dot(v);
     let finite = l2 > 0.0 && l2 < f64::INFINITY;
     let bad = if cross > 0.0 && finite {
-        d * d / l2
+        let angle = d * d / l2;
+        let (short, long) = if uu < vv { (uu, vv) } else { (vv, uu) };
+        if long > STRETCH_FROM2 * short {
+            angle.max(stretch_badness(long / short))
+        } else {
+            angle
+        }
     } else {
         reflex_badness(l2, d, finite)
     };
     (bad, cross, uncertain)
+}
+
+/// Edge-length ratio at a corner above which the corner counts as stretched, squared.
+const STRETCH_FROM2: f64 = STRETCH_FROM * STRETCH_FROM;
+const STRETCH_FROM: f64 = 4.0;
+/// Growth of the equivalent QEAS of a stretched corner per unit of edge-length ratio.
+const STRETCH_SLOPE: f64 = 1.0 / 15.0;
+
+/// Badness of a convex corner whose two edges differ in length by `sqrt(ratio2)` (> 4): that
+/// of the corner angle whose QEAS is `(ratio − 4) / 15` (0.1 at 5.5, 0.4 at 10), below 1 so
+/// that a convex corner stays below every reflex one. Angles alone are blind to a quad with
+/// a vanishing edge (a triangle with a clipped apex has four good angles) and to a sliver
+/// row; this term lets the smoother see them. A rare branch.
+#[cold]
+#[inline(never)]
+fn stretch_badness(ratio2: f64) -> f64 {
+    badness_of_qeas(((ratio2.sqrt() - STRETCH_FROM) * STRETCH_SLOPE).min(0.95))
 }
 
 /// The rare branches of [`corner_badness`] (reflex, inverted or degenerate corners), kept out
@@ -1425,6 +1448,45 @@ mod tests {
         );
     }
 
+    #[test]
+    fn badness_sees_a_corner_between_edges_of_very_different_length() {
+        let o = Point::new(0.0, 0.0);
+        let right = |a: f64, b: f64| corner_badness(Point::new(0.0, b), o, Point::new(a, 0.0));
+        // Graded rows (ratio up to 4) are judged by their angle alone.
+        assert_eq!(right(1.0, 4.0), 0.0);
+        assert_eq!(right(3.0, 1.0), 0.0);
+        // Ratio 5.5 is at the edge of Table 1's best bin, 10 at QEAS 0.4, and a vanishing
+        // edge is as bad as a convex corner can be.
+        assert!((right(1.0, 5.5) - GOOD).abs() < 1e-12);
+        assert!((right(10.0, 1.0) - badness_of_qeas(0.4)).abs() < 1e-12);
+        assert!(right(1.0, 1e-6) > 0.99 && right(1.0, 1e-6) < 1.0);
+        // A skewed corner keeps the worse of its two measures.
+        let r = 60f64.to_radians();
+        let skew = corner_badness(
+            Point::new(5.0 * r.cos(), 5.0 * r.sin()),
+            o,
+            Point::new(1.0, 0.0),
+        );
+        assert!((skew - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_squeezed_column_is_opened() {
+        // 4×6 grid whose interior nodes at x = 1 are pushed to x = 0.03: the quads between
+        // rows 1 and 5 keep their right angles, so only the length term can tell that they
+        // are slivers.
+        let (mut mesh, _, id) = grid(4, 6);
+        for j in 1..6 {
+            mesh.set_pos(id[1][j], Point::new(0.03, j as f64));
+        }
+        let before = report(&mesh);
+        assert!(before.max_aspect_ratio > 30.0, "{before}");
+        smooth(&mut mesh, &SmoothOptions::default());
+        let after = report(&mesh);
+        assert!(after.max_aspect_ratio < 4.0, "{after}");
+        assert_eq!(after.invalid_elements, 0);
+    }
+
     /// The score as first written, corner by corner with [`corner_badness`] and [`orient`]:
     /// the reference the shared-edge evaluation must match bit for bit.
     /// [`corner_badness`] as first written, branch by branch.
@@ -1437,7 +1499,14 @@ mod tests {
         }
         let d = u.dot(v);
         if u.cross(v) > 0.0 {
-            d * d / l2
+            let (uu, vv) = (u.dot(u), v.dot(v));
+            let ratio2 = uu.max(vv) / uu.min(vv);
+            let angle = d * d / l2;
+            if ratio2 > STRETCH_FROM2 {
+                angle.max(stretch_badness(ratio2))
+            } else {
+                angle
+            }
         } else {
             let c = d / l2.sqrt();
             1.0 + (1.0 + c) * (1.0 + c)
