@@ -2,11 +2,12 @@
 //! failures, invalid meshes, times and the worst quality.
 //!
 //! `cargo run --release -p quadpave --example soak -- [--n 10000] [--start SEED]
-//!  [--timeout SECONDS] [--out DIR] [--quiet]`
+//!  [--timeout SECONDS] [--out DIR] [--quiet] [--keep]`
 //!
 //! Every failing domain is written to `DIR/seed_N.json` (default `target/soak-failures`),
 //! in the `shared/domains` format, so it can be replayed with the CLI or `pave_domains`; the
-//! file of a seed that now meshes is removed.
+//! file of a seed that now meshes is removed, unless `--keep` asks for every domain (to look
+//! at the worst-quality seeds the summary names).
 //! Every mesh returned as `Ok` is re-checked with [`quadpave::mesh::check_mesh`]: an invalid
 //! mesh returned as `Ok` is a bug and makes the exit status non-zero, like any failure.
 use quadpave::testing::{
@@ -24,10 +25,14 @@ struct Args {
     timeout: Duration,
     out: PathBuf,
     quiet: bool,
+    /// Write every domain to `out`, not only the failing ones.
+    keep: bool,
 }
 
 fn usage() -> ! {
-    eprintln!("usage: soak [--n N] [--start SEED] [--timeout SECONDS] [--out DIR] [--quiet]");
+    eprintln!(
+        "usage: soak [--n N] [--start SEED] [--timeout SECONDS] [--out DIR] [--quiet] [--keep]"
+    );
     std::process::exit(2)
 }
 
@@ -41,6 +46,7 @@ fn parse_args() -> Args {
         timeout: Duration::from_secs(10),
         out: target.join("soak-failures"),
         quiet: false,
+        keep: false,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -54,6 +60,7 @@ fn parse_args() -> Args {
             }
             "--out" => a.out = value().into(),
             "--quiet" => a.quiet = true,
+            "--keep" => a.keep = true,
             _ => usage(),
         }
     }
@@ -70,6 +77,9 @@ enum Outcome {
         max_qeas: f64,
         /// Smallest and largest angle of the mesh, degrees.
         angles: (f64, f64),
+        max_aspect: f64,
+        /// Quads with an aspect ratio above `quality::STRETCHED_ASPECT`.
+        stretched: usize,
     },
     /// `Ok` from the mesher but `check_mesh` rejects it: a bug.
     Invalid(String),
@@ -102,6 +112,8 @@ fn run_one(d: Domain, timeout: Duration) -> (Outcome, Duration) {
                 attempts,
                 max_qeas: r.max_qeas,
                 angles: (r.min_angle, r.max_angle),
+                max_aspect: r.max_aspect_ratio,
+                stretched: r.stretched_elements,
             }
         }
         Ok(Ok((_, Err(defects)))) => Outcome::Invalid(defects.to_string()),
@@ -142,6 +154,9 @@ struct Tally {
     times: Vec<(Duration, u64)>,
     quads: Vec<usize>,
     worst_qeas: Option<(f64, u64, (f64, f64))>,
+    worst_aspect: Option<(f64, u64)>,
+    /// Seeds whose mesh has stretched quads.
+    stretched: Vec<u64>,
     invalid: Vec<(u64, String)>,
     hung: Vec<u64>,
     /// Shape family → (succeeded, tried).
@@ -164,7 +179,7 @@ fn save(args: &Args, seed: u64, d: &Domain, why: &str) {
     let path = args.out.join(format!("seed_{seed}.json"));
     let text = domain_to_json(
         d,
-        &format!("quadpave::testing::random_domain({seed}) — soak failure: {why}"),
+        &format!("quadpave::testing::random_domain({seed}) — soak: {why}"),
     );
     if let Err(e) = std::fs::create_dir_all(&args.out).and_then(|_| std::fs::write(&path, text)) {
         eprintln!("cannot write {}: {e}", path.display());
@@ -191,16 +206,28 @@ fn main() {
                 attempts,
                 max_qeas,
                 angles,
+                max_aspect,
+                stretched,
             } => {
                 if attempts > 1 {
                     t.retried.push(seed);
                 }
-                // A file left by an earlier soak for a seed that now meshes would mislead.
-                let _ = std::fs::remove_file(args.out.join(format!("seed_{seed}.json")));
+                if args.keep {
+                    save(&args, seed, &d, "meshed (kept by --keep)");
+                } else {
+                    // A file left by an earlier soak for a seed that now meshes would mislead.
+                    let _ = std::fs::remove_file(args.out.join(format!("seed_{seed}.json")));
+                }
                 t.ok += 1;
                 t.quads.push(quads);
                 if t.worst_qeas.is_none_or(|(q, _, _)| max_qeas > q) {
                     t.worst_qeas = Some((max_qeas, seed, angles));
+                }
+                if t.worst_aspect.is_none_or(|(a, _)| max_aspect > a) {
+                    t.worst_aspect = Some((max_aspect, seed));
+                }
+                if stretched > 0 {
+                    t.stretched.push(seed);
                 }
             }
             Outcome::Invalid(msg) => {
@@ -278,6 +305,15 @@ fn print_summary(args: &Args, t: &mut Tally) -> bool {
     if let Some((q, s, (lo, hi))) = t.worst_qeas {
         println!("  worst QEAS     {q:.3} (seed {s}: angles {lo:.2}°..{hi:.2}°)");
     }
+    if let Some((a, s)) = t.worst_aspect {
+        println!("  worst aspect   {a:.1} (seed {s})");
+    }
+    println!(
+        "  stretched      {} meshes with quads of aspect ratio above {}{}",
+        t.stretched.len(),
+        quality::STRETCHED_ASPECT,
+        seed_list(&t.stretched)
+    );
     let kinds: Vec<String> = t
         .kinds
         .iter()
