@@ -438,8 +438,9 @@ pub(crate) fn has_edge(mesh: &Mesh, a: NodeId, b: NodeId) -> bool {
 }
 
 /// (invalid quads, worst corner of the valid ones) of a set of quads. The worst corner is
-/// measured by its badness (`cos²`, see [`crate::smooth::corner_badness`]), which orders
-/// convex corners exactly like QEAS does, without the QEAS's arc tangents.
+/// measured by its badness ([`crate::smooth::corner_badness`]: `cos²`, which orders convex
+/// corners like QEAS does without its arc tangents, or the stretch of a corner whose edges
+/// differ more than fourfold, the smoother's measure too).
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub(crate) struct RegionScore {
     invalid: usize,
