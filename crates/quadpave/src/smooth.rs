@@ -212,15 +212,24 @@ const STRETCH_FROM: f64 = 4.0;
 /// Growth of the equivalent QEAS of a stretched corner per unit of edge-length ratio.
 const STRETCH_SLOPE: f64 = 1.0 / 15.0;
 
-/// Badness of a convex corner whose two edges differ in length by `sqrt(ratio2)` (> 4): that
-/// of the corner angle whose QEAS is `(ratio − 4) / 15` (0.1 at 5.5, 0.4 at 10), below 1 so
-/// that a convex corner stays below every reflex one. Angles alone are blind to a quad with
-/// a vanishing edge (a triangle with a clipped apex has four good angles) and to a sliver
-/// row; this term lets the smoother see them. A rare branch.
+/// Badness of a convex corner whose two edges differ in length by `r = sqrt(ratio2)` (> 4):
+/// that of the corner angle whose QEAS is `(r − 4) / 15` (0.1 at 5.5, 0.4 at 10) up to QEAS
+/// 0.9 (r = 17.5), then `1 − (1 − b) · 17.5 / r` beyond, which keeps growing (a plateau would
+/// leave a clipped apex of a thousand to one without a direction to open it) and stays
+/// below 1, so that a convex corner is better than every reflex one. Angles alone are blind
+/// to a quad with a vanishing edge (a triangle with a clipped apex has four good angles)
+/// and to a sliver row; this term lets the smoother see them. A rare branch.
 #[cold]
 #[inline(never)]
 fn stretch_badness(ratio2: f64) -> f64 {
-    badness_of_qeas(((ratio2.sqrt() - STRETCH_FROM) * STRETCH_SLOPE).min(0.95))
+    const KNEE_QEAS: f64 = 0.9;
+    let r = ratio2.sqrt();
+    let knee = STRETCH_FROM + KNEE_QEAS / STRETCH_SLOPE;
+    if r <= knee {
+        badness_of_qeas((r - STRETCH_FROM) * STRETCH_SLOPE)
+    } else {
+        1.0 - (1.0 - badness_of_qeas(KNEE_QEAS)) * knee / r
+    }
 }
 
 /// The rare branches of [`corner_badness`] (reflex, inverted or degenerate corners), kept out
@@ -1460,6 +1469,8 @@ mod tests {
         assert!((right(1.0, 5.5) - GOOD).abs() < 1e-12);
         assert!((right(10.0, 1.0) - badness_of_qeas(0.4)).abs() < 1e-12);
         assert!(right(1.0, 1e-6) > 0.99 && right(1.0, 1e-6) < 1.0);
+        // No plateau: a thousandfold corner is still worse than a hundredfold one.
+        assert!(right(1.0, 1e-2) < right(1.0, 1e-3) && right(1.0, 17.0) < right(1.0, 18.0));
         // A skewed corner keeps the worse of its two measures.
         let r = 60f64.to_radians();
         let skew = corner_badness(
