@@ -64,13 +64,9 @@ fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId, scratch: &mut Scratch) ->
     marks.clear();
     nodes.push(s);
     marks.insert(s.idx());
-    let mut ring_len = 0;
-    let mut from = 0;
-    for level in 0..=steps {
+    // Add the edge neighbours of `nodes[from..]`; returns where they start.
+    let grow = |nodes: &mut Vec<NodeId>, marks: &mut super::Marks, from: usize| {
         let to = nodes.len();
-        if level == steps {
-            ring_len = to;
-        }
         for i in from..to {
             for &q in mesh.quads_of(nodes[i]) {
                 let v = mesh.quad(q);
@@ -82,9 +78,20 @@ fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId, scratch: &mut Scratch) ->
                 }
             }
         }
-        from = to;
+        to
+    };
+    let mut from = 0;
+    for _ in 0..steps {
+        from = grow(nodes, marks, from);
     }
-    let ring = &nodes[..ring_len];
+    let ring = &nodes[..];
+    // Nothing changed near a start that failed before: it fails again.
+    if let Some(&failed) = ctx.failed_at.get(s.idx()) {
+        let changed_at = |n: &NodeId| ctx.changed_at.get(n.idx()).copied().unwrap_or(0);
+        if failed > 0 && ring.iter().all(|n| changed_at(n) < failed) {
+            return false;
+        }
+    }
     // Every step keeps the sum of (4 - quads) over the interior nodes it touches, so the
     // deviation (the sum of squares) can only fall if the neighbourhood holds charges of both
     // signs, a charge of 2 or more (a doublet, a 6-valent node), or a boundary node off its
@@ -104,19 +111,7 @@ fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId, scratch: &mut Scratch) ->
     if !partner {
         return false;
     }
-    // Nothing changed near a start that failed before: it fails again.
-    let changed = ring
-        .iter()
-        .map(|n| ctx.changed_at.get(n.idx()).copied().unwrap_or(0))
-        .max()
-        .unwrap_or(0);
-    if ctx
-        .failed_at
-        .get(s.idx())
-        .is_some_and(|&t| t > 0 && t > changed)
-    {
-        return false;
-    }
+    grow(nodes, marks, from);
     let quad_marks = &mut scratch.quad_marks;
     quad_marks.clear();
     let mut region = Vec::new();
