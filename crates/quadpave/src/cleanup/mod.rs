@@ -21,6 +21,14 @@
 //! are never moved or removed and boundary edges never change. [`cleanup`] repeats the
 //! operations until none applies (the deviation never grows and every operation lowers it or
 //! the quad count, so this ends; a pass limit guards it anyway).
+//!
+//! Cost: the first pass looks at the whole mesh; later passes only at what a change could
+//! have made possible. Each commit stamps the nodes within `READ_RADIUS` (3) quads of what it
+//! changed (everything a single operation reads), and each operation keeps a work list of
+//! the candidates that failed, retrying one only when something near it was stamped since.
+//! A multi-step move from a node is searched again only after a topological change within
+//! its reach. So the work after the first pass follows the number of changes, not the mesh
+//! size times the number of passes.
 
 pub mod census;
 pub mod collapse;
