@@ -107,7 +107,7 @@ pub fn close_small(
                 return None;
             }
             if ok.is_none() && force {
-                convexify_four(front, mesh, &nodes);
+                convexify_four(front, mesh, &ents, &nodes);
             }
             let p: Vec<Point> = nodes.iter().map(|&n| mesh.pos(n)).collect();
             let pos = [p[0], p[1], p[2], p[3]];
@@ -232,10 +232,16 @@ pub fn close_small(
 
 /// Try to make a non-convex 4-loop convex by moving its offending movable node across the
 /// diagonal of its neighbours, keeping every element at that node strictly convex.
-fn convexify_four(front: &Front, mesh: &mut Mesh, nodes: &[NodeId]) {
+fn convexify_four(front: &mut Front, mesh: &mut Mesh, ents: &[EntryId], nodes: &[NodeId]) {
     let nodes = [nodes[0], nodes[1], nodes[2], nodes[3]];
     if let Some((d, p)) = four_loop_fix(front, mesh, nodes, nodes.map(|n| mesh.pos(n))) {
         mesh.set_pos(d, p);
+        // The loop may stay open: its edges at d are filed anew.
+        let k = nodes
+            .iter()
+            .position(|&n| n == d)
+            .expect("moved node is on the loop");
+        front.refile_around(mesh, ents[k]);
     }
 }
 

@@ -44,6 +44,10 @@ struct Entry {
     /// priorities can be recognised as stale.
     stamp: u32,
     cells: CellRange,
+    /// This edge's term of its loop's doubled signed area as filed (`p × q`), and the sum
+    /// of the magnitudes of its two products (for the rounding bound).
+    cross: f64,
+    cross_abs: f64,
 }
 
 /// Bookkeeping per loop: length and the element-size record of §3.1.2.
@@ -59,6 +63,13 @@ pub struct LoopInfo {
     /// Cached sign of the loop's area (0: not known); paving steps keep it, splits and
     /// merges reset it.
     pub orient: std::cell::Cell<i8>,
+    /// The loop's doubled signed area, kept up to date edit by edit (the sum of its
+    /// entries' `cross`), so that a split's orientation needs a walk of its shorter side
+    /// only; `area_abs` sums the entries' `cross_abs`, `area_err` bounds the rounding the
+    /// running sum has gathered. See [`Front::area2_bound`].
+    area2: f64,
+    area_abs: f64,
+    area_err: f64,
 }
 
 impl LoopInfo {
@@ -132,6 +143,8 @@ impl Front {
                     row: 0,
                     stamp: 0,
                     cells: CellRange::default(),
+                    cross: 0.0,
+                    cross_abs: 0.0,
                 });
                 sum += mesh
                     .pos(NodeId(id))
@@ -144,6 +157,9 @@ impl Front {
                 size_sum: sum,
                 size_count: m,
                 orient: std::cell::Cell::new(0),
+                area2: 0.0,
+                area_abs: 0.0,
+                area_err: 0.0,
             });
             if m % 2 == 1 {
                 front.odd.insert(lp);
@@ -246,13 +262,29 @@ impl Front {
 
     fn file_edge(&mut self, mesh: &Mesh, e: EntryId) {
         let (u, v) = self.entries.edge_nodes(e);
-        let r = self.grid.range_of(mesh.pos(u), mesh.pos(v));
-        self.entries.v[e.idx()].cells = r;
+        let (p, q) = (mesh.pos(u), mesh.pos(v));
+        let r = self.grid.range_of(p, q);
+        let (cross, cross_abs) = (p.cross(q), (p.x * q.y).abs() + (p.y * q.x).abs());
+        let x = &mut self.entries.v[e.idx()];
+        x.cells = r;
+        x.cross = cross;
+        x.cross_abs = cross_abs;
+        let info = &mut self.loops[x.lp.idx()];
+        info.area2 += cross;
+        info.area_abs += cross_abs;
+        info.area_err += ROUNDING * info.area2.abs();
         self.grid.insert(e, r);
     }
 
     fn unfile_edge(&mut self, e: EntryId) {
-        let r = self.entries.v[e.idx()].cells;
+        let x = &mut self.entries.v[e.idx()];
+        let r = x.cells;
+        let info = &mut self.loops[x.lp.idx()];
+        info.area2 -= x.cross;
+        info.area_abs -= x.cross_abs;
+        info.area_err += ROUNDING * info.area2.abs();
+        x.cross = 0.0;
+        x.cross_abs = 0.0;
         self.grid.remove(e, r);
     }
 
@@ -292,6 +324,8 @@ impl Front {
             row,
             stamp: 0,
             cells: CellRange::default(),
+            cross: 0.0,
+            cross_abs: 0.0,
         });
         // A self-loop edge of zero length is filed nowhere until linked.
         self.entries.v[id.idx()].cells = CellRange {
@@ -359,12 +393,23 @@ impl Front {
         unreachable!("entries {a:?} and {b:?} are not on one loop")
     }
 
-    /// Recount the loop through `start` and give it id `lp` (used after splits/merges).
+    /// Recount the loop through `start` and give it id `lp` (used after splits/merges),
+    /// moving its entries' area terms from their old loop to `lp`.
     fn claim_loop(&mut self, start: EntryId, lp: LoopId) -> usize {
         let mut e = start;
         let mut n = 0;
+        let (mut area2, mut area_abs) = (0.0, 0.0);
         loop {
-            self.entries.v[e.idx()].lp = lp;
+            let x = &mut self.entries.v[e.idx()];
+            let old = x.lp;
+            x.lp = lp;
+            let (c, a) = (x.cross, x.cross_abs);
+            area2 += c;
+            area_abs += a;
+            let info = &mut self.loops[old.idx()];
+            info.area2 -= c;
+            info.area_abs -= a;
+            info.area_err += ROUNDING * info.area2.abs();
             n += 1;
             e = self.next(e);
             if e == start {
@@ -372,8 +417,12 @@ impl Front {
             }
             debug_assert!(n <= self.entries.v.len(), "broken front loop");
         }
-        self.loops[lp.idx()].head = start;
-        self.loops[lp.idx()].alive = true;
+        let info = &mut self.loops[lp.idx()];
+        info.head = start;
+        info.alive = true;
+        info.area2 += area2;
+        info.area_abs += area_abs;
+        info.area_err += (n + 1) as f64 * ROUNDING * area_abs;
         self.set_loop_len(lp, n);
         n
     }
@@ -405,6 +454,9 @@ impl Front {
             size_sum: size.avg_size(),
             size_count: 1,
             orient: std::cell::Cell::new(0),
+            area2: 0.0,
+            area_abs: 0.0,
+            area_err: 0.0,
         });
         self.loops[lp.idx()].orient.set(0);
         let got = self.claim_loop(small, nl);
@@ -445,8 +497,13 @@ impl Front {
         b.size_count += s.size_count;
         b.head = start;
         b.orient.set(0);
+        b.area2 += s.area2;
+        b.area_abs += s.area_abs;
+        b.area_err += s.area_err + ROUNDING * b.area2.abs();
         self.set_loop_len(big, new_total);
-        self.loops[small.idx()].alive = false;
+        let sm = &mut self.loops[small.idx()];
+        sm.alive = false;
+        (sm.area2, sm.area_abs, sm.area_err) = (0.0, 0.0, 0.0);
         self.set_loop_len(small, 0);
     }
 
@@ -463,6 +520,13 @@ impl Front {
     /// Live loops of odd length.
     pub fn odd_loops(&self) -> impl Iterator<Item = LoopId> + '_ {
         self.odd.iter().copied()
+    }
+
+    /// Whether [`Front::odd_holes_inside`] has any hole to look at besides `lp`.
+    pub fn has_odd_holes_besides(&self, mesh: &Mesh, lp: LoopId) -> bool {
+        self.odd
+            .iter()
+            .any(|&o| o != lp && self.loop_sign(mesh, o) < 0)
     }
 
     /// Signed area enclosed by a loop (positive: the loop bounds a region from outside).
@@ -502,11 +566,18 @@ impl Front {
         count
     }
 
-    /// Sign of a loop's area (cached).
+    /// Sign of a loop's area (cached). The running area decides unless it is within its
+    /// rounding bound of zero; then the loop is walked.
     pub fn loop_sign(&self, mesh: &Mesh, lp: LoopId) -> i8 {
-        let c = &self.loops[lp.idx()].orient;
+        let info = &self.loops[lp.idx()];
+        let c = &info.orient;
         if c.get() == 0 {
-            let a = self.loop_area(mesh, lp);
+            let walk_bound = info.len as f64 * ROUNDING * info.area_abs;
+            let a = if info.area2.abs() > 2.0 * (self.area2_bound(lp) + walk_bound) {
+                info.area2
+            } else {
+                self.loop_area(mesh, lp)
+            };
             c.set(if a > 0.0 {
                 1
             } else if a < 0.0 {
@@ -519,6 +590,55 @@ impl Front {
             2 => 0,
             v => v,
         }
+    }
+
+    /// Bound on the error of [`Front::loop_area2`] against the exact doubled area of the
+    /// loop's current polygon: the rounding of the running sum plus that of every term.
+    pub fn area2_bound(&self, lp: LoopId) -> f64 {
+        let info = &self.loops[lp.idx()];
+        info.area_err + 3.0 * ROUNDING * info.area_abs
+    }
+
+    /// Whether the polygon of the `k` entries `a → … → b` (forward on their loop, closed by
+    /// the chord `b → a`) has positive area, from the loop's running area minus the other
+    /// side's (walked: call it when that side is the shorter). `None` when the difference is
+    /// within the bound of its own error plus that of summing the polygon's terms in
+    /// order, so that a `Some` is the sign [`geom::signed_area`](crate::geom::signed_area)
+    /// of the polygon gives.
+    pub fn path_positive_by_rest(
+        &self,
+        mesh: &Mesh,
+        a: EntryId,
+        b: EntryId,
+        k: usize,
+    ) -> Option<bool> {
+        let lp = self.loop_of(a);
+        let info = &self.loops[lp.idx()];
+        let m = info.len + 2 - k;
+        let (rest, rest_abs) = self.path_area2(mesh, b, a);
+        let mine = info.area2 - rest;
+        let (pa, pb) = (mesh.pos(self.node(a)), mesh.pos(self.node(b)));
+        let chord_abs = (pa.x * pb.y).abs() + (pa.y * pb.x).abs();
+        let bound = self.area2_bound(lp)
+            + (m + 2) as f64 * ROUNDING * rest_abs
+            + (k + 3) as f64 * ROUNDING * (info.area_abs + chord_abs);
+        (mine.abs() > 2.0 * bound).then_some(mine > 0.0)
+    }
+
+    /// The doubled signed area of the polygon `a → … → b` (forward on their loop, closed by
+    /// the chord `b → a`) from the filed terms, walked, and the magnitude sum of its terms.
+    fn path_area2(&self, mesh: &Mesh, a: EntryId, b: EntryId) -> (f64, f64) {
+        let (pa, pb) = (mesh.pos(self.node(a)), mesh.pos(self.node(b)));
+        let mut s = pb.cross(pa);
+        let mut abs = (pb.x * pa.y).abs() + (pb.y * pa.x).abs();
+        let mut e = a;
+        while e != b {
+            let x = &self.entries.v[e.idx()];
+            s += x.cross;
+            abs += x.cross_abs;
+            e = x.next;
+        }
+        (s, abs)
     }
 
     /// Mesh nodes of the entries from `a` forward to `b` inclusive.
@@ -576,6 +696,14 @@ impl Front {
                 return Err(format!(
                     "front loop {} does not close after {} entries",
                     l.0, info.len
+                ));
+            }
+            let walked = 2.0 * self.loop_area(mesh, l);
+            let tol = self.area2_bound(l) + (info.len + 1) as f64 * ROUNDING * info.area_abs;
+            if (walked - info.area2).abs() > tol {
+                return Err(format!(
+                    "front loop {}: running doubled area {} but {} walked (bound {tol})",
+                    l.0, info.area2, walked
                 ));
             }
         }
@@ -641,6 +769,9 @@ impl Front {
         Ok(())
     }
 }
+
+/// Relative rounding of one floating-point operation (half an ulp), for error bounds.
+pub const ROUNDING: f64 = f64::EPSILON * 0.5;
 
 /// Position helper used by the generators.
 #[inline]

@@ -330,62 +330,78 @@ fn leaves_closable_four(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right
 
 /// The loop parity rule for splits (§3.2.2): every face the split leaves must have an even
 /// number of front edges (its loop plus the odd holes inside it).
+///
+/// One of the new loops, `part`, is made of existing entries only: the path `a → … → b`
+/// of the old loop, closed by the element. Only the shorter side of the old loop is
+/// walked: when `part` is the longer one, its orientation is the old loop's running area
+/// minus the other side's (decided only when the difference clears both that bound and the
+/// rounding of summing `part` itself, so the decision is the walk's), and it is walked only
+/// when that is too close to call or odd holes must be located inside it.
 fn split_parity_ok(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner) -> bool {
     let lp = front.loop_of(c.ei);
-    // One of the new loops, made of existing entries only: its points, nodes and length.
-    let (part, nodes, k) = match (left, right) {
-        (Corner::Far(fl), Corner::Far(_)) => {
-            if front.loop_of(fl) != lp {
-                return true;
-            }
-            // Loop through fl after: fl → … → ei → fl.
-            (
-                front.path_points(mesh, fl, c.ei),
-                front.path_nodes(fl, c.ei),
-                front.steps_between(fl, c.ei) + 1,
-            )
-        }
-        (_, Corner::Far(f)) => {
-            if front.loop_of(f) != lp {
-                return true;
-            }
-            // Loop through f after: f → ej → … → prev(f) → f.
-            let mut pts = vec![mesh.pos(front.node(f))];
-            pts.extend(front.path_points(mesh, c.ej, front.prev(f)));
-            let mut nodes = vec![front.node(f)];
-            nodes.extend(front.path_nodes(c.ej, front.prev(f)));
-            (pts, nodes, front.steps_between(c.ej, f) + 1)
-        }
-        (Corner::Far(f), _) => {
-            if front.loop_of(f) != lp {
-                return true;
-            }
-            // Loop through the new copy of f: copy → next(f) → … → ei → copy.
-            let mut pts = vec![mesh.pos(front.node(f))];
-            pts.extend(front.path_points(mesh, front.next(f), c.ei));
-            let mut nodes = vec![front.node(f)];
-            nodes.extend(front.path_nodes(front.next(f), c.ei));
-            (pts, nodes, front.steps_between(front.next(f), c.ei) + 2)
-        }
+    // `first`: the entry `part`'s polygon starts at (its closing node for the right case).
+    let (a, b, first) = match (left, right) {
+        // Loop through fl after: fl → … → ei → fl.
+        (Corner::Far(fl), Corner::Far(_)) => (fl, c.ei, fl),
+        // Loop through f after: f → ej → … → prev(f) → f.
+        (_, Corner::Far(f)) => (c.ej, f, f),
+        // Loop through the new copy of f: copy → next(f) → … → ei → copy.
+        (Corner::Far(f), _) => (f, c.ei, f),
         _ => return true,
     };
+    if front.loop_of(a) != lp || front.loop_of(b) != lp {
+        return true;
+    }
+    let n = front.loop_len(lp);
+    let k = front.steps_between(a, b) + 1;
     if k < 2 {
         return false;
     }
+    let points = |front: &Front| {
+        let mut pts = front.path_points(mesh, a, b);
+        if first == b {
+            pts.rotate_right(1);
+        }
+        pts
+    };
+    let mut part: Option<Vec<Point>> = None;
+    // The other side b → … → a has n + 2 - k entries.
+    const WALK_BELOW: usize = 64;
+    let by_rest = if k <= WALK_BELOW || k <= n + 2 - k {
+        None
+    } else {
+        front.path_positive_by_rest(mesh, a, b, k)
+    };
+    let positive = match by_rest {
+        Some(p) => p,
+        None => crate::geom::signed_area(part.insert(points(front))) > 0.0,
+    };
     // A split-off loop bounds its region on the left: a clockwise one would enclose
     // nothing of the unmeshed region (the element reached outside it).
-    if crate::geom::signed_area(&part) <= 0.0 {
+    if !positive {
         return false;
     }
     // A 4-loop of boundary nodes that is not convex could never be closed.
-    let nodes: Vec<Option<NodeId>> = nodes.into_iter().map(Some).collect();
-    if k == 4 && !crate::closure::four_loop_closable(mesh, &part, &nodes) {
-        return false;
+    if k == 4 {
+        let pts = part.get_or_insert_with(|| points(front));
+        let mut nodes: Vec<Option<NodeId>> = front.path_nodes(a, b).into_iter().map(Some).collect();
+        if first == b {
+            nodes.rotate_right(1);
+        }
+        if !crate::closure::four_loop_closable(mesh, pts, &nodes) {
+            return false;
+        }
     }
     if !other_side_closable(front, mesh, c, left, right, k) {
         return false;
     }
-    (k + front.odd_holes_inside(mesh, lp, &part)) % 2 == 0
+    let odd_inside = if front.has_odd_holes_besides(mesh, lp) {
+        let pts = part.get_or_insert_with(|| points(front));
+        front.odd_holes_inside(mesh, lp, pts)
+    } else {
+        0
+    };
+    (k + odd_inside) % 2 == 0
 }
 
 /// The loop on the other side of a split, when it has four entries all made of existing
