@@ -10,8 +10,7 @@
 //! cannot advance any more are split by chords until they close: the number of steps is
 //! bounded, and a bound that is ever hit is reported, never looped on.
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 use crate::classify::EdgeState;
@@ -61,10 +60,17 @@ const FIELD_PAUSES: u8 = 32;
 const SPLIT_FLOOR: f64 = 1.0;
 use crate::{Domain, Error, MeshOptions, Result};
 
-/// Priority queue of front edges with lazy invalidation by entry stamps.
+/// Priority queue of front edges with lazy invalidation by entry stamps: lowest level
+/// (row plus delay) first, then lowest edge-state rank, then the most recently pushed. The
+/// keys in use at once are few (a few rows times four ranks), so each key gets a stack of
+/// its edges, and the stacks are ordered by key: a push or pop touches the end of one
+/// stack (a binary heap of all queued edges spent a fifth of `scale_1e6`'s paving in
+/// cache misses, for the same order).
+#[derive(Default)]
 struct Queue {
-    heap: BinaryHeap<(Reverse<u32>, Reverse<u8>, u64, EntryId, u32)>,
-    seq: u64,
+    stacks: BTreeMap<(u32, u8), Vec<(EntryId, u32)>>,
+    /// Emptied stacks, kept for their capacity.
+    spare: Vec<Vec<(EntryId, u32)>>,
 }
 
 impl Queue {
@@ -74,16 +80,21 @@ impl Queue {
         }
         let level = front.row(e).max(front.row(front.next(e))) + delay;
         let rank = EdgeState::of(front, mesh, e).rank();
-        self.seq += 1;
-        self.heap
-            .push((Reverse(level), Reverse(rank), self.seq, e, front.stamp(e)));
+        let spare = &mut self.spare;
+        self.stacks
+            .entry((level, rank))
+            .or_insert_with(|| spare.pop().unwrap_or_default())
+            .push((e, front.stamp(e)));
     }
 
     fn pop(&mut self, front: &Front) -> Option<EntryId> {
-        while let Some((_, _, _, e, stamp)) = self.heap.pop() {
-            if front.alive(e) && front.stamp(e) == stamp {
-                return Some(e);
+        while let Some(mut first) = self.stacks.first_entry() {
+            while let Some((e, stamp)) = first.get_mut().pop() {
+                if front.alive(e) && front.stamp(e) == stamp {
+                    return Some(e);
+                }
             }
+            self.spare.push(first.remove());
         }
         None
     }
@@ -316,10 +327,7 @@ pub fn pave_with(
             .map(|l| l.points.clone())
             .collect::<Vec<_>>(),
     );
-    let mut q = Queue {
-        heap: BinaryHeap::new(),
-        seq: 0,
-    };
+    let mut q = Queue::default();
     let n0 = mesh.n_fixed();
     for i in 0..front.entry_slots() as u32 {
         q.push(&front, &mesh, EntryId(i), 0);
