@@ -116,11 +116,73 @@ impl Domain {
     pub fn boundary_points(&self) -> impl Iterator<Item = Point> + '_ {
         self.loops.iter().flat_map(|l| l.points.iter().copied())
     }
+
+    /// The translation that brings the domain near the origin, where the mesher's
+    /// products of coordinates keep their precision (areas and angles from coordinates
+    /// of 1e8 lose the digits that decide them). It is the centre of the boundary's box
+    /// rounded to a multiple of a power of two `s` no smaller than the box, so that
+    /// subtracting it from every coordinate is exact (the difference is a multiple of the
+    /// coordinate's ulp, or of `s`, of magnitude at most `s`) and adding it back gives
+    /// each boundary node bit for bit. Zero for a domain within its own size of the
+    /// origin, so such a domain is meshed exactly as given.
+    pub fn origin_shift(&self) -> Point {
+        let b = crate::geom::BBox::of(self.boundary_points());
+        let size = b.width().max(b.height());
+        if !(size > 0.0 && size.is_finite()) {
+            return Point::new(0.0, 0.0);
+        }
+        let s = 2f64.powi(size.log2().ceil() as i32);
+        let centre = b.min.lerp(b.max, 0.5);
+        Point::new((centre.x / s).round() * s, (centre.y / s).round() * s)
+    }
+
+    /// This domain moved by `-by` (see [`Domain::origin_shift`]).
+    pub fn translated(&self, by: Point) -> Domain {
+        let mut d = self.clone();
+        for p in d.loops.iter_mut().flat_map(|l| l.points.iter_mut()) {
+            *p = *p - by;
+        }
+        d
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_origin_shift_is_exact_and_zero_near_the_origin() {
+        let ring = |c: Point, r: f64, m: usize| -> Vec<Point> {
+            (0..m)
+                .map(|k| {
+                    let t = std::f64::consts::TAU * k as f64 / m as f64 + 0.1;
+                    Point::new(c.x + r * t.cos(), c.y + r * t.sin())
+                })
+                .collect()
+        };
+        let near = Domain::from_loops("near", vec![ring(Point::new(3.0, -2.0), 5.0, 40)]);
+        assert_eq!(near.origin_shift(), Point::new(0.0, 0.0));
+        for (c, r) in [
+            (Point::new(1e8 + 0.3, -1e8), 7.0),
+            (Point::new(-3.7e11, 1e9), 0.01),
+            (Point::new(123456.789, 9.87e15), 3e3),
+            (Point::new(-0.5, 2.5e-7), 1e-9),
+        ] {
+            let d = Domain::from_loops("far", vec![ring(c, r, 64)]);
+            let s = d.origin_shift();
+            let moved = d.translated(s);
+            let b = crate::geom::BBox::of(moved.boundary_points());
+            let size = b.width().max(b.height());
+            for (p, q) in moved.boundary_points().zip(d.boundary_points()) {
+                assert_eq!(p + s, q, "moved back bit for bit ({c:?}, {r})");
+                assert_eq!(p, q - s, "the move is exact ({c:?}, {r})");
+                assert!(
+                    p.x.abs().max(p.y.abs()) <= 2.0 * size,
+                    "{p:?} near the origin"
+                );
+            }
+        }
+    }
 
     #[test]
     fn orientation_is_fixed_and_tags_follow_edges() {

@@ -197,6 +197,10 @@ fn run_pipeline(domain: &Domain, opts: &MeshOptions) -> Result<(QuadMesh, Stats)
     opts.report(Progress::Start(Stage::Validate));
     validate::validate(domain)?;
     stats.validate = t0.elapsed();
+    // Far from the origin the domain is meshed moved near it (exactly) and moved back.
+    let shift = domain.origin_shift();
+    let moved = (shift != Point::new(0.0, 0.0)).then(|| domain.translated(shift));
+    let local = moved.as_ref().unwrap_or(domain);
     // An internal failure of one paving strategy is retried with the next (see
     // `pave::Strategy`); input errors, time-outs and cancellation end the run.
     let mut attempt = 0;
@@ -204,7 +208,9 @@ fn run_pipeline(domain: &Domain, opts: &MeshOptions) -> Result<(QuadMesh, Stats)
         let strategy = pave::Strategy::ALL[attempt];
         attempt += 1;
         stats.attempts = attempt as u32;
-        match pave_to_mesh(domain, opts, strategy, t0, &mut stats) {
+        match pave_to_mesh(local, opts, strategy, t0, &mut stats)
+            .and_then(|m| moved_back(m, domain, shift))
+        {
             Err(Error::Internal(_)) if attempt < pave::Strategy::ALL.len() => continue,
             r => {
                 stats.total = t0.elapsed();
@@ -212,6 +218,30 @@ fn run_pipeline(domain: &Domain, opts: &MeshOptions) -> Result<(QuadMesh, Stats)
             }
         }
     }
+}
+
+/// A mesh of `domain` moved by `-shift`, moved back; its boundary nodes are set to the
+/// domain's own (the same bits: the move is exact) and the mesh is checked again where it
+/// now lies (rounding the interior nodes back could flatten an element of a mesh whose
+/// elements are near the coordinates' precision).
+fn moved_back(mut mesh: QuadMesh, domain: &Domain, shift: Point) -> Result<QuadMesh> {
+    if shift == Point::new(0.0, 0.0) {
+        return Ok(mesh);
+    }
+    for p in &mut mesh.points {
+        *p = *p + shift;
+    }
+    for (p, q) in mesh.points.iter_mut().zip(domain.boundary_points()) {
+        debug_assert_eq!(*p, q, "the origin shift is exact");
+        *p = q;
+    }
+    mesh.sanity_check(domain).map_err(|d| {
+        Error::Internal(format!(
+            "the mesh of '{}', meshed near the origin, is invalid moved back by ({}, {}): {d}",
+            domain.name, shift.x, shift.y
+        ))
+    })?;
+    Ok(mesh)
 }
 
 /// Steps 2–9 with one paving strategy.

@@ -165,13 +165,27 @@ fn fuzz_fixture(name: &str) -> Domain {
     quadpave::io::nodes_json::parse(&text, name).unwrap()
 }
 
+/// Far from the origin the mesher works on the domain moved near it (exactly) and moves the
+/// mesh back: the boundary nodes are the input's bits, and pit moved by a multiple of that
+/// shift gets the very elements of the unmoved pit (the fixture's coordinates are pit's
+/// rounded to 1.5e-8, which the smoother's node positions do not follow bit for bit).
 #[test]
-#[ignore = "mesher: at offsets >= 1e8 (pit, three_circles, perforated) paving leaves a loop \
-            that no element or chord can close (Error::Internal); reported, not fixed here"]
 fn pit_moved_by_1e8_meshes() {
     let d = fuzz_fixture("pit_offset_1e8.json");
     quadpave::validate::validate(&d).unwrap();
-    mesh_ok(&d, "pit moved by 1e8");
+    let moved = mesh_ok(&d, "pit moved by 1e8");
+    let here = mesh_ok(&shared_domain("pit"), "pit");
+    assert_eq!(moved.quads, here.quads, "the same elements");
+    let boundary: Vec<Point> = d.boundary_points().collect();
+    assert_eq!(&moved.points[..boundary.len()], &boundary[..]);
+    for name in ["three_circles", "perforated"] {
+        let far = mapped(&shared_domain(name), |p| Point::new(p.x + 1e8, p.y - 1e8));
+        mesh_ok(&far, &format!("{name} moved by 1e8"));
+        let farther = mapped(&shared_domain(name), |p| {
+            Point::new(p.x - 3.7e11, p.y + 1e9)
+        });
+        mesh_ok(&farther, &format!("{name} moved by (-3.7e11, 1e9)"));
+    }
 }
 
 #[test]
