@@ -149,6 +149,17 @@ pub struct SizeField {
 impl SizeField {
     /// The field of the boundary loops `loops` (each a closed polygon).
     pub fn from_loops(loops: &[Vec<Point>]) -> Self {
+        let (mut f, cap) = Self::stamped(loops);
+        f.spread();
+        for v in &mut f.h {
+            *v = v.min(cap);
+        }
+        f
+    }
+
+    /// The grid with the exact formula at the cells near each boundary edge (infinite
+    /// elsewhere), and the cap (the longest boundary edge).
+    fn stamped(loops: &[Vec<Point>]) -> (Self, f64) {
         let bb = crate::geom::BBox::of(loops.iter().flatten().copied());
         let side = bb.width().max(bb.height()).max(f64::MIN_POSITIVE);
         // Cells of about the finest boundary edge resolve the growth from it, between
@@ -194,52 +205,78 @@ impl SizeField {
                 }
             }
         }
-        // Dijkstra over the 8-neighbour grid; values only fall, so a cell popped with its
-        // current value is final.
-        use std::cmp::Reverse;
-        #[derive(PartialEq, PartialOrd)]
-        struct Key(f64);
-        impl Eq for Key {}
-        impl Ord for Key {
-            fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-                self.0.total_cmp(&o.0)
-            }
-        }
-        let mut heap: std::collections::BinaryHeap<(Reverse<Key>, usize)> =
-            f.h.iter()
-                .enumerate()
-                .filter(|(_, v)| v.is_finite())
-                .map(|(i, &v)| (Reverse(Key(v)), i))
-                .collect();
-        let step = [
-            cell * GRADATION,
-            cell * GRADATION * std::f64::consts::SQRT_2,
-        ];
-        while let Some((Reverse(Key(v)), i)) = heap.pop() {
-            if v > f.h[i] {
-                continue;
-            }
-            let (x, y) = ((i % nx) as isize, (i / nx) as isize);
-            for dy in -1isize..=1 {
-                for dx in -1isize..=1 {
-                    let (u, w) = (x + dx, y + dy);
-                    if (dx, dy) == (0, 0) || u < 0 || w < 0 || u >= nx as isize || w >= ny as isize
-                    {
-                        continue;
+        (f, cap)
+    }
+
+    /// Growth steps to an edge and to a diagonal neighbour.
+    fn steps(&self) -> [f64; 2] {
+        [
+            self.cell * GRADATION,
+            self.cell * GRADATION * std::f64::consts::SQRT_2,
+        ]
+    }
+
+    /// Spread the stamped values over the 8-neighbour grid: the fixed point of
+    /// `h = min(h, neighbour + step)`, by raster sweeps forward and back until a pair of
+    /// sweeps changes nothing (a few pairs). Each step adds, so the fixed point is unique:
+    /// the values are bit for bit those of Dijkstra's algorithm from the stamped cells,
+    /// which on `scale_1e6`'s 1.7M cells took a tenth of the paving.
+    fn spread(&mut self) {
+        let (nx, ny) = (self.nx, self.ny);
+        let [side, diag] = self.steps();
+        let h = &mut self.h;
+        loop {
+            let mut changed = false;
+            for y in 0..ny {
+                for x in 0..nx {
+                    let k = y * nx + x;
+                    let mut v = h[k];
+                    if x > 0 {
+                        v = v.min(h[k - 1] + side);
                     }
-                    let j = w as usize * nx + u as usize;
-                    let nv = v + step[(dx != 0 && dy != 0) as usize];
-                    if nv < f.h[j] {
-                        f.h[j] = nv;
-                        heap.push((Reverse(Key(nv)), j));
+                    if y > 0 {
+                        let r = k - nx;
+                        v = v.min(h[r] + side);
+                        if x > 0 {
+                            v = v.min(h[r - 1] + diag);
+                        }
+                        if x + 1 < nx {
+                            v = v.min(h[r + 1] + diag);
+                        }
+                    }
+                    if v < h[k] {
+                        h[k] = v;
+                        changed = true;
                     }
                 }
             }
+            for y in (0..ny).rev() {
+                for x in (0..nx).rev() {
+                    let k = y * nx + x;
+                    let mut v = h[k];
+                    if x + 1 < nx {
+                        v = v.min(h[k + 1] + side);
+                    }
+                    if y + 1 < ny {
+                        let r = k + nx;
+                        v = v.min(h[r] + side);
+                        if x + 1 < nx {
+                            v = v.min(h[r + 1] + diag);
+                        }
+                        if x > 0 {
+                            v = v.min(h[r - 1] + diag);
+                        }
+                    }
+                    if v < h[k] {
+                        h[k] = v;
+                        changed = true;
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
         }
-        for v in &mut f.h {
-            *v = v.min(cap);
-        }
-        f
     }
 
     fn centre(&self, x: usize, y: usize) -> Point {
@@ -302,6 +339,79 @@ impl SizeField {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The spreading as first written: Dijkstra from the stamped cells.
+    fn spread_by_dijkstra(f: &mut SizeField) {
+        use std::cmp::Reverse;
+        #[derive(PartialEq, PartialOrd)]
+        struct Key(f64);
+        impl Eq for Key {}
+        impl Ord for Key {
+            fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+                self.0.total_cmp(&o.0)
+            }
+        }
+        let (nx, ny) = (f.nx, f.ny);
+        let mut heap: std::collections::BinaryHeap<(Reverse<Key>, usize)> =
+            f.h.iter()
+                .enumerate()
+                .filter(|(_, v)| v.is_finite())
+                .map(|(i, &v)| (Reverse(Key(v)), i))
+                .collect();
+        let step = f.steps();
+        while let Some((Reverse(Key(v)), i)) = heap.pop() {
+            if v > f.h[i] {
+                continue;
+            }
+            let (x, y) = ((i % nx) as isize, (i / nx) as isize);
+            for dy in -1isize..=1 {
+                for dx in -1isize..=1 {
+                    let (u, w) = (x + dx, y + dy);
+                    if (dx, dy) == (0, 0) || u < 0 || w < 0 || u >= nx as isize || w >= ny as isize
+                    {
+                        continue;
+                    }
+                    let j = w as usize * nx + u as usize;
+                    let nv = v + step[(dx != 0 && dy != 0) as usize];
+                    if nv < f.h[j] {
+                        f.h[j] = nv;
+                        heap.push((Reverse(Key(nv)), j));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn sweeps_spread_the_field_exactly_as_dijkstra() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/domains");
+        let mut domains: Vec<crate::Domain> = [
+            "pit",
+            "transition",
+            "three_circles",
+            "complex",
+            "perforated",
+            "sliver",
+        ]
+        .iter()
+        .map(|n| crate::io::read_domain(&dir.join(format!("{n}.json"))).unwrap())
+        .collect();
+        let opts = crate::testing::RandomDomainOptions::default();
+        domains.extend((0..12).map(|seed| crate::testing::random_domain(seed, &opts)));
+        for d in &domains {
+            let loops: Vec<Vec<Point>> = d.loops.iter().map(|l| l.points.clone()).collect();
+            let (mut sweeps, _) = SizeField::stamped(&loops);
+            let mut dijkstra = sweeps.clone();
+            sweeps.spread();
+            spread_by_dijkstra(&mut dijkstra);
+            let bits = |f: &SizeField| f.h.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert!(
+                bits(&sweeps) == bits(&dijkstra),
+                "{}: fields differ",
+                d.name
+            );
+        }
+    }
 
     /// The walk as first written: both ends of every edge classified by `atan2`.
     fn reference_nearest(
