@@ -56,6 +56,10 @@ pub struct Domain {
     pub tags: Vec<String>,
 }
 
+/// How many times its own size a domain must lie from the origin to be meshed moved near it
+/// ([`Domain::origin_shift`]).
+pub const FAR_FROM_ORIGIN: f64 = 1024.0;
+
 impl Domain {
     /// A domain from bare loops (outer first), tagged `outer`, `hole1`, `hole2`, ... and
     /// oriented; not yet validated (see [`crate::validate::validate`]).
@@ -123,8 +127,10 @@ impl Domain {
     /// rounded to a multiple of a power of two `s` no smaller than the box, so that
     /// subtracting it from every coordinate is exact (the difference is a multiple of the
     /// coordinate's ulp, or of `s`, of magnitude at most `s`) and adding it back gives
-    /// each boundary node bit for bit. Zero for a domain within its own size of the
-    /// origin, so such a domain is meshed exactly as given.
+    /// each boundary node bit for bit. Zero unless the domain lies over [`FAR_FROM_ORIGIN`]
+    /// times its size from the origin (10 bits of the coordinates lost to the offset), so
+    /// that every other domain is meshed exactly as given: moving back rounds the interior
+    /// nodes, which can tip an element with a corner within rounding of 180°.
     pub fn origin_shift(&self) -> Point {
         let b = crate::geom::BBox::of(self.boundary_points());
         let size = b.width().max(b.height());
@@ -133,6 +139,9 @@ impl Domain {
         }
         let s = 2f64.powi(size.log2().ceil() as i32);
         let centre = b.min.lerp(b.max, 0.5);
+        if centre.x.abs().max(centre.y.abs()) < FAR_FROM_ORIGIN * s {
+            return Point::new(0.0, 0.0);
+        }
         Point::new((centre.x / s).round() * s, (centre.y / s).round() * s)
     }
 
@@ -160,8 +169,13 @@ mod tests {
                 })
                 .collect()
         };
-        let near = Domain::from_loops("near", vec![ring(Point::new(3.0, -2.0), 5.0, 40)]);
-        assert_eq!(near.origin_shift(), Point::new(0.0, 0.0));
+        for (c, r) in [
+            (Point::new(3.0, -2.0), 5.0),
+            (Point::new(-100.0, 7.0), 40.0),
+        ] {
+            let near = Domain::from_loops("near", vec![ring(c, r, 40)]);
+            assert_eq!(near.origin_shift(), Point::new(0.0, 0.0), "{c:?}");
+        }
         for (c, r) in [
             (Point::new(1e8 + 0.3, -1e8), 7.0),
             (Point::new(-3.7e11, 1e9), 0.01),
@@ -170,6 +184,7 @@ mod tests {
         ] {
             let d = Domain::from_loops("far", vec![ring(c, r, 64)]);
             let s = d.origin_shift();
+            assert_ne!(s, Point::new(0.0, 0.0), "{c:?} is far");
             let moved = d.translated(s);
             let b = crate::geom::BBox::of(moved.boundary_points());
             let size = b.width().max(b.height());

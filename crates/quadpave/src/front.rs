@@ -543,13 +543,24 @@ impl Front {
     /// polygon of one of the two new loops) on one side: the number of odd-length hole loops
     /// inside `part`. The new loop's face is even when its length plus this is even.
     pub fn odd_holes_inside(&self, mesh: &Mesh, lp: LoopId, part: &[Point]) -> usize {
-        let mut count = 0;
-        for &o in &self.odd {
+        self.odd_hole_points(mesh, lp)
+            .filter(|&p| crate::geom::point_in_polygon(p, part))
+            .count()
+    }
+
+    /// One point of each odd-length hole loop but `lp`, to locate the hole by.
+    pub fn odd_hole_points<'a>(
+        &'a self,
+        mesh: &'a Mesh,
+        lp: LoopId,
+    ) -> impl Iterator<Item = Point> + 'a {
+        self.odd.iter().filter_map(move |&o| {
             if o == lp || self.loop_sign(mesh, o) >= 0 {
-                continue;
+                return None;
             }
             // A node the hole loop shares with another loop (a pinch) may be a corner of
-            // `part` itself; any node of the hole's own lies strictly inside or outside.
+            // the part tested itself; any node of the hole's own lies strictly inside or
+            // outside.
             let head = self.loops[o.idx()].head;
             let mut e = head;
             while self.entries_at(self.node(e)) > 1 {
@@ -558,12 +569,28 @@ impl Front {
                     break;
                 }
             }
-            let p = mesh.pos(self.node(e));
-            if crate::geom::point_in_polygon(p, part) {
-                count += 1;
+            Some(mesh.pos(self.node(e)))
+        })
+    }
+
+    /// [`point_in_polygon`](crate::geom::point_in_polygon) of `p` and the polygon of loop
+    /// `lp`, from the grid: only the edges filed in the cells right of `p` on its row can
+    /// cross the ray the test casts, and each is tested exactly as there.
+    pub fn point_in_loop(&mut self, mesh: &Mesh, lp: LoopId, p: Point) -> bool {
+        let n = self.entries.v.len();
+        let far = Point::new(f64::INFINITY, p.y);
+        let (grid, entries) = (&mut self.grid, &self.entries);
+        let mut inside = false;
+        grid.for_each_in_box(p, far, n, |e| {
+            let x = &entries.v[e.idx()];
+            if x.lp != lp {
+                return;
             }
-        }
-        count
+            let (u, v) = entries.edge_nodes(e);
+            let (a, b) = (mesh.pos(u), mesh.pos(v));
+            inside ^= crate::geom::ray_crosses(p, a, b);
+        });
+        inside
     }
 
     /// Sign of a loop's area (cached). The running area decides unless it is within its
@@ -777,4 +804,48 @@ pub const ROUNDING: f64 = f64::EPSILON * 0.5;
 #[inline]
 pub fn pos(front: &Front, mesh: &Mesh, e: EntryId) -> Point {
     mesh.pos(front.node(e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn point_in_loop_from_the_grid_is_point_in_polygon() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/domains");
+        for name in ["three_circles", "perforated", "complex"] {
+            let d = crate::io::read_domain(&dir.join(format!("{name}.json"))).unwrap();
+            let mesh = Mesh::from_domain(&d);
+            let lens: Vec<usize> = d.loops.iter().map(|l| l.len()).collect();
+            let mut front = Front::from_boundary(&mesh, &lens);
+            let bb = BBox::of(d.boundary_points());
+            // A lattice over the box, and every boundary node (rays through nodes).
+            let mut probes: Vec<Point> = (0..=40)
+                .flat_map(|i| (0..=40).map(move |j| (i, j)))
+                .map(|(i, j)| {
+                    Point::new(
+                        bb.min.x + bb.width() * i as f64 / 40.0,
+                        bb.min.y + bb.height() * j as f64 / 40.0,
+                    )
+                })
+                .collect();
+            probes.extend(d.boundary_points());
+            let loops: Vec<LoopId> = front.loop_ids().collect();
+            for lp in loops {
+                let poly: Vec<Point> = front
+                    .loop_entries(lp)
+                    .iter()
+                    .map(|&e| mesh.pos(front.node(e)))
+                    .collect();
+                for &p in &probes {
+                    assert_eq!(
+                        front.point_in_loop(&mesh, lp, p),
+                        crate::geom::point_in_polygon(p, &poly),
+                        "{name}: loop {} at {p:?}",
+                        lp.0
+                    );
+                }
+            }
+        }
+    }
 }

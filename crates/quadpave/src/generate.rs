@@ -335,9 +335,11 @@ fn leaves_closable_four(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right
 /// of the old loop, closed by the element. Only the shorter side of the old loop is
 /// walked: when `part` is the longer one, its orientation is the old loop's running area
 /// minus the other side's (decided only when the difference clears both that bound and the
-/// rounding of summing `part` itself, so the decision is the walk's), and it is walked only
-/// when that is too close to call or odd holes must be located inside it.
-fn split_parity_ok(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner) -> bool {
+/// rounding of summing `part` itself, so the decision is the walk's), walked only when that
+/// is too close to call; and a hole is inside it when it is inside exactly one of the old
+/// loop ([`Front::point_in_loop`], from the grid) and the other side (the ray-crossing
+/// parity adds up, the closing chord counting in both).
+fn split_parity_ok(front: &mut Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Corner) -> bool {
     let lp = front.loop_of(c.ei);
     // `first`: the entry `part`'s polygon starts at (its closing node for the right case).
     let (a, b, first) = match (left, right) {
@@ -395,11 +397,19 @@ fn split_parity_ok(front: &Front, mesh: &Mesh, c: &Ctx, left: Corner, right: Cor
     if !other_side_closable(front, mesh, c, left, right, k) {
         return false;
     }
-    let odd_inside = if front.has_odd_holes_besides(mesh, lp) {
-        let pts = part.get_or_insert_with(|| points(front));
+    let odd_inside = if !front.has_odd_holes_besides(mesh, lp) {
+        0
+    } else if let Some(pts) = &part {
         front.odd_holes_inside(mesh, lp, pts)
     } else {
-        0
+        let rest = front.path_points(mesh, b, a);
+        let holes: Vec<Point> = front.odd_hole_points(mesh, lp).collect();
+        holes
+            .into_iter()
+            .filter(|&p| {
+                crate::geom::point_in_polygon(p, &rest) != front.point_in_loop(mesh, lp, p)
+            })
+            .count()
     };
     (k + odd_inside) % 2 == 0
 }

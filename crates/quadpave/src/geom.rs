@@ -220,17 +220,20 @@ pub fn point_in_polygon(p: Point, poly: &[Point]) -> bool {
     let n = poly.len();
     let mut inside = false;
     for i in 0..n {
-        let a = poly[i];
-        let b = poly[(i + 1) % n];
-        if (a.y > p.y) != (b.y > p.y) {
-            // Edge straddles the horizontal through p: is p left of it (going upward)?
-            let o = orient(a, b, p);
-            if (b.y > a.y && o > 0.0) || (b.y < a.y && o < 0.0) {
-                inside = !inside;
-            }
-        }
+        inside ^= ray_crosses(p, poly[i], poly[(i + 1) % n]);
     }
     inside
+}
+
+/// Whether the edge `a → b` crosses the ray from `p` to the right (the crossing rule of
+/// [`point_in_polygon`]; symmetric in `a` and `b`).
+#[inline]
+pub fn ray_crosses(p: Point, a: Point, b: Point) -> bool {
+    // Edge straddles the horizontal through p: is p left of it (going upward)?
+    (a.y > p.y) != (b.y > p.y) && {
+        let o = orient(a, b, p);
+        (b.y > a.y && o > 0.0) || (b.y < a.y && o < 0.0)
+    }
 }
 
 /// Axis-aligned bounding box.
