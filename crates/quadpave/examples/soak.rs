@@ -10,6 +10,7 @@
 //! at the worst-quality seeds the summary names).
 //! Every mesh returned as `Ok` is re-checked with [`quadpave::mesh::check_mesh`]: an invalid
 //! mesh returned as `Ok` is a bug and makes the exit status non-zero, like any failure.
+use quadpave::geom::interior_angle;
 use quadpave::testing::{
     domain_to_json, error_signature, random_domain, shape_kind, RandomDomainOptions,
 };
@@ -146,6 +147,27 @@ fn take_panic() -> String {
         .unwrap_or_default()
 }
 
+/// QEAS from which the summary lists a mesh as poor (a corner under 9° or over 171°).
+const POOR_QEAS: f64 = 0.9;
+
+/// The QEAS a domain's boundary forces: a boundary corner of angle α shared by k quads gives
+/// each a corner of about α / k, at best; the worst corner over the boundary of the best k.
+fn forced_qeas(d: &Domain) -> f64 {
+    let mut worst: f64 = 0.0;
+    for l in &d.loops {
+        let p = &l.points;
+        let n = p.len();
+        for i in 0..n {
+            let a = interior_angle(p[(i + n - 1) % n], p[i], p[(i + 1) % n]).to_degrees();
+            let best = (1..=4)
+                .map(|k| (a / k as f64 - 90.0).abs() / 90.0)
+                .fold(f64::INFINITY, f64::min);
+            worst = worst.max(best);
+        }
+    }
+    worst
+}
+
 #[derive(Default)]
 struct Tally {
     ok: usize,
@@ -157,6 +179,9 @@ struct Tally {
     worst_aspect: Option<(f64, u64)>,
     /// Seeds whose mesh has stretched quads.
     stretched: Vec<u64>,
+    /// Seeds whose mesh has a quad of QEAS ≥ [`POOR_QEAS`] that the boundary does not force
+    /// ([`forced_qeas`]).
+    poor: Vec<u64>,
     invalid: Vec<(u64, String)>,
     hung: Vec<u64>,
     /// Shape family → (succeeded, tried).
@@ -228,6 +253,9 @@ fn main() {
                 }
                 if stretched > 0 {
                     t.stretched.push(seed);
+                }
+                if max_qeas >= POOR_QEAS && max_qeas > forced_qeas(&d) + 0.05 {
+                    t.poor.push(seed);
                 }
             }
             Outcome::Invalid(msg) => {
@@ -305,6 +333,11 @@ fn print_summary(args: &Args, t: &mut Tally) -> bool {
     if let Some((q, s, (lo, hi))) = t.worst_qeas {
         println!("  worst QEAS     {q:.3} (seed {s}: angles {lo:.2}°..{hi:.2}°)");
     }
+    println!(
+        "  poor           {} meshes with a quad of QEAS ≥ {POOR_QEAS} the boundary does not force{}",
+        t.poor.len(),
+        seed_list(&t.poor)
+    );
     if let Some((a, s)) = t.worst_aspect {
         println!("  worst aspect   {a:.1} (seed {s})");
     }
