@@ -452,8 +452,21 @@ pub fn four_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>]) 
         return true;
     }
     let p = [pts[0], pts[1], pts[2], pts[3]];
-    is_strictly_convex(&p) || nodes.iter().any(|n| n.map_or(true, |n| !mesh.is_fixed(n)))
+    if nodes.iter().any(|n| n.map_or(true, |n| !mesh.is_fixed(n))) {
+        return true;
+    }
+    // Four boundary nodes: the quad is final as it stands, and a nearly flat corner (a
+    // boundary node on a straight part cut off with its neighbours) would stay flat.
+    is_strictly_convex(&p)
+        && (0..4).all(|k| {
+            crate::geom::interior_angle(p[(k + 3) % 4], p[k], p[(k + 1) % 4]).to_degrees()
+                <= MAX_FIXED_FOUR_CORNER_DEG
+        })
 }
+
+/// Largest corner (degrees) of a quad closing a loop of four boundary nodes that paving
+/// may aim for (a loop the input gives is closed whatever its corners).
+const MAX_FIXED_FOUR_CORNER_DEG: f64 = 165.0;
 
 /// A chord candidate: from entry `a` forward `k` steps to entry `b`.
 #[derive(Copy, Clone, Debug)]
