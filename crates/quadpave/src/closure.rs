@@ -653,6 +653,29 @@ mod tests {
     use super::*;
     use crate::{Domain, MeshOptions};
 
+    #[test]
+    fn four_boundary_nodes_with_a_flat_corner_are_not_closable() {
+        // A tooth of four boundary nodes whose node 2 lies almost on the line 1-3 (178.9°),
+        // and the same with node 2 lifted to a 150° corner.
+        let tooth = |y: f64| {
+            vec![
+                Point::new(0.0, 1.0),
+                Point::new(0.0, 0.0),
+                Point::new(1.0, y),
+                Point::new(2.0, 0.0),
+            ]
+        };
+        for (y, closable) in [(-0.01, false), (-0.27, true)] {
+            let pts = tooth(y);
+            let mesh = Mesh::from_domain(&Domain::from_loops("tooth", vec![pts.clone()]));
+            let nodes: Vec<Option<NodeId>> = (0..4).map(|i| Some(NodeId(i))).collect();
+            assert_eq!(four_loop_closable(&mesh, &pts, &nodes), closable, "y = {y}");
+            // With a node the smoother may move, any such loop can be closed later.
+            let free = [nodes[0], nodes[1], None, nodes[3]];
+            assert!(four_loop_closable(&mesh, &pts, &free));
+        }
+    }
+
     fn front_of(d: &Domain) -> (Front, Mesh) {
         let mesh = Mesh::from_domain(d);
         let lens: Vec<usize> = d.loops.iter().map(|l| l.len()).collect();
