@@ -30,8 +30,15 @@ impl BoundaryLoop {
     pub fn is_empty(&self) -> bool {
         self.points.is_empty()
     }
+    /// Signed area (positive counter-clockwise), summed from the first point: far from the
+    /// origin the products of raw coordinates (1e20 at 1e10) keep no digit of a small
+    /// loop's area, and [`Domain::orient`] would turn loops by rounding noise.
     pub fn signed_area(&self) -> f64 {
-        signed_area(&self.points)
+        let Some(&o) = self.points.first() else {
+            return 0.0;
+        };
+        let local: Vec<Point> = self.points.iter().map(|&p| p - o).collect();
+        signed_area(&local)
     }
     /// Reverse the direction, keeping each edge's tag on the same geometric edge.
     pub fn reverse(&mut self) {

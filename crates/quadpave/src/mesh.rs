@@ -444,6 +444,12 @@ impl EdgeLists {
 /// Quads per parallel task: below a few such chunks the work stays on the calling thread.
 pub(crate) const PAR_CHUNK: usize = 4096;
 
+/// Signed area of a quad from its first corner (as [`crate::BoundaryLoop::signed_area`]),
+/// so that the mesh and domain areas compare far from the origin too.
+fn local_area(p: [Point; 4]) -> f64 {
+    signed_area(&p.map(|x| x - p[0]))
+}
+
 /// Independent validity check of a quad mesh:
 /// - every quad strictly convex and counter-clockwise (positive Jacobian at all four
 ///   corners, decided with exact predicates);
@@ -473,7 +479,7 @@ pub fn check_mesh(
         let bad = (0..4)
             .find(|&i| orient(p[(i + 3) % 4], p[i], p[(i + 1) % 4]) <= 0.0)
             .unwrap_or(4) as u8;
-        (signed_area(&p), bad)
+        (local_area(p), bad)
     };
     let (geo, edges): (Vec<(f64, u8)>, EdgeLists) = if quads.len() >= 2 * PAR_CHUNK {
         rayon::join(
@@ -638,7 +644,7 @@ mod tests {
                     break;
                 }
             }
-            area += signed_area(&p);
+            area += local_area(p);
             for i in 0..4 {
                 let e = (q[i], q[(i + 1) % 4]);
                 if e.0 == e.1 {

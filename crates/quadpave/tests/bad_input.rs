@@ -185,6 +185,11 @@ fn pit_moved_by_1e8_meshes() {
             Point::new(p.x - 3.7e11, p.y + 1e9)
         });
         mesh_ok(&farther, &format!("{name} moved by (-3.7e11, 1e9)"));
+        // Read from a file, whose loops are oriented as read.
+        let text = quadpave::testing::domain_to_json(&farther, "far");
+        let read = quadpave::io::nodes_json::parse(&text, name).unwrap();
+        quadpave::validate::validate(&read).unwrap();
+        assert_eq!(read.loops, farther.loops, "{name}: loops kept as written");
     }
 }
 
