@@ -452,21 +452,55 @@ pub fn four_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>]) 
         return true;
     }
     let p = [pts[0], pts[1], pts[2], pts[3]];
-    if nodes.iter().any(|n| n.map_or(true, |n| !mesh.is_fixed(n))) {
-        return true;
-    }
-    // Four boundary nodes: the quad is final as it stands, and a nearly flat corner (a
+    let fixed = |k: usize| nodes[k % 4].is_some_and(|n| mesh.is_fixed(n));
+    // A corner between three boundary nodes is final as it stands: a nearly flat one (a
     // boundary node on a straight part cut off with its neighbours) would stay flat.
-    is_strictly_convex(&p)
-        && (0..4).all(|k| {
-            crate::geom::interior_angle(p[(k + 3) % 4], p[k], p[(k + 1) % 4]).to_degrees()
-                <= MAX_FIXED_FOUR_CORNER_DEG
-        })
+    let flat = (0..4).any(|k| {
+        fixed(k + 3)
+            && fixed(k)
+            && fixed(k + 1)
+            && crate::geom::interior_angle(p[(k + 3) % 4], p[k], p[(k + 1) % 4]).to_degrees()
+                > MAX_FIXED_FOUR_CORNER_DEG
+    });
+    if flat {
+        return false;
+    }
+    (0..4).any(|k| !fixed(k)) || is_strictly_convex(&p)
 }
 
 /// Largest corner (degrees) of a quad closing a loop of four boundary nodes that paving
 /// may aim for (a loop the input gives is closed whatever its corners).
 const MAX_FIXED_FOUR_CORNER_DEG: f64 = 165.0;
+
+/// Whether a loop of four or six nodes could be closed by its templates later without a
+/// nearly flat corner at a boundary node ([`four_loop_closable`]; for six boundary nodes:
+/// one of the two-quad splits or centred templates leaves every node it gives a single
+/// quad a corner of at most 165°). Other lengths: true.
+pub fn small_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>]) -> bool {
+    match pts.len() {
+        4 => four_loop_closable(mesh, pts, nodes),
+        6 if nodes.iter().all(|n| n.is_some_and(|n| mesh.is_fixed(n))) => {
+            let angle = |j: usize| {
+                crate::geom::interior_angle(pts[(j + 5) % 6], pts[j], pts[(j + 1) % 6]).to_degrees()
+            };
+            let flat: Vec<bool> = (0..6)
+                .map(|j| angle(j) > MAX_FIXED_FOUR_CORNER_DEG)
+                .collect();
+            // Split along k - k+3: the other four nodes are held by one quad each.
+            let split = (0..3).any(|k| {
+                [1, 2, 4, 5].iter().all(|&d| !flat[(k + d) % 6])
+                    && [0, 3].iter().all(|&d| {
+                        let q = [0, 1, 2, 3].map(|t| pts[(k + d + t) % 6]);
+                        is_strictly_convex(&q)
+                    })
+            });
+            // Centred templates: the nodes k+1, k+3, k+5 are held by one quad each.
+            let centred = (0..2).any(|k| [1, 3, 5].iter().all(|&d| !flat[(k + d) % 6]));
+            split || centred
+        }
+        _ => true,
+    }
+}
 
 /// A chord candidate: from entry `a` forward `k` steps to entry `b`.
 #[derive(Copy, Clone, Debug)]
@@ -517,7 +551,8 @@ fn chord_ok(
     !front_node_near_segment(front, mesh, pa, pb, &[Some(na), Some(nb)], clearance)
 }
 
-/// A direct chord (odd `k`) that cuts off three edges leaves a 4-loop: it must be closable.
+/// A direct chord (odd `k`) that cuts off three or five edges leaves a 4- or 6-loop: it must
+/// be closable ([`small_loop_closable`]).
 fn chord_leaves_closable(
     front: &Front,
     mesh: &Mesh,
@@ -530,9 +565,10 @@ fn chord_leaves_closable(
         let idx: Vec<usize> = (0..=len).map(|t| (start + t) % n).collect();
         let pts: Vec<Point> = idx.iter().map(|&i| mesh.pos(front.node(ents[i]))).collect();
         let nodes: Vec<Option<NodeId>> = idx.iter().map(|&i| Some(front.node(ents[i]))).collect();
-        four_loop_closable(mesh, &pts, &nodes)
+        small_loop_closable(mesh, &pts, &nodes)
     };
-    (k != 3 || check(ai, 3)) && (n - k != 3 || check((ai + k) % n, 3))
+    let small = |len: usize| len == 3 || len == 5;
+    (!small(k) || check(ai, k)) && (!small(n - k) || check((ai + k) % n, n - k))
 }
 
 /// Split loop `lp` along its best chord. `minimal` uses the fewest chord nodes (so the two
@@ -674,6 +710,38 @@ mod tests {
             let free = [nodes[0], nodes[1], None, nodes[3]];
             assert!(four_loop_closable(&mesh, &pts, &free));
         }
+    }
+
+    #[test]
+    fn six_boundary_nodes_closable_only_without_a_flat_lone_corner() {
+        let closable = |pts: Vec<Point>| {
+            let mesh = Mesh::from_domain(&Domain::from_loops("six", vec![pts.clone()]));
+            let nodes: Vec<Option<NodeId>> = (0..6).map(|i| Some(NodeId(i))).collect();
+            small_loop_closable(&mesh, &pts, &nodes)
+        };
+        let hexagon: Vec<Point> = (0..6)
+            .map(|i| {
+                let t = std::f64::consts::TAU * i as f64 / 6.0;
+                Point::new(t.cos(), t.sin())
+            })
+            .collect();
+        assert!(closable(hexagon));
+        // A tip whose lower side holds two nodes on a straight line (179.x°), counter-
+        // clockwise: every split or centred template holds one of them by a single quad.
+        let mut tip = vec![
+            Point::new(0.0, 0.0),
+            Point::new(1.0, -0.103),
+            Point::new(2.0, -0.203),
+            Point::new(3.0, -0.3),
+            Point::new(3.0, 0.5),
+            Point::new(1.5, 0.6),
+        ];
+        assert!(!closable(tip.clone()));
+        // With the second bent to 149° a centred template holds the flat first one (175°)
+        // by two quads and every lone corner is below 165°.
+        tip[1].y = -0.35;
+        tip[2].y = -0.6;
+        assert!(closable(tip));
     }
 
     fn front_of(d: &Domain) -> (Front, Mesh) {

@@ -398,14 +398,15 @@ fn split_parity_ok(front: &mut Front, mesh: &Mesh, c: &Ctx, left: Corner, right:
     if !positive {
         return false;
     }
-    // A 4-loop of boundary nodes that is not convex could never be closed.
-    if k == 4 {
+    // A 4- or 6-loop of boundary nodes that its templates cannot close without a flat or
+    // reflex corner must not be cut off.
+    if k == 4 || k == 6 {
         let pts = part.get_or_insert_with(|| points(front));
         let mut nodes: Vec<Option<NodeId>> = front.path_nodes(a, b).into_iter().map(Some).collect();
         if first == b {
             nodes.rotate_right(1);
         }
-        if !crate::closure::four_loop_closable(mesh, pts, &nodes) {
+        if !crate::closure::small_loop_closable(mesh, pts, &nodes) {
             return false;
         }
     }
@@ -458,7 +459,7 @@ fn other_side_closable(
         }
         _ => return true,
     };
-    if total < k || total - k != 4 {
+    if total < k || (total - k != 4 && total - k != 6) {
         return true;
     }
     let Some((first, from, to)) = walk else {
@@ -466,12 +467,12 @@ fn other_side_closable(
     };
     let mut nodes = vec![front.node(first)];
     nodes.extend(front.path_nodes(from, to));
-    if nodes.len() != 4 {
+    if nodes.len() != total - k {
         return true;
     }
     let pts: Vec<Point> = nodes.iter().map(|&n| mesh.pos(n)).collect();
     let nodes: Vec<Option<NodeId>> = nodes.into_iter().map(Some).collect();
-    crate::closure::four_loop_closable(mesh, &pts, &nodes)
+    crate::closure::small_loop_closable(mesh, &pts, &nodes)
 }
 
 /// A bridging element for a stuck hole loop (§3.2.2, Figure 8b): the best single quad

@@ -455,6 +455,20 @@ pub(crate) struct RegionScore {
     worst: f64,
 }
 
+/// Largest corner (degrees) an operation may leave at a boundary node.
+const MAX_BOUNDARY_CORNER_DEG: f64 = 165.0;
+
+/// Whether quad `q` has a corner above [`MAX_BOUNDARY_CORNER_DEG`] at a boundary node.
+fn flat_boundary_corner(mesh: &Mesh, q: QuadId) -> bool {
+    let n = mesh.quad(q);
+    let p = mesh.quad_points(q);
+    (0..4).any(|k| {
+        mesh.is_fixed(n[k])
+            && interior_angle(p[(k + 3) % 4], p[k], p[(k + 1) % 4]).to_degrees()
+                > MAX_BOUNDARY_CORNER_DEG
+    })
+}
+
 pub(crate) fn quad_is_valid(p: [Point; 4]) -> bool {
     (0..4).all(|i| orient(p[(i + 3) % 4], p[i], p[(i + 1) % 4]) > 0.0)
 }
@@ -607,10 +621,12 @@ impl Txn {
         quads.sort_unstable();
         quads.dedup();
         let after = region_score(mesh, &quads);
-        // Every quad the operation made must be strictly convex, whatever was around it.
+        // Every quad the operation made must be strictly convex, whatever was around it, and
+        // without a nearly flat corner at a boundary node (which no smoothing can change).
         let made_valid = self.log.iter().all(|e| match *e {
             Edit::Added(q) | Edit::Replaced(q, _) => {
-                !mesh.quad_alive(q) || quad_is_valid(mesh.quad_points(q))
+                !mesh.quad_alive(q)
+                    || (quad_is_valid(mesh.quad_points(q)) && !flat_boundary_corner(mesh, q))
             }
             _ => true,
         });
@@ -704,6 +720,31 @@ pub(crate) mod tests {
         if let Err(e) = check_mesh(&qm.points, &qm.quads, Some(domain)) {
             panic!("invalid mesh: {e}");
         }
+    }
+
+    #[test]
+    fn an_operation_leaving_a_flat_boundary_corner_is_refused() {
+        // 4×3 grid with the bottom node x = (2, 0) nudged below the line (boundary 176.6°
+        // there) and the interior node (1, 1) pushed past (2, 1), folding its quads: the
+        // operation's local smoothing unfolds them, and fewer invalid quads alone would let
+        // it through. The operation re-splits the two quads at x along (1,0)-(3,1), which
+        // leaves x in one quad with its 176.6° corner.
+        let (mut mesh, _, id) = crate::smooth::test_meshes::grid(4, 3);
+        let x = id[2][0];
+        mesh.set_pos(x, Point::new(2.0, -0.03));
+        mesh.set_pos(id[1][1], Point::new(2.3, 1.0));
+        let mut ctx = Ctx::new(&mesh, &CleanupOptions::default());
+        let seeds = [x, id[2][1], id[1][0], id[3][0], id[1][1], id[3][1]];
+        let mut txn = Txn::begin(&mesh, &seeds);
+        assert!(txn.before.unwrap().invalid > 0);
+        for q in mesh.edge_quads(x, id[2][1]).collect::<Vec<_>>() {
+            txn.remove_quad(&mut mesh, q);
+        }
+        let flat = txn.add_quad(&mut mesh, [id[1][0], x, id[3][0], id[3][1]]);
+        txn.add_quad(&mut mesh, [id[3][1], id[2][1], id[1][1], id[1][0]]);
+        assert!(flat_boundary_corner(&mesh, flat));
+        assert!(!txn.finish(&mut mesh, &mut ctx, &seeds));
+        assert_eq!(mesh.quads_of(x).len(), 2);
     }
 
     /// Interior valences (quad counts), sorted.
