@@ -459,18 +459,13 @@ pub fn four_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>]) 
         fixed(k + 3)
             && fixed(k)
             && fixed(k + 1)
-            && crate::geom::interior_angle(p[(k + 3) % 4], p[k], p[(k + 1) % 4]).to_degrees()
-                > MAX_FIXED_FOUR_CORNER_DEG
+            && crate::geom::too_flat_for_boundary(p[(k + 3) % 4], p[k], p[(k + 1) % 4])
     });
     if flat {
         return false;
     }
     (0..4).any(|k| !fixed(k)) || is_strictly_convex(&p)
 }
-
-/// Largest corner (degrees) of a quad closing a loop of four boundary nodes that paving
-/// may aim for (a loop the input gives is closed whatever its corners).
-const MAX_FIXED_FOUR_CORNER_DEG: f64 = 165.0;
 
 /// Whether a loop of four or six nodes could be closed by its templates later without a
 /// nearly flat corner at a boundary node ([`four_loop_closable`]; for six boundary nodes:
@@ -480,11 +475,10 @@ pub fn small_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>])
     match pts.len() {
         4 => four_loop_closable(mesh, pts, nodes),
         6 if nodes.iter().all(|n| n.is_some_and(|n| mesh.is_fixed(n))) => {
-            let angle = |j: usize| {
-                crate::geom::interior_angle(pts[(j + 5) % 6], pts[j], pts[(j + 1) % 6]).to_degrees()
-            };
             let flat: Vec<bool> = (0..6)
-                .map(|j| angle(j) > MAX_FIXED_FOUR_CORNER_DEG)
+                .map(|j| {
+                    crate::geom::too_flat_for_boundary(pts[(j + 5) % 6], pts[j], pts[(j + 1) % 6])
+                })
                 .collect();
             // Split along k - k+3: the other four nodes are held by one quad each.
             let split = (0..3).any(|k| {

@@ -56,8 +56,6 @@ pub struct Applied {
 
 /// Hard lower bound on element angles (degrees); anything worse is refused outright.
 const MIN_ANGLE_DEG: f64 = 8.0;
-/// Largest corner of a new element at a boundary node, degrees.
-const MAX_FIXED_CORNER_DEG: f64 = 165.0;
 
 /// Tuning of element generation.
 #[derive(Copy, Clone, Debug)]
@@ -232,13 +230,11 @@ fn evaluate(
         return None;
     }
     // A nearly flat corner at a boundary node stays flat: the node never moves.
-    if q.max_angle > MAX_FIXED_CORNER_DEG {
+    if q.max_angle > crate::geom::MAX_BOUNDARY_CORNER_DEG {
         let nodes = [Some(ni), Some(nj), nr, nl];
         let flat_fixed = (0..4).any(|k| {
             nodes[k].is_some_and(|n| mesh.is_fixed(n))
-                && crate::geom::interior_angle(quad[(k + 3) % 4], quad[k], quad[(k + 1) % 4])
-                    .to_degrees()
-                    > MAX_FIXED_CORNER_DEG
+                && crate::geom::too_flat_for_boundary(quad[(k + 3) % 4], quad[k], quad[(k + 1) % 4])
         });
         if flat_fixed {
             return None;

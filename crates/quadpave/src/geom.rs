@@ -192,6 +192,18 @@ pub fn signed_area(pts: &[Point]) -> f64 {
     0.5 * s
 }
 
+/// Largest corner (degrees) the mesher leaves at a boundary node by its own choice: boundary
+/// nodes never move, so a flatter corner there (a node on a straight part of the boundary
+/// held by a single quad) could never be improved.
+pub const MAX_BOUNDARY_CORNER_DEG: f64 = 165.0;
+
+/// Whether the corner at `b` of the region on the left of `a → b → c` is flatter than
+/// [`MAX_BOUNDARY_CORNER_DEG`] (or reflex).
+#[inline]
+pub fn too_flat_for_boundary(a: Point, b: Point, c: Point) -> bool {
+    interior_angle(a, b, c).to_degrees() > MAX_BOUNDARY_CORNER_DEG
+}
+
 /// Interior angle at `b` of the polyline `a → b → c` for a region on the left of the
 /// polyline, in radians in `(0, 2π)`. 180° means straight.
 #[inline]

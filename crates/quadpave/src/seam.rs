@@ -30,11 +30,6 @@ pub const TRANSITION_RATIO: f64 = 1.8;
 pub const TRANSPLIT_RATIO: f64 = 2.5;
 /// Smallest corner (degrees) of the quads of a transplit.
 const TRANSPLIT_MIN_CORNER_DEG: f64 = 15.0;
-/// Largest corner (degrees) a seam may leave at a boundary node held by a single element:
-/// the node never moves and no later step gives it a second element, so a seam at a flat
-/// boundary node would leave a 180° corner for good.
-const SEAM_MAX_LONE_CORNER_DEG: f64 = 165.0;
-
 /// Whether entry `x` wants a seam.
 pub fn wants_seam(front: &Front, mesh: &Mesh, x: EntryId) -> bool {
     let deg = front.angle(mesh, x).to_degrees();
@@ -63,13 +58,21 @@ fn quad_convex(
     is_strictly_convex(&p)
 }
 
-/// The corner (degrees) at node `at` of the quad at `at` with the seam's merged node
-/// (`keep`, moved to `to`) in place of `drop`.
-fn corner_after(mesh: &Mesh, q: QuadId, at: NodeId, keep: NodeId, to: Point, drop: NodeId) -> f64 {
+/// Whether the corner at node `at` of quad `q` (which holds `at`) is too flat for a boundary
+/// node ([`crate::geom::too_flat_for_boundary`]) with the seam's merged node (`keep`, moved
+/// to `to`) in place of `drop`.
+fn too_flat_after(
+    mesh: &Mesh,
+    q: QuadId,
+    at: NodeId,
+    keep: NodeId,
+    to: Point,
+    drop: NodeId,
+) -> bool {
     let n = mesh.quad(q).map(|v| if v == drop { keep } else { v });
     let p = n.map(|v| if v == keep { to } else { mesh.pos(v) });
     let i = n.iter().position(|&v| v == at).unwrap_or(0);
-    crate::geom::interior_angle(p[(i + 3) % 4], p[i], p[(i + 1) % 4]).to_degrees()
+    crate::geom::too_flat_for_boundary(p[(i + 3) % 4], p[i], p[(i + 1) % 4])
 }
 
 /// Try to seam at entry `x` (splitting a much longer edge first: the transplit seam, when
@@ -239,10 +242,10 @@ fn seam_at(front: &mut Front, mesh: &mut Mesh, x: EntryId) -> Option<Vec<EntryId
     {
         return None;
     }
+    // A boundary node held by one element keeps it for good: a seam there must not flatten
+    // its corner (at a flat boundary node it would become 180°).
     if let &[lone] = mesh.quads_of(nx) {
-        if mesh.is_fixed(nx)
-            && corner_after(mesh, lone, nx, keep, to, drop) > SEAM_MAX_LONE_CORNER_DEG
-        {
+        if mesh.is_fixed(nx) && too_flat_after(mesh, lone, nx, keep, to, drop) {
             return None;
         }
     }

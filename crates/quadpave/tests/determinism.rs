@@ -144,20 +144,6 @@ fn differences(transforms: &[Transform]) -> Findings {
     out
 }
 
-/// Differences of element count or valence histogram, one line each.
-fn topology_changes(diffs: &[(String, Transform, Shape, Shape)]) -> Vec<String> {
-    diffs
-        .iter()
-        .filter(|(_, _, a, b)| a.elements != b.elements || a.valence != b.valence)
-        .map(|(n, t, a, b)| {
-            format!(
-                "{n} {t:?}: {} -> {} elements, valence {:?} -> {:?}",
-                a.elements, b.elements, a.valence, b.valence
-            )
-        })
-        .collect()
-}
-
 /// Nodes of `m` that are not exactly `t` applied to the same node of `base`.
 fn not_mapped(m: &QuadMesh, base: &QuadMesh, t: Transform) -> usize {
     m.points

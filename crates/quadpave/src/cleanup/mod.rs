@@ -455,17 +455,14 @@ pub(crate) struct RegionScore {
     worst: f64,
 }
 
-/// Largest corner (degrees) an operation may leave at a boundary node.
-const MAX_BOUNDARY_CORNER_DEG: f64 = 165.0;
-
-/// Whether quad `q` has a corner above [`MAX_BOUNDARY_CORNER_DEG`] at a boundary node.
+/// Whether quad `q` has a corner at a boundary node that is too flat for one
+/// ([`crate::geom::too_flat_for_boundary`]).
 fn flat_boundary_corner(mesh: &Mesh, q: QuadId) -> bool {
     let n = mesh.quad(q);
     let p = mesh.quad_points(q);
     (0..4).any(|k| {
         mesh.is_fixed(n[k])
-            && interior_angle(p[(k + 3) % 4], p[k], p[(k + 1) % 4]).to_degrees()
-                > MAX_BOUNDARY_CORNER_DEG
+            && crate::geom::too_flat_for_boundary(p[(k + 3) % 4], p[k], p[(k + 1) % 4])
     })
 }
 
