@@ -726,19 +726,57 @@ pub(crate) mod tests {
         // operation's local smoothing unfolds them, and fewer invalid quads alone would let
         // it through. The operation re-splits the two quads at x along (1,0)-(3,1), which
         // leaves x in one quad with its 176.6° corner.
-        let (mut mesh, _, id) = crate::smooth::test_meshes::grid(4, 3);
-        let x = id[2][0];
-        mesh.set_pos(x, Point::new(2.0, -0.03));
-        mesh.set_pos(id[1][1], Point::new(2.3, 1.0));
+        let boundary = [
+            (0.0, 0.0),
+            (1.0, 0.0),
+            (2.0, -0.03),
+            (3.0, 0.0),
+            (4.0, 0.0),
+            (4.0, 1.0),
+            (4.0, 2.0),
+            (4.0, 3.0),
+            (3.0, 3.0),
+            (2.0, 3.0),
+            (1.0, 3.0),
+            (0.0, 3.0),
+            (0.0, 2.0),
+            (0.0, 1.0),
+        ];
+        // Interior nodes 14.. : (1,1) (pushed to (2.3, 1)), (2,1), (3,1), (1,2), (2,2), (3,2).
+        let interior = [
+            (2.3, 1.0),
+            (2.0, 1.0),
+            (3.0, 1.0),
+            (1.0, 2.0),
+            (2.0, 2.0),
+            (3.0, 2.0),
+        ];
+        let quads = [
+            [0, 1, 14, 13],
+            [1, 2, 15, 14],
+            [2, 3, 16, 15],
+            [3, 4, 5, 16],
+            [13, 14, 17, 12],
+            [14, 15, 18, 17],
+            [15, 16, 19, 18],
+            [16, 5, 6, 19],
+            [12, 17, 10, 11],
+            [17, 18, 9, 10],
+            [18, 19, 8, 9],
+            [19, 6, 7, 8],
+        ];
+        let (mut mesh, _) = build(&boundary, &interior, &quads);
+        let n = |i: u32| NodeId(i);
+        let x = n(2);
         let mut ctx = Ctx::new(&mesh, &CleanupOptions::default());
-        let seeds = [x, id[2][1], id[1][0], id[3][0], id[1][1], id[3][1]];
+        let seeds = [x, n(15), n(1), n(3), n(14), n(16)];
         let mut txn = Txn::begin(&mesh, &seeds);
         assert!(txn.before.unwrap().invalid > 0);
-        for q in mesh.edge_quads(x, id[2][1]).collect::<Vec<_>>() {
+        for q in mesh.edge_quads(x, n(15)).collect::<Vec<_>>() {
             txn.remove_quad(&mut mesh, q);
         }
-        let flat = txn.add_quad(&mut mesh, [id[1][0], x, id[3][0], id[3][1]]);
-        txn.add_quad(&mut mesh, [id[3][1], id[2][1], id[1][1], id[1][0]]);
+        let flat = txn.add_quad(&mut mesh, [n(1), x, n(3), n(16)]);
+        txn.add_quad(&mut mesh, [n(16), n(15), n(14), n(1)]);
         assert!(flat_boundary_corner(&mesh, flat));
         assert!(!txn.finish(&mut mesh, &mut ctx, &seeds));
         assert_eq!(mesh.quads_of(x).len(), 2);
