@@ -444,7 +444,8 @@ fn centre(a: &[Point; 3], b: &[Point; 3]) -> Point {
 }
 
 /// Whether a loop of four nodes could be closed by one element later: strictly convex, or
-/// with a node the smoother may move. (Requiring the move to be found now, as
+/// with a node the smoother may move, and in either case without a corner between three
+/// boundary nodes that is too flat for a boundary node. (Requiring the move to be found now, as
 /// [`four_loop_fix`] would, rejects too many elements that later closures handle: measured
 /// 450 against 474 of 500 random domains meshed.)
 pub fn four_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>]) -> bool {
@@ -475,11 +476,9 @@ pub fn small_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>])
     match pts.len() {
         4 => four_loop_closable(mesh, pts, nodes),
         6 if nodes.iter().all(|n| n.is_some_and(|n| mesh.is_fixed(n))) => {
-            let flat: Vec<bool> = (0..6)
-                .map(|j| {
-                    crate::geom::too_flat_for_boundary(pts[(j + 5) % 6], pts[j], pts[(j + 1) % 6])
-                })
-                .collect();
+            let flat: [bool; 6] = std::array::from_fn(|j| {
+                crate::geom::too_flat_for_boundary(pts[(j + 5) % 6], pts[j], pts[(j + 1) % 6])
+            });
             // Split along k - k+3: the other four nodes are held by one quad each.
             let split = (0..3).any(|k| {
                 [1, 2, 4, 5].iter().all(|&d| !flat[(k + d) % 6])
