@@ -453,6 +453,10 @@ pub fn four_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>]) 
         return true;
     }
     let p = [pts[0], pts[1], pts[2], pts[3]];
+    // A loop turned inside out bounds nothing: no quad, and no smoothing, closes it.
+    if crate::geom::signed_area(&p) <= 0.0 {
+        return false;
+    }
     let fixed = |k: usize| nodes[k % 4].is_some_and(|n| mesh.is_fixed(n));
     // A corner between three boundary nodes is final as it stands: a nearly flat one (a
     // boundary node on a straight part cut off with its neighbours) would stay flat.
@@ -681,6 +685,23 @@ fn apply_chord(
 mod tests {
     use super::*;
     use crate::{Domain, MeshOptions};
+
+    /// The four-loop a seam left in `scale_1e6` (its merged node moved past the rest):
+    /// clockwise, so it bounds nothing, and no quad or node move can close it.
+    #[test]
+    fn a_four_loop_turned_inside_out_is_not_closable() {
+        let pts = vec![
+            Point::new(13.159297467822586, 3.376525306408075),
+            Point::new(13.27553535040061, 3.4754205096556667),
+            Point::new(13.211955276941751, 3.419503763170094),
+            Point::new(13.184736844501835, 3.3857831835206804),
+        ];
+        let mesh = Mesh::from_domain(&Domain::from_loops("frame", vec![pts.clone()]));
+        let free = [None, Some(NodeId(1)), None, Some(NodeId(3))];
+        assert!(!four_loop_closable(&mesh, &pts, &free));
+        let reversed: Vec<Point> = pts.iter().rev().copied().collect();
+        assert!(four_loop_closable(&mesh, &reversed, &free));
+    }
 
     #[test]
     fn four_boundary_nodes_with_a_flat_corner_are_not_closable() {

@@ -97,13 +97,19 @@ impl Entries {
     }
 }
 
+/// [`Front::parent`] of a node that was not projected.
+const NO_PARENT: NodeId = NodeId(u32::MAX);
+
 /// The paving front.
+
 pub struct Front {
     entries: Entries,
     loops: Vec<LoopInfo>,
     grid: EdgeGrid,
     /// Live entries per mesh node (more than one at a pinch node).
     per_node: Vec<u8>,
+    /// Per mesh node, the node it was projected from ([`NO_PARENT`] for the others).
+    parent: Vec<NodeId>,
     /// Live loops of odd length (holes of odd count, until they merge).
     odd: std::collections::BTreeSet<LoopId>,
 }
@@ -126,6 +132,7 @@ impl Front {
             loops: Vec::new(),
             grid: EdgeGrid::new(bbox, 2.0 * mean, n * 8),
             per_node: vec![1; n],
+            parent: Vec::new(),
             odd: Default::default(),
         };
         let mut base = 0u32;
@@ -189,7 +196,24 @@ impl Front {
     pub fn loop_of(&self, e: EntryId) -> LoopId {
         self.entries.v[e.idx()].lp
     }
+
+    /// The node `n` was projected from, if it is a paving node projected from another.
     #[inline]
+    pub fn parent(&self, n: NodeId) -> Option<NodeId> {
+        self.parent
+            .get(n.idx())
+            .copied()
+            .filter(|&p| p != NO_PARENT)
+    }
+
+    /// Record that node `n` was projected from `from` (see [`Front::parent`]).
+    pub fn set_parent(&mut self, n: NodeId, from: NodeId) {
+        if self.parent.len() <= n.idx() {
+            self.parent.resize(n.idx() + 1, NO_PARENT);
+        }
+        self.parent[n.idx()] = from;
+    }
+
     pub fn row(&self, e: EntryId) -> u32 {
         self.entries.v[e.idx()].row
     }

@@ -72,7 +72,9 @@ impl Default for GenParams {
 
 /// Position of a new node projected from entry `x` (an end of the paving edge), `left`
 /// telling whether `x` is the left end (`i`) or the right end (`j`); `l` is the edge's
-/// reference length L of eq. (1) ([`size::reference_l`], the same for both ends).
+/// reference length L of eq. (1) ([`size::reference_l`], the same for both ends). A side
+/// node deep in a paved row goes along its row's averaged normal by its row's averaged L0
+/// ([`row_average`]) instead of its own bisector and edges.
 pub fn project(
     front: &Front,
     mesh: &Mesh,
@@ -82,7 +84,8 @@ pub fn project(
     params: &GenParams,
 ) -> Point {
     let alpha = front.angle(mesh, x);
-    let k = NodeClass::of_angle(alpha).divisions().max(2) as f64;
+    let class = NodeClass::of_angle(alpha);
+    let k = class.divisions().max(2) as f64;
     let theta = alpha / k;
     let px = mesh.pos(front.node(x));
     // Direction along the paving edge, away from x.
@@ -90,14 +93,149 @@ pub fn project(
     let u = (mesh.pos(front.node(other)) - px).normalized();
     // Rotate into the region: counter-clockwise from i→j at the left end, clockwise from
     // j→i at the right end.
-    let dir = u.rotated(if left { theta } else { -theta }.sin_cos());
-    let h = size::combine(l, size::reference_l0(front, mesh, x)) * params.growth;
+    let averaged = match class {
+        NodeClass::Side => row_average(front, mesh, x),
+        _ => None,
+    };
+    let (dir, l0) = match averaged {
+        Some(avg) => avg,
+        None => (
+            u.rotated(if left { theta } else { -theta }.sin_cos()),
+            size::reference_l0(front, mesh, x),
+        ),
+    };
+    let h = size::combine(l, l0) * params.growth;
     let dist = if theta < std::f64::consts::FRAC_PI_2 {
         h / theta.sin().max(0.5)
     } else {
         h
     };
     px + dir * dist
+}
+
+/// Nodes on each side of a row node whose tangents and edges its projection averages.
+const ROW_WINDOW: usize = 8;
+/// Rows from which projections are averaged along the row ([`row_average`]). The first rows
+/// keep the paper's local rule, which follows the boundary's grading node by node; a ripple
+/// from rounding needs far more rows than this to grow visible. (Averaging from the first
+/// row on changed the paper domains' meshes by up to ±4 % QEAS<0.1 either way.)
+const FIRST_AVERAGED_ROW: u32 = 8;
+
+/// Whether the front runs on nearly straight at the node between edges `a → b → c`
+/// (turning by less than 45°: a side node, without an arctangent).
+#[inline]
+fn runs_on(a: Point, b: Point, c: Point) -> bool {
+    let (u, v) = (b - a, c - b);
+    u.dot(v) > std::f64::consts::FRAC_1_SQRT_2 * u.norm() * v.norm()
+}
+
+/// The positions of the row of `x` beyond it in one direction (`forward`: along the loop),
+/// `out[0]` being `x` itself; returns how many were found (up to `ROW_WINDOW + 1`). Where
+/// the next row has already been built beside `x`, the front there runs along the new
+/// row's nodes: each stands for the node it was projected from.
+fn row_beyond(
+    front: &Front,
+    mesh: &Mesh,
+    x: EntryId,
+    forward: bool,
+    out: &mut [Point; ROW_WINDOW + 2],
+) -> usize {
+    let row = front.row(x);
+    out[0] = mesh.pos(front.node(x));
+    let (mut e, mut last, mut n) = (x, front.node(x), 0);
+    for _ in 0..2 * ROW_WINDOW + 4 {
+        e = if forward {
+            front.next(e)
+        } else {
+            front.prev(e)
+        };
+        if e == x {
+            break;
+        }
+        let node = if front.row(e) == row {
+            front.node(e)
+        } else if front.row(e) == row + 1 {
+            match front.parent(front.node(e)) {
+                Some(p) => p,
+                None => break,
+            }
+        } else {
+            break;
+        };
+        if node == last {
+            continue;
+        }
+        n += 1;
+        out[n] = mesh.pos(node);
+        last = node;
+        if n == ROW_WINDOW + 1 {
+            break;
+        }
+    }
+    n
+}
+
+/// For a side node `x` of a paved row (row ≥ 1): the inward unit normal and the reference
+/// length L0, each averaged over the nodes of its row around it with triangular weights
+/// (up to [`ROW_WINDOW`] on each side, the same number on both, as far as the row runs on
+/// straight with even spacing).
+///
+/// Why: projecting along the node's own bisector by the mean of its own two edges is
+/// unstable from row to row. A node whose neighbours are pulled apart goes further out, a
+/// node whose neighbours sit at different heights goes sideways, and together they double a
+/// four-node ripple every row: rounding becomes a broken row after about 40 rows. The
+/// averages leave smooth rows as they are and damp short ripples.
+fn row_average(front: &Front, mesh: &Mesh, x: EntryId) -> Option<(Point, f64)> {
+    if front.row(x) < FIRST_AVERAGED_ROW {
+        return None;
+    }
+    let mut back = [Point::default(); ROW_WINDOW + 2];
+    let mut ahead = [Point::default(); ROW_WINDOW + 2];
+    let nb = row_beyond(front, mesh, x, false, &mut back);
+    let na = row_beyond(front, mesh, x, true, &mut ahead);
+    if nb < 3 || na < 3 {
+        return None;
+    }
+    let gap = 0.5 * (back[0].dist(back[1]) + ahead[0].dist(ahead[1]));
+    let even = |p: Point, q: Point| {
+        let g = p.dist(q);
+        g < 1.5 * gap && 1.5 * g > gap
+    };
+    // reach: nodes on each side that run on straight, evenly spaced, with a node beyond.
+    let mut reach = 0;
+    while reach < ROW_WINDOW && reach + 2 <= nb.min(na) {
+        let s = reach + 1;
+        if !runs_on(back[s + 1], back[s], back[s - 1])
+            || !runs_on(ahead[s - 1], ahead[s], ahead[s + 1])
+            || !even(back[s], back[s + 1])
+            || !even(ahead[s], ahead[s + 1])
+        {
+            break;
+        }
+        reach = s;
+    }
+    if reach < 2 {
+        return None;
+    }
+    // Node j (−reach..=reach) has weight reach + 1 − |j|, tangent p(j+1) − p(j−1) and L0
+    // the mean of its edges; `at(j)` is its position.
+    let at = |j: isize| {
+        if j < 0 {
+            back[(-j) as usize]
+        } else {
+            ahead[j as usize]
+        }
+    };
+    let (mut tangent, mut len, mut wsum) = (Point::default(), 0.0, 0.0);
+    for j in -(reach as isize)..=reach as isize {
+        let w = (reach as isize + 1 - j.abs()) as f64;
+        let (p, q, r) = (at(j - 1), at(j), at(j + 1));
+        tangent = tangent + (r - p) * w;
+        len += w * 0.5 * (q.dist(p) + r.dist(q));
+        wsum += w;
+    }
+    let normal = tangent.perp().normalized();
+    Some((normal, len / wsum)).filter(|(n, _)| n.norm() > 0.5)
 }
 
 /// Preferred state at entry `x` with the optimized closure of §3.1.3: an end node of
@@ -651,6 +789,12 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
         Corner::Far(f) => front.node(f),
     };
     mesh.add_quad([front.node(ei), front.node(ej), node_r, node_l]);
+    if let Corner::New(_) = cand.left {
+        front.set_parent(node_l, front.node(ei));
+    }
+    if let Corner::New(_) = cand.right {
+        front.set_parent(node_r, front.node(ej));
+    }
 
     // Size record of §3.1.2: the new element's edge lengths go to this loop.
     {
@@ -799,4 +943,52 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
     }
     out.touched = touched;
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::geom::Point;
+    use crate::{Domain, MeshOptions};
+
+    /// A rectangle of unit spacing, 80 × 60, turned by 30° (so that every coordinate
+    /// rounds), whose bottom side carries a four-node ripple of 1e-7 in height.
+    fn rippled_rectangle(amplitude: f64) -> Domain {
+        let (w, h) = (80, 60);
+        let ripple = [0.0, 1.0, 0.0, -1.0];
+        let mut pts = Vec::new();
+        pts.extend((0..w).map(|i| {
+            let y = if i == 0 { 0.0 } else { amplitude * ripple[i % 4] };
+            (i as f64, y)
+        }));
+        pts.extend((0..h).map(|j| (w as f64, j as f64)));
+        pts.extend((1..=w).rev().map(|i| (i as f64, h as f64)));
+        pts.extend((1..=h).rev().map(|j| (0.0, j as f64)));
+        let (s, c) = 30f64.to_radians().sin_cos();
+        let pts = pts
+            .into_iter()
+            .map(|(x, y)| Point::new(x * c - y * s, x * s + y * c))
+            .collect();
+        Domain::from_loops("rippled", vec![pts])
+    }
+
+    /// Projecting each node along its own bisector by the mean of its own two edges doubled
+    /// the ripple every row: 30 rows up from the bottom it had grown to a broken row, with
+    /// 6 % of the raw quads skewed and one inverted. Averaged along the row it stays as
+    /// small as it started (checked on the raw paving, before any clean-up or smoothing).
+    #[test]
+    fn a_ripple_on_the_boundary_does_not_grow_row_by_row() {
+        for amplitude in [0.0, 1e-7] {
+            let d = rippled_rectangle(amplitude);
+            let m = crate::pave::pave(&d, &MeshOptions::default())
+                .unwrap()
+                .compact();
+            let r = crate::quality::report(&m.points, &m.quads);
+            assert_eq!(r.invalid_elements, 0, "amplitude {amplitude}");
+            assert!(
+                r.percent_in_bin(0) > 99.5,
+                "amplitude {amplitude}: {}",
+                r.summary()
+            );
+        }
+    }
 }

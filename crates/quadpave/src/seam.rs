@@ -28,6 +28,9 @@ pub const SEAM_ANGLE_CROWDED_DEG: f64 = 55.0;
 pub const TRANSITION_RATIO: f64 = 1.8;
 /// Length ratio above which the long edge is split before seaming (FASTQ: 2.5).
 pub const TRANSPLIT_RATIO: f64 = 2.5;
+/// Loops up to this length get their orientation checked before a seam (a longer loop
+/// holds far more area than the two thin triangles the merged node sweeps).
+const SMALL_LOOP: usize = 12;
 /// Smallest corner (degrees) of the quads of a transplit.
 const TRANSPLIT_MIN_CORNER_DEG: f64 = 15.0;
 /// Whether entry `x` wants a seam.
@@ -215,8 +218,10 @@ fn seam_at(front: &mut Front, mesh: &mut Mesh, x: EntryId) -> Option<Vec<EntryId
     } else {
         (na, nb, pa.lerp(pb, 0.5))
     };
-    // A seam that leaves four edges must leave a loop one element can close.
-    if front.loop_len(lp) == 6 {
+    // A small loop must keep its orientation (with the merged node moved, the rest of a
+    // small loop can end up on the other side of it, turning the loop inside out without
+    // any crossing); one left with four edges must be closable by one element.
+    if front.loop_len(lp) <= SMALL_LOOP {
         let (e_before, e_after) = (front.prev(ea), front.next(eb));
         let mut nodes = vec![keep];
         nodes.extend(front.path_nodes(e_after, e_before));
@@ -224,6 +229,9 @@ fn seam_at(front: &mut Front, mesh: &mut Mesh, x: EntryId) -> Option<Vec<EntryId
             .iter()
             .map(|&n| if n == keep { to } else { mesh.pos(n) })
             .collect();
+        if crate::geom::signed_area(&pts) <= 0.0 {
+            return None;
+        }
         let nodes: Vec<Option<NodeId>> = nodes.into_iter().map(Some).collect();
         if !crate::closure::four_loop_closable(mesh, &pts, &nodes) {
             return None;
