@@ -96,6 +96,9 @@ fn main() {
             }
             (work.compact(), tp, None, t.elapsed(), 1)
         };
+        for dir in [&dump, &svg].into_iter().flatten() {
+            std::fs::create_dir_all(dir).expect("create the output directory");
+        }
         if let Some(dir) = &dump {
             let path = format!("{dir}/{}.json", d.name);
             std::fs::write(&path, io::json_mesh::write(&m)).expect("write the mesh");
