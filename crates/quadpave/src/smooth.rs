@@ -643,7 +643,6 @@ fn laplace_step(
     if !target.is_finite() {
         return None;
     }
-    let len = ring.mean_edge(p);
     let old = ring.score(p);
     for frac in [1.0, 0.5, 0.25] {
         let q = p + (target - p) * frac;
@@ -662,6 +661,7 @@ fn laplace_step(
         let new =
             ring.score_until::<true>(q, |part| part.invalid >= old.invalid && !acceptable(part));
         if new.as_ref().is_some_and(acceptable) {
+            let len = ring.mean_edge(p);
             let rel = if len > 0.0 { q.dist(p) / len } else { 0.0 };
             return Some((q, rel));
         }
@@ -754,17 +754,34 @@ fn search<const EXACT: bool>(
         (D * (ux + uy), D * (uy - ux)),
     ];
     let mut h = h0;
+    // A trial depends only on (x, h, direction, best), and best changes only with x: the
+    // directions after the last move of an iteration were tried from the same x, at the
+    // same h and against the same best, and failed. The next iteration, until it moves,
+    // skips them (the same trials would fail again).
+    let mut failed_from = dirs.len();
+    // The position before the last move: `best` beat its score, so it cannot beat `best`
+    // (the order is asymmetric), and a step back that lands on it exactly is not scored.
+    let mut came_from: Option<Point> = None;
     for _ in 0..iterations {
         let mut improved = false;
-        for (dx, dy) in dirs {
+        for (i, &(dx, dy)) in dirs.iter().enumerate() {
+            if !improved && i >= failed_from {
+                break;
+            }
             let y = Point::new(x.x + dx * h, x.y + dy * h);
+            if came_from == Some(y) {
+                continue;
+            }
             if let Some(s) = trial(y, &best) {
                 best = s;
+                came_from = Some(x);
                 x = y;
                 improved = true;
+                failed_from = i + 1;
             }
         }
         if !improved {
+            failed_from = dirs.len();
             h *= 0.5;
             if h < h0 * last_step {
                 break;
@@ -1660,6 +1677,103 @@ mod tests {
         }
         // Both outcomes occur often: the test exercises the early exit.
         assert!(dropped > 5000 && kept > 5000, "{dropped} {kept}");
+    }
+
+    /// The pattern search as first written: every direction of every iteration scored in
+    /// full, no trial skipped, no early exit.
+    fn reference_search<const EXACT: bool>(
+        ring: &Ring,
+        p: Point,
+        iterations: usize,
+        first_step: f64,
+        last_step: f64,
+        better: &dyn Fn(&Score, &Score) -> bool,
+    ) -> Option<Point> {
+        let mut best = ring.score_with::<EXACT>(p);
+        let mut x = p;
+        let target = ring.laplace_target(p, LaplaceKind::Plain);
+        if target.is_finite() {
+            let s = ring.score_with::<EXACT>(target);
+            if better(&s, &best) {
+                (best, x) = (s, target);
+            }
+        }
+        let h0 = first_step * ring.mean_edge(p);
+        let first = ring.quads()[0][0];
+        let (fx, fy) = (first.x - p.x, first.y - p.y);
+        let len = fx.hypot(fy);
+        let (ux, uy) = (fx / len, fy / len);
+        const D: f64 = std::f64::consts::FRAC_1_SQRT_2;
+        let dirs = [
+            (ux, uy),
+            (-uy, ux),
+            (-ux, -uy),
+            (uy, -ux),
+            (D * (ux - uy), D * (uy + ux)),
+            (D * (-uy - ux), D * (ux - uy)),
+            (D * (uy - ux), D * (-ux - uy)),
+            (D * (ux + uy), D * (uy - ux)),
+        ];
+        let mut h = h0;
+        for _ in 0..iterations {
+            let mut improved = false;
+            for (dx, dy) in dirs {
+                let y = Point::new(x.x + dx * h, x.y + dy * h);
+                let s = ring.score_with::<EXACT>(y);
+                if better(&s, &best) {
+                    (best, x) = (s, y);
+                    improved = true;
+                }
+            }
+            if !improved {
+                h *= 0.5;
+                if h < h0 * last_step {
+                    break;
+                }
+            }
+        }
+        accept_exact(ring, p, x)
+    }
+
+    #[test]
+    fn search_finds_what_the_plain_pattern_search_finds() {
+        let mut rng = Lcg(4242);
+        let guard = Guard {
+            cap: badness_of_qeas(0.4),
+            minmax: false,
+        };
+        let polish = Guard {
+            minmax: true,
+            ..guard
+        };
+        let mut moved = 0;
+        for i in 0..3_000 {
+            let (ring, p) = random_ring(&mut rng, 3 + i % 5, [0.05, 0.2, 0.5][i % 3], false);
+            let same = |got: Option<Point>, want: Option<Point>| {
+                assert_eq!(
+                    got.map(|q| (q.x.to_bits(), q.y.to_bits())),
+                    want.map(|q| (q.x.to_bits(), q.y.to_bits())),
+                    "ring {i}"
+                );
+                usize::from(got.is_some())
+            };
+            let kind = LaplaceKind::Plain;
+            moved += same(
+                search::<true>(&ring, p, kind, 30, 0.25, 1e-2, &MinMax),
+                reference_search::<true>(&ring, p, 30, 0.25, 1e-2, &|a, b| MinMax.better(a, b)),
+            );
+            moved += same(
+                search::<false>(&ring, p, kind, 12, 0.08, 0.25, &guard),
+                reference_search::<false>(&ring, p, 12, 0.08, 0.25, &|a, b| guard.better(a, b)),
+            );
+            moved += same(
+                search::<false>(&ring, p, kind, 15, 0.08, 0.125, &polish),
+                reference_search::<false>(&ring, p, 15, 0.08, 0.125, &|a, b| polish.better(a, b)),
+            );
+        }
+        // Most searches move the node: the comparison covers long searches, not only
+        // immediate stops.
+        assert!(moved > 5_000, "{moved}");
     }
 
     #[test]
