@@ -191,7 +191,9 @@ fn corner_parts(u: Point, v: Point, uu: f64, vv: f64) -> (f64, f64, f64) {
     let cross = left - right;
     let uncertain = THETA * (left + right).abs();
     let d = u.dot(v);
-    let finite = l2 > 0.0 && l2 < f64::INFINITY;
+    // `0 < l2 < ∞` as one unsigned comparison of the bits: a product of squares is never
+    // negative, and -0, ∞ and NaN all fail it.
+    let finite = l2.to_bits().wrapping_sub(1) < f64::INFINITY.to_bits() - 1;
     let bad = if cross > 0.0 && finite {
         let angle = d * d / l2;
         let (short, long) = if uu < vv { (uu, vv) } else { (vv, uu) };
@@ -514,15 +516,12 @@ impl Ring {
             };
             s.invalid += u32::from(!ok);
             // Plain comparisons rather than f64::max: a badness is never NaN.
-            let mut quad_worst = f.bad_b;
-            for bad in bads {
-                if bad > quad_worst {
-                    quad_worst = bad;
-                }
-                s.sum += bad;
-            }
             let w = if ba > bp { ba } else { bp };
             let w = if bc > w { bc } else { w };
+            let quad_worst = if w > f.bad_b { w } else { f.bad_b };
+            for bad in bads {
+                s.sum += bad;
+            }
             if w > s.worst {
                 s.worst = w;
             }
@@ -1496,6 +1495,19 @@ mod tests {
             Point::new(1.0, 0.0),
         );
         assert!((skew - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn degenerate_corners_are_the_worst() {
+        let o = Point::new(0.0, 0.0);
+        let right = |s: f64| corner_badness(Point::new(0.0, s), o, Point::new(s, 0.0));
+        // A zero edge, and edges whose squared lengths' product overflows or underflows.
+        assert_eq!(corner_badness(o, o, Point::new(1.0, 0.0)), 5.0);
+        assert_eq!(right(1e80), 5.0);
+        assert_eq!(right(1e-90), 5.0);
+        // A product that is subnormal but not zero still measures the angle.
+        assert_eq!(right(1e-80), 0.0);
+        assert_eq!(right(f64::MAX.sqrt().sqrt() * 0.5), 0.0);
     }
 
     #[test]
