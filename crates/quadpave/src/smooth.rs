@@ -939,6 +939,18 @@ impl Work {
         self.state[q]
     }
 
+    /// Whether every quad around `v` is valid with its worst corner inside Table 1's best bin,
+    /// from the quad cache: exactly the rings that [`optimize_node_guarded`] leaves alone
+    /// (a ring's score counts a quad outside the bin when a corner that moves with the node
+    /// is not convex or any corner is at or above [`GOOD`]; a fixed corner below it is
+    /// convex beyond doubt).
+    fn all_in_best_bin(&mut self, v: usize) -> bool {
+        (self.start[v] as usize..self.start[v + 1] as usize).all(|i| {
+            let (worst, valid) = self.quad_state((self.inc[i] >> 2) as usize);
+            valid && worst < GOOD
+        })
+    }
+
     fn invalid_quads(&mut self) -> Vec<usize> {
         (0..self.quads.len())
             .filter(|&q| !self.quad_state(q).1)
@@ -1249,6 +1261,11 @@ impl Work {
             let mut moved = 0;
             for v in 0..self.movable.len() {
                 if !active[v] {
+                    continue;
+                }
+                if !self.settled[v] && self.all_in_best_bin(v) {
+                    // What the search would conclude, without gathering the ring.
+                    self.settled[v] = true;
                     continue;
                 }
                 let found = self.search_node(v, ring, |ring, p| {
@@ -1786,6 +1803,41 @@ mod tests {
         // Most searches move the node: the comparison covers long searches, not only
         // immediate stops.
         assert!(moved > 5_000, "{moved}");
+    }
+
+    #[test]
+    fn the_quad_cache_tells_which_rings_the_guarded_search_leaves_alone() {
+        let (mut mesh, _, _) = grid(12, 12);
+        let mut rng = Lcg(99);
+        let interior: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
+        let (mut alone, mut searched) = (0, 0);
+        for amp in [0.02, 0.08, 0.2, 0.6] {
+            for &n in &interior {
+                let p = mesh.pos(n);
+                mesh.set_pos(
+                    n,
+                    Point::new(p.x + amp * rng.next(), p.y + amp * rng.next()),
+                );
+            }
+            let mut w = Work::new(&mesh);
+            let mut ring = Ring::new();
+            for v in 0..w.pos.len() {
+                if !w.movable[v] {
+                    continue;
+                }
+                assert!(w.gather(v, &mut ring));
+                let s = ring.score(w.pos[v]);
+                let left_alone = s.invalid == 0 && s.nbad == 0;
+                assert_eq!(
+                    w.all_in_best_bin(v),
+                    left_alone,
+                    "node {v}, amplitude {amp}"
+                );
+                alone += usize::from(left_alone);
+                searched += usize::from(!left_alone);
+            }
+        }
+        assert!(alone > 50 && searched > 50, "{alone} {searched}");
     }
 
     #[test]
