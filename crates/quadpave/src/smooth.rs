@@ -436,12 +436,16 @@ impl Ring {
         }
         self.q[self.len] = [a, b, c];
         let (ba, bc) = (b - a, b - c);
+        let (ba2, bc2) = (ba.dot(ba), bc.dot(bc));
+        // corner_badness(a, b, c) from the same edges: `c − b` is `−(b − c)` exactly.
+        let neg = |v: Point| Point::new(-v.x, -v.y);
+        let bad_b = corner_parts(neg(bc), neg(ba), bc2, ba2).0;
         self.pre[self.len] = Fixed {
             ba,
             bc,
-            ba2: ba.dot(ba),
-            bc2: bc.dot(bc),
-            bad_b: corner_badness(a, b, c),
+            ba2,
+            bc2,
+            bad_b,
         };
         self.len += 1;
         true
