@@ -115,16 +115,25 @@ pub(crate) fn try_quad(mesh: &mut Mesh, ctx: &mut Ctx, q: QuadId) -> bool {
 }
 
 /// Collapse quad `q` along its diagonal `k`–`k+2` if that keeps the mesh a manifold; returns
-/// the merged node and the other diagonal's ends.
+/// the merged node and the other diagonal's ends. Two interior nodes merge at their midpoint;
+/// an interior node merges onto a boundary node, which stays where it is; two boundary nodes
+/// never merge.
 pub(crate) fn apply(mesh: &mut Mesh, txn: &mut Txn, q: QuadId, k: usize) -> Option<[NodeId; 3]> {
     let v = mesh.quad(q);
     let (a, b, c, d) = (v[k], v[(k + 1) % 4], v[(k + 2) % 4], v[(k + 3) % 4]);
-    if mesh.is_fixed(a) || mesh.is_fixed(c) || !topologically_ok(mesh, a, b, c, d) {
+    if (mesh.is_fixed(a) && mesh.is_fixed(c)) || !topologically_ok(mesh, a, b, c, d) {
         return None;
     }
-    let m = txn.add_node(mesh, mesh.pos(a).lerp(mesh.pos(c), 0.5));
+    let (m, gone): (NodeId, &[NodeId]) = if mesh.is_fixed(a) {
+        (a, &[c])
+    } else if mesh.is_fixed(c) {
+        (c, &[a])
+    } else {
+        let m = txn.add_node(mesh, mesh.pos(a).lerp(mesh.pos(c), 0.5));
+        (m, &[a, c])
+    };
     txn.remove_quad(mesh, q);
-    for old in [a, c] {
+    for &old in gone {
         let qs: Vec<QuadId> = mesh.quads_of(old).to_vec();
         for oq in qs {
             let nodes = mesh.quad(oq).map(|x| if x == old { m } else { x });

@@ -10,17 +10,19 @@
 //! | merge specific nodes (quad-in-quad) | a quad of four 3-valent nodes inside four trapezoids: one quad instead of five | [`pillow`] |
 //! | 4-2 transform / edge swap | re-split the hexagon of two quads along another diagonal | [`swap`] |
 //! | insert an element at a 6-valent node | split the node in two, with a new quad between | [`split`] |
+//! | tiny-quad collapse | a quad far smaller than the quads around it: merge the ends of a diagonal, kept only if its neighbourhood gets no worse | [`tiny`] |
 //! | multi-step moves | up to four swaps / collapses / doublet deletions that carry a 3-5 pair to a partner and annihilate both | [`moves`] |
 //!
-//! They all reduce the *valence deviation*: `(quads − 4)²` summed over interior nodes plus
-//! `(quads − ideal)²` over boundary nodes (squared, so that one 6-valent node counts worse
+//! All but the tiny-quad collapse reduce the *valence deviation*: `(quads − 4)²` summed over
+//! interior nodes plus `(quads − ideal)²` over boundary nodes (squared, so that one 6-valent node counts worse
 //! than two 5-valent ones: its quads cannot get better than 60° corners), where `ideal` is the boundary angle in right angles
 //! (1 at a 90° corner, 2 on a straight boundary, 3 at a 270° re-entrant corner). After each
 //! change the nodes around it get local smoothing ([`crate::smooth::smooth_nodes`]); the
 //! change is then checked with exact predicates and rolled back if it failed. Boundary nodes
 //! are never moved or removed and boundary edges never change. [`cleanup`] repeats the
-//! operations until none applies (the deviation never grows and every operation lowers it or
-//! the quad count, so this ends; a pass limit guards it anyway).
+//! operations until none applies (every operation lowers the deviation or the quad count, and
+//! only the tiny-quad collapse, which lowers the count, can raise the deviation; a pass limit
+//! guards the end).
 //!
 //! Cost: the first pass looks at the whole mesh; later passes only at what a change could
 //! have made possible. Each commit stamps the nodes within `READ_RADIUS` (3) quads of what it
@@ -37,6 +39,7 @@ pub mod moves;
 pub mod pillow;
 pub mod split;
 pub mod swap;
+pub mod tiny;
 
 use crate::geom::{interior_angle, orient, Point};
 use crate::mesh::{Mesh, NodeId, QuadId};
@@ -79,6 +82,8 @@ pub struct CleanupStats {
     pub pillows: usize,
     /// Multi-step moves ([`moves`]).
     pub moves: usize,
+    /// Tiny quads collapsed ([`tiny`]).
+    pub tiny: usize,
     /// Operations tried and rolled back because the result was invalid or worse.
     pub refused: usize,
     /// Valence deviation before and after.
@@ -90,7 +95,13 @@ pub struct CleanupStats {
 
 impl CleanupStats {
     pub fn operations(&self) -> usize {
-        self.doublets + self.collapses + self.swaps + self.splits + self.pillows + self.moves
+        self.doublets
+            + self.collapses
+            + self.swaps
+            + self.splits
+            + self.pillows
+            + self.moves
+            + self.tiny
     }
 }
 
@@ -117,6 +128,10 @@ pub fn cleanup_with(mesh: &mut Mesh, opts: &CleanupOptions) -> CleanupStats {
         doublet::run(mesh, &mut ctx);
         if ctx.stats.operations() == before && opts.move_steps > 0 {
             moves::run(mesh, &mut ctx);
+        }
+        // Last: the valence operations often remove a tiny quad in a better way.
+        if ctx.stats.operations() == before {
+            tiny::run(mesh, &mut ctx);
         }
         ctx.trim_change_log();
         if ctx.stats.operations() == before {
@@ -145,7 +160,7 @@ pub(crate) struct Ctx {
     /// [`Worklist`]s have to look at again.
     near_change_log: Vec<NodeId>,
     /// One work list per single operation, indexed by [`Op`].
-    lists: [Worklist; 5],
+    lists: [Worklist; 6],
     marks: Marks,
     quad_marks: Marks,
 }
@@ -163,6 +178,7 @@ pub(crate) enum Op {
     Collapse,
     Split,
     Swap,
+    Tiny,
 }
 
 /// What a single operation still has to look at. Its first run scans the whole mesh; a later
@@ -244,7 +260,8 @@ impl Ctx {
             let nodes = &mut self.quad_marks;
             nodes.clear();
             for &n in &self.near_change_log[list.consumed..] {
-                if !mesh.node_alive(n) || !nodes.insert(n.idx()) {
+                // A logged node may have been dropped since (see `Mesh::trim_dead_tail`).
+                if !node_live(mesh, n.0) || !nodes.insert(n.idx()) {
                     continue;
                 }
                 if quads {
@@ -526,6 +543,8 @@ pub(crate) struct Txn {
     /// The quads the score is taken over (those within one edge of the seeds at the start);
     /// the score after the change is taken over what is left of them and the new quads.
     region: Vec<QuadId>,
+    /// Keep the change only if the worst element gets no worse ([`Txn::no_worse`]).
+    no_worse: bool,
 }
 
 impl Txn {
@@ -539,7 +558,15 @@ impl Txn {
             before: Some(region_score(mesh, &region)),
             region,
             log: Vec::new(),
+            no_worse: false,
         }
+    }
+    /// Judge strictly: the neighbourhood's worst element must not get worse at all, instead of
+    /// only staying below [`CleanupOptions::max_qeas`] (for an operation that raises the
+    /// valence deviation).
+    pub(crate) fn no_worse(mut self) -> Self {
+        self.no_worse = true;
+        self
     }
     pub(crate) fn remove_quad(&mut self, mesh: &mut Mesh, q: QuadId) {
         self.log.push(Edit::Removed(q, mesh.quad(q)));
@@ -588,14 +615,9 @@ impl Txn {
         self.rollback_to(mesh, 0);
     }
 
-    /// Local smoothing around `seeds`, then whether the change is acceptable (see
-    /// [`Txn::finish`]). The node moves are logged, so a refusal can be rolled back.
-    pub(crate) fn smooth_and_judge(
-        &mut self,
-        mesh: &mut Mesh,
-        ctx: &Ctx,
-        seeds: &[NodeId],
-    ) -> bool {
+    /// Smooth the movable nodes within one edge of `seeds` (the seeds first, so that their
+    /// neighbours adapt to them), logging the moves.
+    fn smooth_around(&mut self, mesh: &mut Mesh, ctx: &Ctx, seeds: &[NodeId]) {
         let mut nodes: Vec<NodeId> = Vec::new();
         for &s in seeds {
             if mesh.node_alive(s) && !mesh.quads_of(s).is_empty() {
@@ -612,6 +634,24 @@ impl Txn {
             self.log.push(Edit::Moved(n, mesh.pos(n)));
         }
         smooth_nodes(mesh, &nodes, ctx.opts.local_smoothing);
+    }
+
+    /// Smooth around `seeds` before changing anything and judge the change against that: for
+    /// an operation that a smoothing alone might make unnecessary ([`tiny`]).
+    pub(crate) fn smooth_first(&mut self, mesh: &mut Mesh, ctx: &Ctx, seeds: &[NodeId]) {
+        self.smooth_around(mesh, ctx, seeds);
+        self.before = Some(region_score(mesh, &self.region));
+    }
+
+    /// Local smoothing around `seeds`, then whether the change is acceptable (see
+    /// [`Txn::finish`]). The node moves are logged, so a refusal can be rolled back.
+    pub(crate) fn smooth_and_judge(
+        &mut self,
+        mesh: &mut Mesh,
+        ctx: &Ctx,
+        seeds: &[NodeId],
+    ) -> bool {
+        self.smooth_around(mesh, ctx, seeds);
         let before = self.before.expect("Txn::begin sets it");
         let mut quads = region_quads(mesh, seeds);
         quads.extend(self.region.iter().copied().filter(|&q| mesh.quad_alive(q)));
@@ -627,10 +667,14 @@ impl Txn {
             }
             _ => true,
         });
+        let allowed = if self.no_worse {
+            before.worst
+        } else {
+            before.worst.max(badness_of_qeas(ctx.opts.max_qeas))
+        };
         made_valid
             && (after.invalid < before.invalid
-                || (after.invalid == before.invalid
-                    && after.worst <= before.worst.max(badness_of_qeas(ctx.opts.max_qeas))))
+                || (after.invalid == before.invalid && after.worst <= allowed))
     }
 
     pub(crate) fn commit(self, mesh: &mut Mesh, ctx: &mut Ctx) {
