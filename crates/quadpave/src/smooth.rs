@@ -198,7 +198,7 @@ fn corner_parts(u: Point, v: Point, uu: f64, vv: f64) -> (f64, f64, f64) {
         let angle = d * d / l2;
         let (short, long) = if uu < vv { (uu, vv) } else { (vv, uu) };
         if long > STRETCH_FROM2 * short {
-            angle.max(stretch_badness(long / short))
+            stretched(angle, long / short)
         } else {
             angle
         }
@@ -221,17 +221,35 @@ const STRETCH_SLOPE: f64 = 1.0 / 15.0;
 /// below 1, so that a convex corner is better than every reflex one. Angles alone are blind
 /// to a quad with a vanishing edge (a triangle with a clipped apex has four good angles)
 /// and to a sliver row; this term lets the smoother see them. A rare branch.
-#[cold]
-#[inline(never)]
 fn stretch_badness(ratio2: f64) -> f64 {
-    const KNEE_QEAS: f64 = 0.9;
     let r = ratio2.sqrt();
-    let knee = STRETCH_FROM + KNEE_QEAS / STRETCH_SLOPE;
-    if r <= knee {
+    if r <= STRETCH_KNEE {
         badness_of_qeas((r - STRETCH_FROM) * STRETCH_SLOPE)
     } else {
-        1.0 - (1.0 - badness_of_qeas(KNEE_QEAS)) * knee / r
+        1.0 - (1.0 - badness_of_qeas(STRETCH_KNEE_QEAS)) * STRETCH_KNEE / r
     }
+}
+
+/// QEAS of the stretch term at its knee, and the edge-length ratio there.
+const STRETCH_KNEE_QEAS: f64 = 0.9;
+const STRETCH_KNEE: f64 = STRETCH_FROM + STRETCH_KNEE_QEAS / STRETCH_SLOPE;
+
+/// `angle.max(stretch_badness(ratio2))`, bit for bit, mostly without the sine: below the
+/// knee the stretch term is `sin² x` with `x` its angle in radians, and `sin x ≤ x` (also as
+/// rounded by the library, since `x` is a float), so a corner whose angle badness exceeds
+/// `x²` keeps it.
+#[cold]
+#[inline(never)]
+fn stretched(angle: f64, ratio2: f64) -> f64 {
+    let r = ratio2.sqrt();
+    if r <= STRETCH_KNEE {
+        // badness_of_qeas's argument, computed as it computes it.
+        let x = ((r - STRETCH_FROM) * STRETCH_SLOPE).clamp(0.0, 1.0) * std::f64::consts::FRAC_PI_2;
+        if angle > x * x {
+            return angle;
+        }
+    }
+    angle.max(stretch_badness(ratio2))
 }
 
 /// The rare branches of [`corner_badness`] (reflex, inverted or degenerate corners), kept out
@@ -1529,6 +1547,31 @@ mod tests {
         // A product that is subnormal but not zero still measures the angle.
         assert_eq!(right(1e-80), 0.0);
         assert_eq!(right(f64::MAX.sqrt().sqrt() * 0.5), 0.0);
+    }
+
+    #[test]
+    fn the_stretch_shortcut_gives_the_same_bits() {
+        let mut rng = Lcg(31);
+        let mut short = 0;
+        for i in 0..200_000 {
+            // Ratios from just above the threshold to far beyond the knee, angles from right
+            // to flat, with the cases where the two terms nearly tie.
+            let r = STRETCH_FROM * (1.0 + 4.0 * (0.5 + 0.5 * rng.next()).powi(3 + i % 3));
+            let sb = stretch_badness(r * r);
+            let angle = match i % 4 {
+                0 => sb * (1.0 + 1e-15 * rng.next()),
+                1 => f64::from_bits(sb.to_bits() + (i as u64 % 5)),
+                _ => (0.5 + 0.5 * rng.next()).powi(4),
+            };
+            let want = angle.max(sb);
+            assert_eq!(
+                stretched(angle, r * r).to_bits(),
+                want.to_bits(),
+                "{angle} {r}"
+            );
+            short += usize::from(angle > sb);
+        }
+        assert!(short > 50_000, "{short}");
     }
 
     #[test]
