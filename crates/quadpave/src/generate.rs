@@ -57,6 +57,13 @@ pub struct Applied {
 /// Hard lower bound on element angles (degrees); anything worse is refused outright.
 const MIN_ANGLE_DEG: f64 = 8.0;
 
+/// Element sizes (the larger of the paving edge and the L0 at that end) within which a far
+/// corner is free; beyond, an element's score grows by [`FAN_PENALTY`] per extra reach.
+/// (Unbounded, the meeting zones of `scale_1e4`, three_circles and complex grew fans of
+/// quads with sides up to ten boundary edges long.)
+const FAR_REACH: f64 = 2.0;
+const FAN_PENALTY: f64 = 0.5;
+
 /// Tuning of element generation.
 #[derive(Copy, Clone, Debug)]
 pub struct GenParams {
@@ -727,9 +734,20 @@ pub fn best_candidate(
         rights.push(Corner::Far(f));
     }
     let mut best: Option<Candidate> = None;
+    // A far corner more than FAR_REACH element sizes from its end makes a fan blade: its
+    // long side becomes the next element's edge, feeds eq. (1)'s L and reaches further
+    // still. Such corners stay allowed (they may be the only way to resolve a crossing)
+    // but pay for their reach.
+    let edge = c.p_i.dist(c.p_j);
+    let reach_l = FAR_REACH * edge.max(size::reference_l0(front, mesh, ei));
+    let reach_r = FAR_REACH * edge.max(size::reference_l0(front, mesh, ej));
+    let fan = |front: &Front, corner: Corner, base: Point, reach: f64| match corner {
+        Corner::Far(f) => FAN_PENALTY * (mesh.pos(front.node(f)).dist(base) / reach - 1.0).max(0.0),
+        _ => 0.0,
+    };
     let mut consider = |l: Corner, r: Corner, front: &mut Front, extra: f64| {
         if let Some(s) = evaluate(front, mesh, &c, l, r, h) {
-            let s = s + extra;
+            let s = s + extra + fan(front, l, c.p_i, reach_l) + fan(front, r, c.p_j, reach_r);
             if best.map_or(true, |b| s < b.score) {
                 best = Some(Candidate {
                     e,
@@ -957,7 +975,11 @@ mod tests {
         let ripple = [0.0, 1.0, 0.0, -1.0];
         let mut pts = Vec::new();
         pts.extend((0..w).map(|i| {
-            let y = if i == 0 { 0.0 } else { amplitude * ripple[i % 4] };
+            let y = if i == 0 {
+                0.0
+            } else {
+                amplitude * ripple[i % 4]
+            };
             (i as f64, y)
         }));
         pts.extend((0..h).map(|j| (w as f64, j as f64)));
@@ -969,6 +991,38 @@ mod tests {
             .map(|(x, y)| Point::new(x * c - y * s, x * s + y * c))
             .collect();
         Domain::from_loops("rippled", vec![pts])
+    }
+
+    /// Where fronts met, a far corner several element sizes away made a quad with a long
+    /// side, whose length fed the next element's size: fans of ever longer quads, with
+    /// sides up to 7.6 times the longest boundary edge in three_circles' raw paving (38
+    /// edges above 3 times). With far corners paying for their reach, none above 3 times.
+    #[test]
+    fn meeting_fronts_build_no_fans() {
+        let path = format!(
+            "{}/../../../shared/domains/three_circles.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let d = crate::io::read_domain(path.as_ref()).unwrap();
+        let m = crate::pave::pave(&d, &MeshOptions::default())
+            .unwrap()
+            .compact();
+        let len = |a: u32, b: u32| m.points[a as usize].dist(m.points[b as usize]);
+        let boundary = m
+            .boundary_edges
+            .iter()
+            .map(|&[a, b]| len(a, b))
+            .fold(0.0, f64::max);
+        let longest = m
+            .quads
+            .iter()
+            .flat_map(|q| (0..4).map(move |k| (q[k], q[(k + 1) % 4])))
+            .map(|(a, b)| len(a, b))
+            .fold(0.0, f64::max);
+        assert!(
+            longest < 3.0 * boundary,
+            "a quad edge of {longest} against boundary edges up to {boundary}"
+        );
     }
 
     /// Projecting each node along its own bisector by the mean of its own two edges doubled
