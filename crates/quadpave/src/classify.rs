@@ -125,9 +125,10 @@ pub struct EdgeState {
 }
 
 impl EdgeState {
+    /// The state of edge `e` from the end-node classes the front keeps ([`Front::is_end`]).
     pub fn of(front: &Front, mesh: &Mesh, e: EntryId) -> EdgeState {
         let end = |x: EntryId| {
-            if NodeClass::of_entry(front, mesh, x) == NodeClass::End {
+            if front.is_end(mesh, x) {
                 EndState::Closed
             } else {
                 EndState::Open

@@ -7,6 +7,7 @@
 //! another loop (after a split or a merge through that node); each entry then owns its own
 //! angular sector. Every edge is filed in the [`EdgeGrid`] so that crossing tests are local.
 
+use crate::classify::NodeClass;
 use crate::geom::{interior_angle, BBox, Point};
 use crate::intersect::{CellRange, EdgeGrid};
 use crate::mesh::{Mesh, NodeId};
@@ -38,6 +39,10 @@ struct Entry {
     next: EntryId,
     lp: LoopId,
     alive: bool,
+    /// Whether the entry is an end node ([`NodeClass::End`] from its node and its
+    /// neighbours'), kept up to date by every edit that changes one of the three
+    /// ([`Front::is_end`]).
+    end: bool,
     /// Row depth: 0 on the permanent boundary, +1 per row.
     row: u32,
     /// Bumped whenever this entry's edge or the angles at its ends change, so queued
@@ -97,6 +102,37 @@ impl Entries {
     }
 }
 
+/// The last interior angle computed at an entry, with the three positions it came from
+/// ([`Front::angle`] is asked for the same corner many times per paving step, and its
+/// arctangent was a tenth of the paving). Keyed on the positions' bits, so a hit returns
+/// exactly what the computation would.
+#[derive(Copy, Clone, Debug)]
+struct AngleMemo {
+    key: [u64; 6],
+    angle: f64,
+}
+
+impl AngleMemo {
+    /// Not computed yet. Its key is a NaN six times over, whose angle is NaN: a match
+    /// still returns what the computation would.
+    const EMPTY: AngleMemo = AngleMemo {
+        key: [u64::MAX; 6],
+        angle: f64::NAN,
+    };
+
+    #[inline]
+    fn key(a: Point, b: Point, c: Point) -> [u64; 6] {
+        [
+            a.x.to_bits(),
+            a.y.to_bits(),
+            b.x.to_bits(),
+            b.y.to_bits(),
+            c.x.to_bits(),
+            c.y.to_bits(),
+        ]
+    }
+}
+
 /// [`Front::parent`] of a node that was not projected.
 const NO_PARENT: NodeId = NodeId(u32::MAX);
 
@@ -112,6 +148,8 @@ pub struct Front {
     parent: Vec<NodeId>,
     /// Live loops of odd length (holes of odd count, until they merge).
     odd: std::collections::BTreeSet<LoopId>,
+    /// Per entry, the last angle computed there ([`AngleMemo`]).
+    angles: Vec<std::cell::Cell<AngleMemo>>,
 }
 
 impl Front {
@@ -134,6 +172,7 @@ impl Front {
             per_node: vec![1; n],
             parent: Vec::new(),
             odd: Default::default(),
+            angles: vec![std::cell::Cell::new(AngleMemo::EMPTY); n],
         };
         let mut base = 0u32;
         for &m in loop_lens {
@@ -147,6 +186,7 @@ impl Front {
                     next: EntryId(base + (k + 1) % m as u32),
                     lp,
                     alive: true,
+                    end: false,
                     row: 0,
                     stamp: 0,
                     cells: CellRange::default(),
@@ -175,6 +215,7 @@ impl Front {
         }
         for i in 0..n as u32 {
             front.file_edge(mesh, EntryId(i));
+            front.classify(mesh, EntryId(i));
         }
         front
     }
@@ -260,7 +301,15 @@ impl Front {
         let a = mesh.pos(self.entries.v[x.prev.idx()].node);
         let b = mesh.pos(x.node);
         let c = mesh.pos(self.entries.v[x.next.idx()].node);
-        interior_angle(a, b, c)
+        let key = AngleMemo::key(a, b, c);
+        let memo = &self.angles[e.idx()];
+        let m = memo.get();
+        if m.key == key {
+            return m.angle;
+        }
+        let angle = interior_angle(a, b, c);
+        memo.set(AngleMemo { key, angle });
+        angle
     }
 
     /// Length of edge `e`.
@@ -312,13 +361,26 @@ impl Front {
         self.grid.remove(e, r);
     }
 
-    /// Re-file the edges at a node that moved (after smoothing).
+    /// Re-file the edges at a node that moved (or that `e` now points at), and re-classify
+    /// the entries whose class that may change: `e`, its neighbours, and at a node with
+    /// more than one entry (a pinch) every entry there and their neighbours (found by a
+    /// scan: pinch nodes rarely move).
     pub fn refile_around(&mut self, mesh: &Mesh, e: EntryId) {
         let p = self.prev(e);
         for x in [p, e] {
             self.unfile_edge(x);
             self.file_edge(mesh, x);
             self.touch(x);
+        }
+        let node = self.node(e);
+        if self.entries_at(node) > 1 {
+            for x in (0..self.entries.v.len() as u32).map(EntryId) {
+                if self.alive(x) && self.node(x) == node {
+                    self.classify_around(mesh, x);
+                }
+            }
+        } else {
+            self.classify_around(mesh, e);
         }
     }
 
@@ -330,11 +392,44 @@ impl Front {
         self.file_edge(mesh, a);
         self.touch(a);
         self.touch(b);
+        self.classify(mesh, a);
+        self.classify(mesh, b);
+    }
+
+    /// Work out whether `e` is an end node now (see [`Front::is_end`]).
+    #[inline]
+    fn classify(&mut self, mesh: &Mesh, e: EntryId) {
+        self.entries.v[e.idx()].end = NodeClass::of_entry(self, mesh, e) == NodeClass::End;
+    }
+
+    /// [`Front::classify`] `e` and its two neighbours (after `e`'s node moved).
+    fn classify_around(&mut self, mesh: &Mesh, e: EntryId) {
+        let (p, n) = (self.prev(e), self.next(e));
+        for x in [p, e, n] {
+            self.classify(mesh, x);
+        }
+    }
+
+    /// Whether entry `e` is an end node: `NodeClass::of_entry(front, mesh, e) ==
+    /// NodeClass::End`, kept by the edits instead of worked out again (the walks of
+    /// [`crate::size::reference_l`] ask it of up to 80 entries per element). Checked
+    /// against the computation in debug builds.
+    #[inline]
+    pub fn is_end(&self, mesh: &Mesh, e: EntryId) -> bool {
+        let end = self.entries.v[e.idx()].end;
+        debug_assert_eq!(
+            end,
+            NodeClass::of_entry(self, mesh, e) == NodeClass::End,
+            "stale end-node class at entry {}",
+            e.0
+        );
+        end
     }
 
     /// A new entry for `node` in loop `lp` (not linked yet: link it right after).
     pub fn new_entry(&mut self, node: NodeId, lp: LoopId, row: u32) -> EntryId {
         let id = EntryId(self.entries.v.len() as u32);
+        self.angles.push(std::cell::Cell::new(AngleMemo::EMPTY));
         if self.per_node.len() <= node.idx() {
             self.per_node.resize(node.idx() + 1, 0);
         }
@@ -345,6 +440,7 @@ impl Front {
             next: id,
             lp,
             alive: true,
+            end: false,
             row,
             stamp: 0,
             cells: CellRange::default(),
@@ -605,14 +701,12 @@ impl Front {
         let far = Point::new(f64::INFINITY, p.y);
         let (grid, entries) = (&mut self.grid, &self.entries);
         let mut inside = false;
-        grid.for_each_in_box(p, far, n, |e| {
-            let x = &entries.v[e.idx()];
-            if x.lp != lp {
-                return;
+        grid.any_in_box(p, far, n, |e| {
+            if entries.v[e.idx()].lp == lp {
+                let (u, v) = entries.edge_nodes(e);
+                inside ^= crate::geom::ray_crosses(p, mesh.pos(u), mesh.pos(v));
             }
-            let (u, v) = entries.edge_nodes(e);
-            let (a, b) = (mesh.pos(u), mesh.pos(v));
-            inside ^= crate::geom::ray_crosses(p, a, b);
+            false
         });
         inside
     }
@@ -740,6 +834,11 @@ impl Front {
                 }
                 if self.prev(self.next(e)) != e {
                     return Err(format!("entry {} has a broken link", e.0));
+                }
+                if self.entries.v[e.idx()].end
+                    != (NodeClass::of_entry(self, mesh, e) == NodeClass::End)
+                {
+                    return Err(format!("entry {} has a stale end-node class", e.0));
                 }
                 e = self.next(e);
             }

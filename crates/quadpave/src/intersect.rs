@@ -58,11 +58,14 @@ impl EdgeGrid {
 
     #[inline]
     fn cell_of(&self, p: Point) -> (u32, u32) {
-        let fx = ((p.x - self.origin.x) * self.inv_cell).floor();
-        let fy = ((p.y - self.origin.y) * self.inv_cell).floor();
-        let cx = fx.clamp(0.0, (self.nx - 1) as f64) as u32;
-        let cy = fy.clamp(0.0, (self.ny - 1) as f64) as u32;
-        (cx, cy)
+        // floor, clamped to the grid: for g ≥ 0 the cast truncates (= floor) and saturates,
+        // below 0 (and for NaN) it is cell 0. (`f64::floor` is a libm call on this target,
+        // once 3 % of the paving.)
+        let cell = |g: f64, n: u32| if g >= 0.0 { (g as u32).min(n - 1) } else { 0 };
+        (
+            cell((p.x - self.origin.x) * self.inv_cell, self.nx),
+            cell((p.y - self.origin.y) * self.inv_cell, self.ny),
+        )
     }
 
     pub fn range_of(&self, a: Point, b: Point) -> CellRange {
@@ -90,14 +93,15 @@ impl EdgeGrid {
         }
     }
 
-    /// Call `f` once for every edge filed in a cell overlapping the box `[lo, hi]`.
-    pub fn for_each_in_box(
+    /// Call `f` once for every edge filed in a cell overlapping the box `[lo, hi]`, until it
+    /// returns `true`; returns whether it did (a query that has its answer stops there).
+    pub fn any_in_box(
         &mut self,
         lo: Point,
         hi: Point,
         n_entries: usize,
-        mut f: impl FnMut(EntryId),
-    ) {
+        mut f: impl FnMut(EntryId) -> bool,
+    ) -> bool {
         if self.stamp.len() < n_entries {
             self.stamp.resize(n_entries, 0);
         }
@@ -113,11 +117,14 @@ impl EdgeGrid {
                     let s = &mut self.stamp[e.idx()];
                     if *s != self.epoch {
                         *s = self.epoch;
-                        f(e);
+                        if f(e) {
+                            return true;
+                        }
                     }
                 }
             }
         }
+        false
     }
 }
 
@@ -131,13 +138,9 @@ pub fn segment_hits_front(
 ) -> bool {
     let lo = Point::new(pa.x.min(pb.x), pa.y.min(pb.y));
     let hi = Point::new(pa.x.max(pb.x), pa.y.max(pb.y));
-    let mut hit = false;
     let n = front.entry_slots();
     let (grid, entries) = front.grid_and_view();
-    grid.for_each_in_box(lo, hi, n, |e| {
-        if hit {
-            return;
-        }
+    grid.any_in_box(lo, hi, n, |e| {
         let (u, v) = entries.edge_nodes(e);
         let (pu, pv) = (mesh.pos(u), mesh.pos(v));
         let at_a = |x: NodeId| Some(x) == na;
@@ -145,7 +148,7 @@ pub fn segment_hits_front(
         let shared_a = at_a(u) || at_a(v);
         let shared_b = at_b(u) || at_b(v);
         if shared_a && shared_b {
-            return; // the same edge (or its twin)
+            return false; // the same edge (or its twin)
         }
         if shared_a || shared_b {
             // Two segments from one common end meet elsewhere only if they overlap.
@@ -155,20 +158,18 @@ pub fn segment_hits_front(
             } else {
                 pu
             };
-            if orient(s, far, other) == 0.0 && (other - s).dot(far - s) > 0.0 {
-                hit = true;
-            }
+            orient(s, far, other) == 0.0 && (other - s).dot(far - s) > 0.0
         } else if pu.x.max(pv.x) < lo.x
             || pu.x.min(pv.x) > hi.x
             || pu.y.max(pv.y) < lo.y
             || pu.y.min(pv.y) > hi.y
         {
             // Disjoint bounding boxes (exact comparisons): closed segments cannot meet.
-        } else if segments_intersect(pa, pb, pu, pv) {
-            hit = true;
+            false
+        } else {
+            segments_intersect(pa, pb, pu, pv)
         }
-    });
-    hit
+    })
 }
 
 /// Whether any front node lies strictly inside, or on the boundary of, the convex CCW
@@ -185,29 +186,24 @@ pub fn front_node_inside(
     let m = poly.len();
     let convex =
         m >= 3 && (0..m).all(|i| orient(poly[(i + m - 1) % m], poly[i], poly[(i + 1) % m]) > 0.0);
-    let mut found = false;
     let n = front.entry_slots();
     let (grid, entries) = front.grid_and_view();
-    grid.for_each_in_box(bb.min, bb.max, n, |e| {
-        if found {
-            return;
-        }
+    grid.any_in_box(bb.min, bb.max, n, |e| {
         let (u, v) = entries.edge_nodes(e);
-        for x in [u, v] {
+        // A convex polygon's candidates lie in the box, so each is found as the first node
+        // of its own entry (filed in the cell it lies in); others need both ends.
+        let ends = if convex { &[u][..] } else { &[u, v][..] };
+        ends.iter().any(|&x| {
             if corners.contains(&Some(x)) {
-                continue;
+                return false;
             }
             let p = mesh.pos(x);
             if convex && (p.x < bb.min.x || p.x > bb.max.x || p.y < bb.min.y || p.y > bb.max.y) {
-                continue;
+                return false;
             }
-            if (0..poly.len()).all(|i| orient(poly[i], poly[(i + 1) % poly.len()], p) >= 0.0) {
-                found = true;
-                return;
-            }
-        }
-    });
-    found
+            (0..poly.len()).all(|i| orient(poly[i], poly[(i + 1) % poly.len()], p) >= 0.0)
+        })
+    })
 }
 
 /// Front entries whose node lies within `r` of `p` (unordered).
@@ -218,12 +214,13 @@ pub fn entries_near(front: &mut Front, mesh: &Mesh, p: Point, r: f64, out: &mut 
     let n = front.entry_slots();
     let r2 = r * r;
     let (grid, entries) = front.grid_and_view();
-    grid.for_each_in_box(lo, hi, n, |e| {
+    grid.any_in_box(lo, hi, n, |e| {
         let (u, _) = entries.edge_nodes(e);
         let d = mesh.pos(u) - p;
         if d.dot(d) <= r2 {
             out.push(e);
         }
+        false
     });
 }
 
@@ -249,17 +246,18 @@ pub fn front_node_near_segment(
     exclude: &[Option<NodeId>],
     tol: f64,
 ) -> bool {
-    let mut near = Vec::new();
-    entries_near(
-        front,
-        mesh,
-        a.lerp(b, 0.5),
-        0.5 * a.dist(b) + tol,
-        &mut near,
-    );
-    near.iter().any(|&x| {
-        let n = front.node(x);
-        !exclude.contains(&Some(n)) && point_segment_distance(mesh.pos(n), a, b) < tol
+    // The entries [`entries_near`] finds around the segment's middle, without collecting them.
+    let (p, r) = (a.lerp(b, 0.5), 0.5 * a.dist(b) + tol);
+    let lo = Point::new(p.x - r, p.y - r);
+    let hi = Point::new(p.x + r, p.y + r);
+    let n = front.entry_slots();
+    let r2 = r * r;
+    let (grid, entries) = front.grid_and_view();
+    grid.any_in_box(lo, hi, n, |e| {
+        let (u, _) = entries.edge_nodes(e);
+        let q = mesh.pos(u);
+        let d = q - p;
+        d.dot(d) <= r2 && !exclude.contains(&Some(u)) && point_segment_distance(q, a, b) < tol
     })
 }
 
@@ -270,12 +268,13 @@ pub fn edges_near(front: &mut Front, mesh: &Mesh, p: Point, r: f64, out: &mut Ve
     let hi = Point::new(p.x + r, p.y + r);
     let n = front.entry_slots();
     let (grid, entries) = front.grid_and_view();
-    grid.for_each_in_box(lo, hi, n, |e| {
+    grid.any_in_box(lo, hi, n, |e| {
         let (u, v) = entries.edge_nodes(e);
         let d = point_segment_distance(p, mesh.pos(u), mesh.pos(v));
         if d <= r {
             out.push((e, d));
         }
+        false
     });
 }
 

@@ -14,7 +14,6 @@
 //! rate and never above the coarsest boundary edge. The driver uses it for the pause of
 //! §3.1.2 and for the transition element ([`crate::transition`]).
 
-use crate::classify::NodeClass;
 use crate::front::{EntryId, Front};
 use crate::geom::Point;
 use crate::mesh::Mesh;
@@ -27,10 +26,10 @@ pub const SEARCH_LIMIT: usize = 40;
 /// The nearest edge, walking from `start` in one direction, with an end node at either end:
 /// its length and the front distance to it.
 ///
-/// Consecutive edges share a node, so each step classifies only the node it newly reaches
-/// (algebraically, [`NodeClass::at`], no trigonometry), and the walk keeps the positions of
-/// the three nodes around it: one entry and one position loaded per edge walked. The result
-/// is that of classifying both ends of every edge with [`NodeClass::of_entry`].
+/// The walk reads the end-node class each entry keeps ([`Front::is_end`]), and only when it
+/// finds one walks again to sum the lengths up to it (in the same order, so the distance is
+/// that of one walk classifying both ends of every edge with [`crate::classify::NodeClass::of_entry`]): most
+/// walks along a row find no end node within reach and need no length at all.
 fn nearest_end_edge(
     front: &Front,
     mesh: &Mesh,
@@ -42,50 +41,38 @@ fn nearest_end_edge(
     if steps == 0 {
         return None;
     }
-    let pos = |x: EntryId| mesh.pos(front.node(x));
-    let end = |a, b, c| NodeClass::at(a, b, c) == NodeClass::End;
-    let mut dist = 0.0;
-    if upstream {
-        // Edge e runs from e to next(e); walking to prev(e), the node newly reached is e
-        // (classified from prev(e), e, next(e)).
-        let mut e = start;
-        let nx = front.next(e);
-        let (mut p_prev, mut p_cur, mut p_next) = (pos(front.prev(e)), pos(e), pos(nx));
-        let mut found = end(p_prev, p_cur, p_next) || end(p_cur, p_next, pos(front.next(nx)));
-        for k in 0..steps {
-            let len = p_cur.dist(p_next);
-            if k > 0 {
-                found = end(p_prev, p_cur, p_next);
-            }
-            if found {
-                return Some((len, dist + 0.5 * len));
-            }
-            dist += len;
-            e = front.prev(e);
-            (p_next, p_cur) = (p_cur, p_prev);
-            p_prev = pos(front.prev(e));
+    let step = |e: EntryId| {
+        if upstream {
+            front.prev(e)
+        } else {
+            front.next(e)
         }
-    } else {
-        // Walking to next(e), the node newly reached is next(e) (classified from e,
-        // next(e), next(next(e))).
-        let mut nn = front.next(front.next(start));
-        let (mut p_cur, mut p_next, mut p_nn) = (pos(start), pos(front.next(start)), pos(nn));
-        let mut found = end(pos(front.prev(start)), p_cur, p_next) || end(p_cur, p_next, p_nn);
-        for k in 0..steps {
-            let len = p_cur.dist(p_next);
-            if k > 0 {
-                found = end(p_cur, p_next, p_nn);
-            }
-            if found {
-                return Some((len, dist + 0.5 * len));
-            }
-            dist += len;
-            nn = front.next(nn);
-            (p_cur, p_next) = (p_next, p_nn);
-            p_nn = pos(nn);
+    };
+    let end = |e: EntryId| front.is_end(mesh, e);
+    // Edge k runs from entry e_k (e_0 = start, e_{k+1} = step(e_k)) to next(e_k); beyond
+    // edge 0, whose both ends count, the walk newly reaches e_k going upstream and
+    // next(e_k) going downstream.
+    let mut e = start;
+    let mut k = 0;
+    let mut found = end(e) || end(front.next(e));
+    while !found {
+        k += 1;
+        if k == steps {
+            return None;
         }
+        e = step(e);
+        found = end(if upstream { e } else { front.next(e) });
     }
-    None
+    let pos = |x: EntryId| mesh.pos(front.node(x));
+    let len_of = |x: EntryId| pos(x).dist(pos(front.next(x)));
+    let mut dist = 0.0;
+    let mut x = start;
+    for _ in 0..k {
+        dist += len_of(x);
+        x = step(x);
+    }
+    let len = len_of(x);
+    Some((len, dist + 0.5 * len))
 }
 
 /// Eq. (1): the reference length from the end-node edges around edge `e`.
@@ -221,59 +208,50 @@ impl SizeField {
     /// sweeps changes nothing (a few pairs). Each step adds, so the fixed point is unique:
     /// the values are bit for bit those of Dijkstra's algorithm from the stamped cells,
     /// which on `scale_1e6`'s 1.7M cells took a tenth of the paving.
+    ///
+    /// A sweep skips a row when neither it nor the row its stencil reads (above going
+    /// forward, below going back) changed since the row was last swept that way: the
+    /// sweep would leave it as it is. Later sweeps then touch only the few rows still
+    /// settling (in the shadows of holes), not the whole grid again.
     fn spread(&mut self) {
         let (nx, ny) = (self.nx, self.ny);
         let [side, diag] = self.steps();
         let h = &mut self.h;
+        // Clock ticks per row swept; when each row last changed and was last swept each way.
+        let mut clock = 1u64;
+        let mut changed = vec![1u64; ny];
+        let (mut fwd, mut bwd) = (vec![0u64; ny], vec![0u64; ny]);
         loop {
-            let mut changed = false;
+            let mut any = false;
             for y in 0..ny {
-                for x in 0..nx {
-                    let k = y * nx + x;
-                    let mut v = h[k];
-                    if x > 0 {
-                        v = v.min(h[k - 1] + side);
-                    }
-                    if y > 0 {
-                        let r = k - nx;
-                        v = v.min(h[r] + side);
-                        if x > 0 {
-                            v = v.min(h[r - 1] + diag);
-                        }
-                        if x + 1 < nx {
-                            v = v.min(h[r + 1] + diag);
-                        }
-                    }
-                    if v < h[k] {
-                        h[k] = v;
-                        changed = true;
-                    }
+                if changed[y] <= fwd[y] && (y == 0 || changed[y - 1] <= fwd[y]) {
+                    continue;
                 }
+                clock += 1;
+                let (before, rest) = h.split_at_mut(y * nx);
+                let row = &mut rest[..nx];
+                let above = (y > 0).then(|| &before[(y - 1) * nx..]);
+                if sweep_row(row, above, side, diag, false) {
+                    changed[y] = clock;
+                    any = true;
+                }
+                fwd[y] = clock;
             }
             for y in (0..ny).rev() {
-                for x in (0..nx).rev() {
-                    let k = y * nx + x;
-                    let mut v = h[k];
-                    if x + 1 < nx {
-                        v = v.min(h[k + 1] + side);
-                    }
-                    if y + 1 < ny {
-                        let r = k + nx;
-                        v = v.min(h[r] + side);
-                        if x + 1 < nx {
-                            v = v.min(h[r + 1] + diag);
-                        }
-                        if x > 0 {
-                            v = v.min(h[r - 1] + diag);
-                        }
-                    }
-                    if v < h[k] {
-                        h[k] = v;
-                        changed = true;
-                    }
+                if changed[y] <= bwd[y] && (y + 1 == ny || changed[y + 1] <= bwd[y]) {
+                    continue;
                 }
+                clock += 1;
+                let (upto, after) = h.split_at_mut((y + 1) * nx);
+                let row = &mut upto[y * nx..];
+                let below = (y + 1 < ny).then(|| &after[..nx]);
+                if sweep_row(row, below, side, diag, true) {
+                    changed[y] = clock;
+                    any = true;
+                }
+                bwd[y] = clock;
             }
-            if !changed {
+            if !any {
                 break;
             }
         }
@@ -336,9 +314,48 @@ impl SizeField {
     }
 }
 
+/// One row of a raster sweep of [`SizeField::spread`]: each cell takes the minimum of itself
+/// and, from its stencil, the cell before it in the row (`back`: after it) plus `side` and
+/// the three cells of row `other` (the row swept just before) around it plus `side` or
+/// `diag`. Returns whether any cell changed.
+fn sweep_row(row: &mut [f64], other: Option<&[f64]>, side: f64, diag: f64, back: bool) -> bool {
+    let nx = row.len();
+    let mut changed = false;
+    let mut relax = |row: &mut [f64], x: usize, prev: Option<usize>| {
+        let mut v = row[x];
+        if let Some(p) = prev {
+            v = v.min(row[p] + side);
+        }
+        if let Some(o) = other {
+            v = v.min(o[x] + side);
+            if x > 0 {
+                v = v.min(o[x - 1] + diag);
+            }
+            if x + 1 < nx {
+                v = v.min(o[x + 1] + diag);
+            }
+        }
+        if v < row[x] {
+            row[x] = v;
+            changed = true;
+        }
+    };
+    if back {
+        for x in (0..nx).rev() {
+            relax(row, x, (x + 1 < nx).then_some(x + 1));
+        }
+    } else {
+        for x in 0..nx {
+            relax(row, x, x.checked_sub(1));
+        }
+    }
+    changed
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::classify::NodeClass;
 
     /// The spreading as first written: Dijkstra from the stamped cells.
     fn spread_by_dijkstra(f: &mut SizeField) {
