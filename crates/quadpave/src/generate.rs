@@ -18,7 +18,7 @@ use crate::classify::{EndState, NodeClass};
 use crate::front::{EntryId, Front};
 use crate::geom::{interior_angle, is_strictly_convex, Point};
 use crate::intersect::{
-    edges_near, front_node_inside, front_node_near_segment, segment_hits_front,
+    any_edge_near, edges_near, front_node_inside, front_node_near_segment, segment_hits_front,
 };
 use crate::mesh::{Mesh, NodeId};
 use crate::quality::quad_quality;
@@ -128,12 +128,11 @@ const ROW_WINDOW: usize = 8;
 /// row on changed the paper domains' meshes by up to ±4 % QEAS<0.1 either way.)
 const FIRST_AVERAGED_ROW: u32 = 8;
 
-/// Whether the front runs on nearly straight at the node between edges `a → b → c`
-/// (turning by less than 45°: a side node, without an arctangent).
+/// Whether the front runs on nearly straight from edge vector `u` to the next one `v`, of
+/// lengths `lu` and `lv` (turning by less than 45°: a side node, without an arctangent).
 #[inline]
-fn runs_on(a: Point, b: Point, c: Point) -> bool {
-    let (u, v) = (b - a, c - b);
-    u.dot(v) > std::f64::consts::FRAC_1_SQRT_2 * u.norm() * v.norm()
+fn runs_on(u: Point, v: Point, lu: f64, lv: f64) -> bool {
+    u.dot(v) > std::f64::consts::FRAC_1_SQRT_2 * lu * lv
 }
 
 /// The positions of the row of `x` beyond it in one direction (`forward`: along the loop),
@@ -203,19 +202,31 @@ fn row_average(front: &Front, mesh: &Mesh, x: EntryId) -> Option<(Point, f64)> {
     if nb < 3 || na < 3 {
         return None;
     }
-    let gap = 0.5 * (back[0].dist(back[1]) + ahead[0].dist(ahead[1]));
-    let even = |p: Point, q: Point| {
-        let g = p.dist(q);
-        g < 1.5 * gap && 1.5 * g > gap
-    };
+    // lb[k], la[k]: the length of the row's k-th edge out from x, back and ahead (each
+    // worked out once, where it is first needed: the tests and the averages share them).
+    let (mut lb, mut la) = ([0.0; ROW_WINDOW + 2], [0.0; ROW_WINDOW + 2]);
+    lb[0] = back[0].dist(back[1]);
+    la[0] = ahead[0].dist(ahead[1]);
+    let gap = 0.5 * (lb[0] + la[0]);
+    let even = |g: f64| g < 1.5 * gap && 1.5 * g > gap;
     // reach: nodes on each side that run on straight, evenly spaced, with a node beyond.
     let mut reach = 0;
     while reach < ROW_WINDOW && reach + 2 <= nb.min(na) {
         let s = reach + 1;
-        if !runs_on(back[s + 1], back[s], back[s - 1])
-            || !runs_on(ahead[s - 1], ahead[s], ahead[s + 1])
-            || !even(back[s], back[s + 1])
-            || !even(ahead[s], ahead[s + 1])
+        lb[s] = back[s].dist(back[s + 1]);
+        la[s] = ahead[s].dist(ahead[s + 1]);
+        if !runs_on(
+            back[s] - back[s + 1],
+            back[s - 1] - back[s],
+            lb[s],
+            lb[s - 1],
+        ) || !runs_on(
+            ahead[s] - ahead[s - 1],
+            ahead[s + 1] - ahead[s],
+            la[s - 1],
+            la[s],
+        ) || !even(lb[s])
+            || !even(la[s])
         {
             break;
         }
@@ -225,7 +236,7 @@ fn row_average(front: &Front, mesh: &Mesh, x: EntryId) -> Option<(Point, f64)> {
         return None;
     }
     // Node j (−reach..=reach) has weight reach + 1 − |j|, tangent p(j+1) − p(j−1) and L0
-    // the mean of its edges; `at(j)` is its position.
+    // the mean of its edges; `at(j)` is its position, `edge(j)` the length from j−1 to j.
     let at = |j: isize| {
         if j < 0 {
             back[(-j) as usize]
@@ -233,12 +244,18 @@ fn row_average(front: &Front, mesh: &Mesh, x: EntryId) -> Option<(Point, f64)> {
             ahead[j as usize]
         }
     };
+    let edge = |j: isize| {
+        if j <= 0 {
+            lb[(-j) as usize]
+        } else {
+            la[(j - 1) as usize]
+        }
+    };
     let (mut tangent, mut len, mut wsum) = (Point::default(), 0.0, 0.0);
     for j in -(reach as isize)..=reach as isize {
         let w = (reach as isize + 1 - j.abs()) as f64;
-        let (p, q, r) = (at(j - 1), at(j), at(j + 1));
-        tangent = tangent + (r - p) * w;
-        len += w * 0.5 * (q.dist(p) + r.dist(q));
+        tangent = tangent + (at(j + 1) - at(j - 1)) * w;
+        len += w * 0.5 * (edge(j) + edge(j + 1));
         wsum += w;
     }
     let normal = tangent.perp().normalized();
@@ -456,13 +473,8 @@ fn evaluate(
     // the front there (the far candidates) when the gap is under a third of the size.
     for (corner, p) in [(left, pl), (right, pr)] {
         if let Corner::New(_) = corner {
-            let mut near = Vec::new();
-            edges_near(front, mesh, p, 0.35 * h, &mut near);
-            if near.iter().any(|&(x, _)| {
-                let (u, v) = (front.node(x), front.node(front.next(x)));
-                let ours = |n: NodeId| n == ni || n == nj || Some(n) == nl || Some(n) == nr;
-                !ours(u) && !ours(v)
-            }) {
+            let ours = |n: NodeId| n == ni || n == nj || Some(n) == nl || Some(n) == nr;
+            if any_edge_near(front, mesh, p, 0.35 * h, |u, v| !ours(u) && !ours(v)) {
                 score += 0.6;
             }
         }
@@ -685,7 +697,8 @@ pub fn best_candidate(
     } else {
         Corner::New(new_r)
     };
-    if let Some(s) = evaluate(front, mesh, &c, pref_l, pref_r, h) {
+    let preferred = evaluate(front, mesh, &c, pref_l, pref_r, h);
+    if let Some(s) = preferred {
         if s < 0.55 {
             return Some(Candidate {
                 e,
@@ -746,7 +759,13 @@ pub fn best_candidate(
         _ => 0.0,
     };
     let mut consider = |l: Corner, r: Corner, front: &mut Front, extra: f64| {
-        if let Some(s) = evaluate(front, mesh, &c, l, r, h) {
+        // The preferred pair was evaluated already (evaluation has no effect on the front).
+        let score = if (l, r) == (pref_l, pref_r) {
+            preferred
+        } else {
+            evaluate(front, mesh, &c, l, r, h)
+        };
+        if let Some(s) = score {
             let s = s + extra + fan(front, l, c.p_i, reach_l) + fan(front, r, c.p_j, reach_r);
             if best.map_or(true, |b| s < b.score) {
                 best = Some(Candidate {
@@ -789,7 +808,10 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
     let lp = front.loop_of(ei);
     let row = front.row(ei).max(front.row(ej)) + 1;
     let old_len = front.loop_len(lp);
-    let mut out = Applied::default();
+    let mut out = Applied {
+        touched: Vec::new(),
+        new_nodes: Vec::with_capacity(2),
+    };
 
     let new_node = |mesh: &mut Mesh, p: Point, out: &mut Applied| {
         let n = mesh.add_node(p);
@@ -822,7 +844,9 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
         info.size_count += 1;
     }
 
-    let mut touched = vec![pi, ei, ej, nj];
+    // Room for every entry an element can touch (and for seams' additions after).
+    let mut touched = Vec::with_capacity(16);
+    touched.extend([pi, ei, ej, nj]);
     match (cand.left, cand.right) {
         (Corner::Far(fl), Corner::Far(fr)) => {
             let other = front.loop_of(fl);

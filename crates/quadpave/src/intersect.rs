@@ -278,6 +278,25 @@ pub fn edges_near(front: &mut Front, mesh: &Mesh, p: Point, r: f64, out: &mut Ve
     });
 }
 
+/// Whether some front edge passing within `r` of `p` (as [`edges_near`] finds them) has end
+/// nodes `(u, v)` for which `pred` holds; stops at the first.
+pub fn any_edge_near(
+    front: &mut Front,
+    mesh: &Mesh,
+    p: Point,
+    r: f64,
+    mut pred: impl FnMut(NodeId, NodeId) -> bool,
+) -> bool {
+    let lo = Point::new(p.x - r, p.y - r);
+    let hi = Point::new(p.x + r, p.y + r);
+    let n = front.entry_slots();
+    let (grid, entries) = front.grid_and_view();
+    grid.any_in_box(lo, hi, n, |e| {
+        let (u, v) = entries.edge_nodes(e);
+        point_segment_distance(p, mesh.pos(u), mesh.pos(v)) <= r && pred(u, v)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
