@@ -125,7 +125,7 @@ const ROW_WINDOW: usize = 8;
 /// Rows from which projections are averaged along the row ([`row_average`]). The first rows
 /// keep the paper's local rule, which follows the boundary's grading node by node; a ripple
 /// from rounding needs far more rows than this to grow visible. (Averaging from the first
-/// row on changed the paper domains' meshes by up to ±4 % QEAS<0.1 either way.)
+/// row on moved the paper domains' QEAS<0.1 by −6 to +4.5 points, depending on the window.)
 const FIRST_AVERAGED_ROW: u32 = 8;
 
 /// Whether the front runs on nearly straight from edge vector `u` to the next one `v`, of
