@@ -206,9 +206,15 @@ pub fn front_node_inside(
     })
 }
 
-/// Front entries whose node lies within `r` of `p` (unordered).
-pub fn entries_near(front: &mut Front, mesh: &Mesh, p: Point, r: f64, out: &mut Vec<EntryId>) {
-    out.clear();
+/// Whether `f` holds for a front entry whose node lies within `r` of `p` (stops at the first
+/// one; `f` gets the entry, its node and the node's position).
+fn any_entry_within(
+    front: &mut Front,
+    mesh: &Mesh,
+    p: Point,
+    r: f64,
+    mut f: impl FnMut(EntryId, NodeId, Point) -> bool,
+) -> bool {
     let lo = Point::new(p.x - r, p.y - r);
     let hi = Point::new(p.x + r, p.y + r);
     let n = front.entry_slots();
@@ -216,10 +222,17 @@ pub fn entries_near(front: &mut Front, mesh: &Mesh, p: Point, r: f64, out: &mut 
     let (grid, entries) = front.grid_and_view();
     grid.any_in_box(lo, hi, n, |e| {
         let (u, _) = entries.edge_nodes(e);
-        let d = mesh.pos(u) - p;
-        if d.dot(d) <= r2 {
-            out.push(e);
-        }
+        let q = mesh.pos(u);
+        let d = q - p;
+        d.dot(d) <= r2 && f(e, u, q)
+    })
+}
+
+/// Front entries whose node lies within `r` of `p` (unordered).
+pub fn entries_near(front: &mut Front, mesh: &Mesh, p: Point, r: f64, out: &mut Vec<EntryId>) {
+    out.clear();
+    any_entry_within(front, mesh, p, r, |e, _, _| {
+        out.push(e);
         false
     });
 }
@@ -246,18 +259,10 @@ pub fn front_node_near_segment(
     exclude: &[Option<NodeId>],
     tol: f64,
 ) -> bool {
-    // The entries [`entries_near`] finds around the segment's middle, without collecting them.
+    // The entries around the segment's middle, without collecting them.
     let (p, r) = (a.lerp(b, 0.5), 0.5 * a.dist(b) + tol);
-    let lo = Point::new(p.x - r, p.y - r);
-    let hi = Point::new(p.x + r, p.y + r);
-    let n = front.entry_slots();
-    let r2 = r * r;
-    let (grid, entries) = front.grid_and_view();
-    grid.any_in_box(lo, hi, n, |e| {
-        let (u, _) = entries.edge_nodes(e);
-        let q = mesh.pos(u);
-        let d = q - p;
-        d.dot(d) <= r2 && !exclude.contains(&Some(u)) && point_segment_distance(q, a, b) < tol
+    any_entry_within(front, mesh, p, r, |_, u, q| {
+        !exclude.contains(&Some(u)) && point_segment_distance(q, a, b) < tol
     })
 }
 
