@@ -181,10 +181,10 @@ fn row_beyond(
     n
 }
 
-/// For a side node `x` of a paved row (row ≥ 1): the inward unit normal and the reference
-/// length L0, each averaged over the nodes of its row around it with triangular weights
-/// (up to [`ROW_WINDOW`] on each side, the same number on both, as far as the row runs on
-/// straight with even spacing).
+/// For a side node `x` deep in a paved row (from [`FIRST_AVERAGED_ROW`] on): the inward
+/// unit normal and the reference length L0, each averaged over the nodes of its row around
+/// it with triangular weights (up to [`ROW_WINDOW`] on each side, the same number on both,
+/// as far as the row runs on straight with even spacing).
 ///
 /// Why: projecting along the node's own bisector by the mean of its own two edges is
 /// unstable from row to row. A node whose neighbours are pulled apart goes further out, a
