@@ -266,9 +266,15 @@ pub fn front_node_near_segment(
     })
 }
 
-/// Front edges passing within `r` of `p`, as `(entry, distance)` (unordered).
-pub fn edges_near(front: &mut Front, mesh: &Mesh, p: Point, r: f64, out: &mut Vec<(EntryId, f64)>) {
-    out.clear();
+/// Whether `f` holds for a front edge passing within `r` of `p` (stops at the first one; `f`
+/// gets the edge's entry, its distance from `p` and its end nodes).
+fn any_edge_within(
+    front: &mut Front,
+    mesh: &Mesh,
+    p: Point,
+    r: f64,
+    mut f: impl FnMut(EntryId, f64, NodeId, NodeId) -> bool,
+) -> bool {
     let lo = Point::new(p.x - r, p.y - r);
     let hi = Point::new(p.x + r, p.y + r);
     let n = front.entry_slots();
@@ -276,9 +282,15 @@ pub fn edges_near(front: &mut Front, mesh: &Mesh, p: Point, r: f64, out: &mut Ve
     grid.any_in_box(lo, hi, n, |e| {
         let (u, v) = entries.edge_nodes(e);
         let d = point_segment_distance(p, mesh.pos(u), mesh.pos(v));
-        if d <= r {
-            out.push((e, d));
-        }
+        d <= r && f(e, d, u, v)
+    })
+}
+
+/// Front edges passing within `r` of `p`, as `(entry, distance)` (unordered).
+pub fn edges_near(front: &mut Front, mesh: &Mesh, p: Point, r: f64, out: &mut Vec<(EntryId, f64)>) {
+    out.clear();
+    any_edge_within(front, mesh, p, r, |e, d, _, _| {
+        out.push((e, d));
         false
     });
 }
@@ -292,14 +304,7 @@ pub fn any_edge_near(
     r: f64,
     mut pred: impl FnMut(NodeId, NodeId) -> bool,
 ) -> bool {
-    let lo = Point::new(p.x - r, p.y - r);
-    let hi = Point::new(p.x + r, p.y + r);
-    let n = front.entry_slots();
-    let (grid, entries) = front.grid_and_view();
-    grid.any_in_box(lo, hi, n, |e| {
-        let (u, v) = entries.edge_nodes(e);
-        point_segment_distance(p, mesh.pos(u), mesh.pos(v)) <= r && pred(u, v)
-    })
+    any_edge_within(front, mesh, p, r, |_, _, u, v| pred(u, v))
 }
 
 #[cfg(test)]
