@@ -357,7 +357,10 @@ fn fits_sector(front: &Front, mesh: &Mesh, f: EntryId, first: Point, second: Poi
     (a1 <= eps || a1 < a2) && a2 <= wedge + eps && a1 < wedge
 }
 
-/// Check a candidate; returns its score (lower is better) or `None` when invalid.
+/// Check a candidate; returns its score (lower is better) or `None` when invalid, or when
+/// `cannot_win` says of the quad's QEAS (a lower bound of the score: the rest only adds
+/// penalties) that the caller would not take it. The bound is checked before the front
+/// queries, which are most of the cost.
 fn evaluate(
     front: &mut Front,
     mesh: &Mesh,
@@ -365,6 +368,7 @@ fn evaluate(
     left: Corner,
     right: Corner,
     h: f64,
+    cannot_win: impl Fn(f64) -> bool,
 ) -> Option<f64> {
     let pl = corner_pos(front, mesh, c, left, true);
     let pr = corner_pos(front, mesh, c, right, false);
@@ -388,7 +392,7 @@ fn evaluate(
         return None;
     }
     let q = quad_quality(quad);
-    if q.min_angle < MIN_ANGLE_DEG {
+    if q.min_angle < MIN_ANGLE_DEG || cannot_win(q.qeas) {
         return None;
     }
     // A nearly flat corner at a boundary node stays flat: the node never moves.
@@ -653,7 +657,16 @@ pub fn bridge_candidate(
         let mut best: Option<Candidate> = None;
         for fr in others {
             let fl = front.next(fr);
-            if let Some(s) = evaluate(front, mesh, &c, Corner::Far(fl), Corner::Far(fr), len) {
+            let score = evaluate(
+                front,
+                mesh,
+                &c,
+                Corner::Far(fl),
+                Corner::Far(fr),
+                len,
+                |_| false,
+            );
+            if let Some(s) = score {
                 if best.map_or(true, |b| s < b.score) {
                     best = Some(Candidate {
                         e,
@@ -670,6 +683,21 @@ pub fn bridge_candidate(
         r *= 2.0;
     }
     None
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Set by tests to evaluate every candidate of [`best_candidate`] in full.
+    static EXHAUSTIVE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether [`best_candidate`] must evaluate every candidate in full (tests of its bound).
+#[inline]
+fn exhaustive() -> bool {
+    #[cfg(test)]
+    return EXHAUSTIVE.with(|e| e.get());
+    #[cfg(not(test))]
+    false
 }
 
 /// Find the best element for edge `e`, or `None` when no valid element exists there now.
@@ -697,7 +725,7 @@ pub fn best_candidate(
     } else {
         Corner::New(new_r)
     };
-    let preferred = evaluate(front, mesh, &c, pref_l, pref_r, h);
+    let preferred = evaluate(front, mesh, &c, pref_l, pref_r, h, |_| false);
     if let Some(s) = preferred {
         if s < 0.55 {
             return Some(Candidate {
@@ -759,14 +787,20 @@ pub fn best_candidate(
         _ => 0.0,
     };
     let mut consider = |l: Corner, r: Corner, front: &mut Front, extra: f64| {
+        let (fan_l, fan_r) = (fan(front, l, c.p_i, reach_l), fan(front, r, c.p_j, reach_r));
         // The preferred pair was evaluated already (evaluation has no effect on the front).
         let score = if (l, r) == (pref_l, pref_r) {
             preferred
         } else {
-            evaluate(front, mesh, &c, l, r, h)
+            // Taken below only if it beats `best`: a QEAS that cannot, summed the same way
+            // (rounding is monotone and the score is at least the QEAS), is not pursued.
+            let best = best.map(|b| b.score).filter(|_| !exhaustive());
+            evaluate(front, mesh, &c, l, r, h, |qeas| {
+                best.is_some_and(|b| qeas + extra + fan_l + fan_r >= b)
+            })
         };
         if let Some(s) = score {
-            let s = s + extra + fan(front, l, c.p_i, reach_l) + fan(front, r, c.p_j, reach_r);
+            let s = s + extra + fan_l + fan_r;
             if best.map_or(true, |b| s < b.score) {
                 best = Some(Candidate {
                     e,
@@ -991,6 +1025,28 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
 mod tests {
     use crate::geom::Point;
     use crate::{Domain, MeshOptions};
+
+    /// `best_candidate` skips the front checks of a candidate whose QEAS cannot beat the
+    /// best so far: the paving must be the same, bit for bit, as with every candidate
+    /// evaluated in full.
+    #[test]
+    fn the_candidate_bound_changes_no_element() {
+        for name in ["pit", "three_circles"] {
+            let path = format!(
+                "{}/../../../shared/domains/{name}.json",
+                env!("CARGO_MANIFEST_DIR")
+            );
+            let d = crate::io::read_domain(path.as_ref()).unwrap();
+            let opts = MeshOptions::default();
+            let pave = |full: bool| {
+                super::EXHAUSTIVE.with(|e| e.set(full));
+                let m = crate::pave::pave(&d, &opts).unwrap().compact();
+                super::EXHAUSTIVE.with(|e| e.set(false));
+                m
+            };
+            assert_eq!(pave(false), pave(true), "{name}");
+        }
+    }
 
     /// A rectangle of unit spacing, 80 × 60, turned by 30° (so that every coordinate
     /// rounds), whose bottom side carries a four-node ripple of 1e-7 in height.
