@@ -11,7 +11,7 @@
 use crate::front::{EntryId, Front, LoopId};
 use crate::geom::{is_strictly_convex, orient, Point};
 use crate::intersect::{front_node_inside, front_node_near_segment, segment_hits_front};
-use crate::mesh::{Mesh, NodeId};
+use crate::mesh::{Mesh, NodeId, QuadId};
 use crate::quality::quad_quality;
 
 /// Worst QEAS accepted for a template closure when not forced.
@@ -24,7 +24,8 @@ pub enum CloseMode {
     Strict,
     /// Any valid elements; a non-convex 4-loop may first move one node.
     Valid,
-    /// Last resort: elements with positive area that the smoother must untangle.
+    /// Last resort: elements with positive area, untangled by moving the nodes near them if
+    /// that can be done, else left to the smoother.
     Lenient,
 }
 
@@ -74,160 +75,237 @@ fn score_quads_lenient(
     Some(worst + 1.0)
 }
 
+/// One way to close a small loop: quads over the loop's nodes, `None` standing for a new
+/// node at `centre`.
+struct Plan {
+    quads: Vec<[Option<NodeId>; 4]>,
+    centre: Option<Point>,
+}
+
+impl Plan {
+    fn of(quads: Vec<[NodeId; 4]>) -> Self {
+        Plan {
+            quads: quads.into_iter().map(|q| q.map(Some)).collect(),
+            centre: None,
+        }
+    }
+}
+
+/// A plan's elements in the mesh, until they are kept or taken back.
+#[derive(Default, Debug)]
+struct Placed {
+    /// The live new quads.
+    quads: Vec<QuadId>,
+    /// Quads that were there before and were merged away, with their nodes.
+    removed: Vec<(QuadId, [NodeId; 4])>,
+    centre: Option<NodeId>,
+    /// Doublet nodes merged away: removed from the mesh once the loop is retired.
+    dropped: Vec<NodeId>,
+}
+
+/// Put `plan`'s quads into the mesh; a lenient plan's doublets (a movable node that is not
+/// `frozen` left with two quads on the same two edges, whose angles there add up to 360°,
+/// so one is never convex) are merged into one quad each, which untangling can fix.
+fn place(mesh: &mut Mesh, plan: &Plan, frozen: Option<&dyn Fn(NodeId) -> bool>) -> Placed {
+    let mut placed = Placed {
+        centre: plan.centre.map(|c| mesh.add_node(c)),
+        ..Placed::default()
+    };
+    for q in &plan.quads {
+        let q = q.map(|n| n.or(placed.centre).expect("a plan's centre is placed"));
+        placed.quads.push(mesh.add_quad(q));
+    }
+    let Some(frozen) = frozen else {
+        return placed;
+    };
+    let mut k = 0;
+    while k < placed.quads.len() {
+        let q = placed.quads[k];
+        k += 1;
+        for n in mesh.quad(q) {
+            let Some((q1, q2, merged)) = doublet(mesh, n).filter(|_| !frozen(n)) else {
+                continue;
+            };
+            for old in [q1, q2] {
+                match placed.quads.iter().position(|&x| x == old) {
+                    Some(i) => {
+                        placed.quads.remove(i);
+                    }
+                    None => placed.removed.push((old, mesh.quad(old))),
+                }
+                mesh.remove_quad(old);
+            }
+            placed.quads.push(mesh.add_quad(merged));
+            placed.dropped.push(n);
+            k = 0; // the list changed: look again from the start
+            break;
+        }
+    }
+    placed
+}
+
+/// The doublet at movable node `n`: its two quads `[n, a, x, b]` and `[n, b, y, a]` and their
+/// union `[a, x, b, y]`, if that has positive area.
+fn doublet(mesh: &Mesh, n: NodeId) -> Option<(QuadId, QuadId, [NodeId; 4])> {
+    let qs = mesh.quads_of(n);
+    if mesh.is_fixed(n) || qs.len() != 2 {
+        return None;
+    }
+    let around = |q: QuadId| {
+        let qn = mesh.quad(q);
+        let i = qn.iter().position(|&m| m == n)?;
+        Some([qn[(i + 1) % 4], qn[(i + 2) % 4], qn[(i + 3) % 4]])
+    };
+    let ([a, x, b], [b2, y, a2]) = (around(qs[0])?, around(qs[1])?);
+    let merged = [a, x, b, y];
+    let ok = a2 == a
+        && b2 == b
+        && x != y
+        && crate::geom::signed_area(&merged.map(|m| mesh.pos(m))) > 0.0;
+    ok.then_some((qs[0], qs[1], merged))
+}
+
+fn take_back(mesh: &mut Mesh, placed: Placed) {
+    for &q in placed.quads.iter().rev() {
+        mesh.remove_quad(q);
+    }
+    for &(q, nodes) in placed.removed.iter().rev() {
+        mesh.restore_quad(q, nodes);
+    }
+    if let Some(c) = placed.centre {
+        mesh.remove_node(c);
+    }
+}
+
+/// Close loop `lp` by `plans[0]`, or in lenient mode by the first of `plans` whose elements
+/// can be untangled near them ([`crate::smooth::untangle_near`]) until every one is strictly
+/// convex, and by `plans[0]` as it is when none can.
+fn close_by(front: &mut Front, mesh: &mut Mesh, lp: LoopId, plans: &[Plan], lenient: bool) {
+    let ents = front.loop_entries(lp);
+    let on_loop: Vec<NodeId> = ents.iter().map(|&e| front.node(e)).collect();
+    let placed = if lenient {
+        // The loop's nodes leave the front with it; nodes on other loops must stay.
+        let frozen = |n: NodeId| {
+            usize::from(front.entries_at(n)) > on_loop.iter().filter(|&&m| m == n).count()
+        };
+        let mut chosen = None;
+        let last = plans.len();
+        for (i, plan) in plans.iter().chain(&plans[..1]).enumerate() {
+            let placed = place(mesh, plan, Some(&frozen));
+            if crate::smooth::untangle_near(mesh, &placed.quads, frozen) || i == last {
+                chosen = Some(placed);
+                break;
+            }
+            take_back(mesh, placed);
+        }
+        chosen.expect("the last plan tried is kept")
+    } else {
+        place(mesh, &plans[0], None)
+    };
+    front.retire_loop(lp);
+    for &n in &placed.dropped {
+        mesh.remove_node(n);
+    }
+}
+
 /// Close loop `lp` if it has 2, 4 or 6 edges and a template fits (always for 2; for 4 and
-/// 6 as `mode` allows). Returns the new nodes (for local smoothing) or `None` when the loop
-/// was left open.
-pub fn close_small(
-    front: &mut Front,
-    mesh: &mut Mesh,
-    lp: LoopId,
-    mode: CloseMode,
-) -> Option<Vec<NodeId>> {
+/// 6 as `mode` allows). Returns whether the loop was closed; a lenient closure's elements
+/// may be left not convex, for the smoother.
+pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, mode: CloseMode) -> bool {
     let force = mode != CloseMode::Strict;
     let lenient = mode == CloseMode::Lenient;
     let ents = front.loop_entries(lp);
     let nodes: Vec<NodeId> = ents.iter().map(|&e| front.node(e)).collect();
     let p: Vec<Point> = nodes.iter().map(|&n| mesh.pos(n)).collect();
+    let distinct = (0..nodes.len()).all(|a| (a + 1..nodes.len()).all(|b| nodes[a] != nodes[b]));
+    let mut plans: Vec<(f64, Plan)> = Vec::new();
     match ents.len() {
         2 => {
             front.retire_loop(lp);
-            Some(Vec::new())
+            return true;
         }
-        4 => {
-            let pos = [p[0], p[1], p[2], p[3]];
-            let q = [
-                Some(nodes[0]),
-                Some(nodes[1]),
-                Some(nodes[2]),
-                Some(nodes[3]),
-            ];
-            let ok = score_quads(front, mesh, &[q], &[pos]);
-            let distinct = (0..4).all(|a| (a + 1..4).all(|b| nodes[a] != nodes[b]));
-            if !distinct {
-                return None;
-            }
-            if ok.is_none() && force {
+        4 if distinct => {
+            let four = nodes_of(&nodes);
+            let q = four.map(Some);
+            if score_quads(front, mesh, &[q], &[p4(&p)]).is_none() && force {
                 convexify_four(front, mesh, &ents, &nodes);
             }
-            let p: Vec<Point> = nodes.iter().map(|&n| mesh.pos(n)).collect();
-            let pos = [p[0], p[1], p[2], p[3]];
-            let ok = score_quads(front, mesh, &[q], &[pos]);
-            match ok {
-                Some(s) if force || s <= TEMPLATE_MAX_QEAS => {}
-                None if lenient
-                    && crate::geom::signed_area(&pos) > 0.0
-                    && !front_node_inside(front, mesh, &pos, &q)
-                    && (0..4).any(|k| !mesh.is_fixed(nodes[k])) => {}
-                _ => return None,
+            let pos = four.map(|n| mesh.pos(n));
+            match score_quads(front, mesh, &[q], &[pos]) {
+                Some(s) if force || s <= TEMPLATE_MAX_QEAS => plans.push((s, Plan::of(vec![four]))),
+                None if lenient => {
+                    if crate::geom::signed_area(&pos) > 0.0
+                        && !front_node_inside(front, mesh, &pos, &q)
+                        && four.iter().any(|&n| !mesh.is_fixed(n))
+                    {
+                        plans.push((1.0, Plan::of(vec![four])));
+                    }
+                }
+                _ => {}
             }
-            mesh.add_quad([nodes[0], nodes[1], nodes[2], nodes[3]]);
-            front.retire_loop(lp);
-            Some(Vec::new())
         }
-        6 => {
-            let distinct = (0..6).all(|a| (a + 1..6).all(|b| nodes[a] != nodes[b]));
-            if !distinct {
-                return None;
-            }
-            let mut best: Option<(f64, usize, bool)> = None;
+        6 if distinct => {
+            let score = |front: &mut Front, qs: &[[Option<NodeId>; 4]], ps: &[[Point; 4]]| {
+                score_quads(front, mesh, qs, ps).or_else(|| {
+                    lenient
+                        .then(|| score_quads_lenient(front, mesh, qs, ps))
+                        .flatten()
+                })
+            };
             for k in 0..3 {
                 let i = |d: usize| (k + d) % 6;
                 let qs = [
-                    [
-                        Some(nodes[i(0)]),
-                        Some(nodes[i(1)]),
-                        Some(nodes[i(2)]),
-                        Some(nodes[i(3)]),
-                    ],
-                    [
-                        Some(nodes[i(3)]),
-                        Some(nodes[i(4)]),
-                        Some(nodes[i(5)]),
-                        Some(nodes[i(0)]),
-                    ],
+                    [i(0), i(1), i(2), i(3)].map(|j| nodes[j]),
+                    [i(3), i(4), i(5), i(0)].map(|j| nodes[j]),
                 ];
-                let ps = [
-                    [p[i(0)], p[i(1)], p[i(2)], p[i(3)]],
-                    [p[i(3)], p[i(4)], p[i(5)], p[i(0)]],
-                ];
-                let s = score_quads(front, mesh, &qs, &ps).or_else(|| {
-                    if lenient {
-                        score_quads_lenient(front, mesh, &qs, &ps)
-                    } else {
-                        None
-                    }
-                });
-                if let Some(s) = s {
-                    if best.map_or(true, |b| s < b.0) {
-                        best = Some((s, k, false));
-                    }
+                let ps = qs.map(|q| q.map(|n| mesh.pos(n)));
+                if let Some(s) = score(front, &qs.map(|q| q.map(Some)), &ps) {
+                    plans.push((s, Plan::of(qs.to_vec())));
                 }
             }
             for k in 0..2 {
                 let i = |d: usize| (k + d) % 6;
                 let c = centre(&[p[i(0)], p[i(2)], p[i(4)]], &[p[i(1)], p[i(3)], p[i(5)]]);
-                let qs = [
+                let qs = [0, 2, 4].map(|d| {
                     [
-                        Some(nodes[i(0)]),
-                        Some(nodes[i(1)]),
-                        Some(nodes[i(2)]),
+                        Some(nodes[i(d)]),
+                        Some(nodes[i(d + 1)]),
+                        Some(nodes[i(d + 2)]),
                         None,
-                    ],
-                    [
-                        Some(nodes[i(2)]),
-                        Some(nodes[i(3)]),
-                        Some(nodes[i(4)]),
-                        None,
-                    ],
-                    [
-                        Some(nodes[i(4)]),
-                        Some(nodes[i(5)]),
-                        Some(nodes[i(0)]),
-                        None,
-                    ],
-                ];
-                let ps = [
-                    [p[i(0)], p[i(1)], p[i(2)], c],
-                    [p[i(2)], p[i(3)], p[i(4)], c],
-                    [p[i(4)], p[i(5)], p[i(0)], c],
-                ];
-                let s = score_quads(front, mesh, &qs, &ps).or_else(|| {
-                    if lenient {
-                        score_quads_lenient(front, mesh, &qs, &ps)
-                    } else {
-                        None
-                    }
+                    ]
                 });
-                if let Some(s) = s {
+                let ps = [0, 2, 4].map(|d| [p[i(d)], p[i(d + 1)], p[i(d + 2)], c]);
+                if let Some(s) = score(front, &qs, &ps) {
                     // A centre node adds an irregular node: only when clearly better.
-                    let s = s + 0.1;
-                    if best.map_or(true, |b| s < b.0) {
-                        best = Some((s, k, true));
-                    }
+                    let plan = Plan {
+                        quads: qs.to_vec(),
+                        centre: Some(c),
+                    };
+                    plans.push((s + 0.1, plan));
                 }
             }
-            let (s, k, centred) = best?;
-            if !force && s > TEMPLATE_MAX_QEAS {
-                return None;
+            // Kept in the order found among equal scores (the first best wins).
+            plans.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if !force && plans.first().is_some_and(|b| b.0 > TEMPLATE_MAX_QEAS) {
+                plans.clear();
             }
-            let i = |d: usize| (k + d) % 6;
-            let mut new = Vec::new();
-            if centred {
-                let c = centre(&[p[i(0)], p[i(2)], p[i(4)]], &[p[i(1)], p[i(3)], p[i(5)]]);
-                let cn = mesh.add_node(c);
-                new.push(cn);
-                mesh.add_quad([nodes[i(0)], nodes[i(1)], nodes[i(2)], cn]);
-                mesh.add_quad([nodes[i(2)], nodes[i(3)], nodes[i(4)], cn]);
-                mesh.add_quad([nodes[i(4)], nodes[i(5)], nodes[i(0)], cn]);
-            } else {
-                mesh.add_quad([nodes[i(0)], nodes[i(1)], nodes[i(2)], nodes[i(3)]]);
-                mesh.add_quad([nodes[i(3)], nodes[i(4)], nodes[i(5)], nodes[i(0)]]);
-            }
-            front.retire_loop(lp);
-            Some(new)
         }
-        _ => None,
+        _ => {}
     }
+    if plans.is_empty() {
+        return false;
+    }
+    let plans: Vec<Plan> = plans.into_iter().map(|(_, plan)| plan).collect();
+    close_by(front, mesh, lp, &plans, lenient);
+    true
+}
+
+fn p4(p: &[Point]) -> [Point; 4] {
+    [p[0], p[1], p[2], p[3]]
+}
+
+fn nodes_of(nodes: &[NodeId]) -> [NodeId; 4] {
+    [nodes[0], nodes[1], nodes[2], nodes[3]]
 }
 
 /// Try to make a non-convex 4-loop convex by moving its offending movable node across the
@@ -779,7 +857,7 @@ mod tests {
         let d = flat_four();
         let (mut front, mut mesh) = front_of(&d);
         let lp = front.loop_ids().next().unwrap();
-        assert!(close_small(&mut front, &mut mesh, lp, CloseMode::Valid).is_none());
+        assert!(!close_small(&mut front, &mut mesh, lp, CloseMode::Valid));
         assert_eq!(mesh.quad_count(), 0);
     }
 
@@ -800,7 +878,43 @@ mod tests {
             assert!(is_strictly_convex(&pts), "ring element {q} is convex");
         }
         // The inner loop keeps the 180° corner; moving that node makes it closable.
-        assert!(close_small(&mut front, &mut mesh, lp, CloseMode::Valid).is_some());
+        assert!(close_small(&mut front, &mut mesh, lp, CloseMode::Valid));
+    }
+
+    #[test]
+    fn a_lenient_closure_merges_the_doublet_it_would_leave_and_can_be_taken_back() {
+        // A 3x3 grid whose centre cell (1,1)-(2,1)-(2,2)-(1,2) is half filled: the quad
+        // [(1,1), (2,1), (2,2), n] leaves the 4-loop [(1,1), n, (2,2), (1,2)] open. Its own
+        // quad would make n a doublet (non-convex, as every doublet is): the closure merges
+        // the two into the centre cell and drops n.
+        let (mut mesh, _, id) = crate::smooth::test_meshes::grid(3, 3);
+        let centre = mesh
+            .live_quads()
+            .find(|&q| mesh.quad(q)[0] == id[1][1])
+            .unwrap();
+        mesh.remove_quad(centre);
+        let n = mesh.add_node(Point::new(1.45, 1.55));
+        let half = mesh.add_quad([id[1][1], id[2][1], id[2][2], n]);
+        let plan = Plan::of(vec![[id[1][1], n, id[2][2], id[1][2]]]);
+        let placed = place(&mut mesh, &plan, Some(&|_| false));
+        assert_eq!(placed.dropped, vec![n]);
+        assert_eq!(
+            placed.removed,
+            vec![(half, [id[1][1], id[2][1], id[2][2], n])]
+        );
+        assert_eq!(placed.quads.len(), 1);
+        let merged = mesh.quad(placed.quads[0]);
+        assert_eq!(merged, [id[1][1], id[2][1], id[2][2], id[1][2]]);
+        assert!(mesh.quads_of(n).is_empty());
+        // Taken back, the mesh is as it was.
+        take_back(&mut mesh, placed);
+        assert_eq!(mesh.quads_of(n), &[half]);
+        assert_eq!(mesh.quad(half), [id[1][1], id[2][1], id[2][2], n]);
+        assert_eq!(mesh.quad_count(), 9);
+        // A node the closure must not move is not merged away either.
+        let placed = place(&mut mesh, &plan, Some(&|m| m == n));
+        assert!(placed.dropped.is_empty());
+        assert_eq!(mesh.quads_of(n).len(), 2);
     }
 
     #[test]

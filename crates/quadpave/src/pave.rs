@@ -190,41 +190,11 @@ fn neighbourhood(front: &Front, e: EntryId, k: usize) -> Vec<EntryId> {
     out
 }
 
-/// Smooth the nodes of a lenient closure's elements at once (those off the front: moving a
-/// front node would need its edges re-filed), while the elements around are still few and
-/// the untangling is local.
-fn untangle_now(front: &Front, mesh: &mut Mesh, (from, to): (u32, u32)) {
-    let mut nodes: Vec<crate::mesh::NodeId> = (from..to)
-        .map(crate::mesh::QuadId)
-        .filter(|&q| mesh.quad_alive(q))
-        .flat_map(|q| mesh.quad(q))
-        .filter(|&n| !mesh.is_fixed(n) && front.entries_at(n) == 0)
-        .collect();
-    nodes.sort();
-    nodes.dedup();
-    // Kept only if no element that was convex around these nodes stops being so.
-    let convex = |mesh: &Mesh, q: crate::mesh::QuadId| {
-        crate::geom::is_strictly_convex(&mesh.quad(q).map(|n| mesh.pos(n)))
-    };
-    let mut around: Vec<crate::mesh::QuadId> = nodes
-        .iter()
-        .flat_map(|&n| mesh.quads_of(n).to_vec())
-        .collect();
-    around.sort();
-    around.dedup();
-    around.retain(|&q| convex(mesh, q));
-    let saved: Vec<_> = nodes.iter().map(|&n| mesh.pos(n)).collect();
-    crate::smooth::smooth_nodes(mesh, &nodes, 8);
-    if around.iter().any(|&q| !convex(mesh, q)) {
-        for (&n, &p) in nodes.iter().zip(&saved) {
-            mesh.set_pos(n, p);
-        }
-    }
-}
-
 /// With `check_front` in debug builds: the front's invariants, and every element strictly
-/// convex but those of a lenient closure (the last resort, which the smoother must untangle; the pipeline's
-/// final check covers them), given as quad-slot ranges `lenient`.
+/// convex but those of the lenient closures (the last resort) that could not be untangled
+/// where they are, because nodes on other loops or the boundary are in the way; they are
+/// given as quad-slot ranges `lenient`, the smoother untangles them and the pipeline's final
+/// check covers them.
 fn check_front(
     opts: &MeshOptions,
     front: &mut Front,
@@ -263,7 +233,7 @@ enum Unstuck {
     Split,
     /// Given one row inside ([`closure::ring`]).
     Ring,
-    /// Closed by elements the smoother must untangle (last resort).
+    /// Closed by elements that may need untangling (last resort; see [`closure::close_small`]).
     ClosedLeniently,
     /// Split by a chord that nearly grazes the front (last resort).
     SplitDesperately,
@@ -279,7 +249,7 @@ fn unstick(
     rings: &mut Vec<u8>,
 ) -> Option<Unstuck> {
     let small = front.loop_len(lp) <= 6;
-    if small && closure::close_small(front, mesh, lp, CloseMode::Valid).is_some() {
+    if small && closure::close_small(front, mesh, lp, CloseMode::Valid) {
         return Some(Unstuck::Closed);
     }
     if !small && closure::split_by_chord(front, mesh, lp, minimal, false) {
@@ -293,7 +263,7 @@ fn unstick(
         rings[lp.idx()] += 1;
         return Some(Unstuck::Ring);
     }
-    if small && closure::close_small(front, mesh, lp, CloseMode::Lenient).is_some() {
+    if small && closure::close_small(front, mesh, lp, CloseMode::Lenient) {
         return Some(Unstuck::ClosedLeniently);
     }
     if !small && closure::split_by_chord(front, mesh, lp, minimal, true) {
@@ -384,7 +354,7 @@ pub fn pave_with(
             }
             let lp = front.loop_of(e);
             if front.loop_len(lp) <= 6
-                && closure::close_small(&mut front, &mut mesh, lp, CloseMode::Strict).is_some()
+                && closure::close_small(&mut front, &mut mesh, lp, CloseMode::Strict)
             {
                 trace.event("close", serde_json::json!({"loop": lp.0}));
                 continue;
@@ -473,7 +443,7 @@ pub fn pave_with(
             loops.dedup();
             for l in loops {
                 if front.loop_info(l).alive && front.loop_len(l) <= 6 {
-                    if closure::close_small(&mut front, &mut mesh, l, CloseMode::Strict).is_some() {
+                    if closure::close_small(&mut front, &mut mesh, l, CloseMode::Strict) {
                         trace.event("close", serde_json::json!({"loop": l.0}));
                     }
                 }
@@ -550,9 +520,14 @@ pub fn pave_with(
             let before = mesh.quad_slots() as u32;
             if let Some(op) = unstick(&mut front, &mut mesh, lp, minimal, &mut rings) {
                 if matches!(op, Unstuck::ClosedLeniently) {
+                    // Its elements are untangled where nothing is in the way.
                     let range = (before, mesh.quad_slots() as u32);
-                    untangle_now(&front, &mut mesh, range);
-                    lenient.push(range);
+                    let tangled = (range.0..range.1).map(crate::mesh::QuadId).any(|q| {
+                        mesh.quad_alive(q) && !crate::geom::is_strictly_convex(&mesh.quad_points(q))
+                    });
+                    if tangled {
+                        lenient.push(range);
+                    }
                 }
                 trace.event(
                     "unstick",
@@ -591,4 +566,28 @@ pub fn pave_with(
     }
     trace.front("done", &front, &mesh);
     Ok(mesh)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `transition`'s paving got stuck at a 4-loop whose only closing quad made a doublet:
+    /// a node with two quads on the same two edges, one of them never convex. Closed by the
+    /// merged quad and untangled near it, the raw paving has no tangled element.
+    #[test]
+    fn lenient_closures_leave_no_tangled_element_in_transition() {
+        let path = format!(
+            "{}/../../../shared/domains/transition.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let d = crate::io::read_domain(path.as_ref()).unwrap();
+        let mesh = pave(&d, &MeshOptions::default()).unwrap();
+        let tangled: Vec<_> = mesh
+            .live_quads()
+            .filter(|&q| !crate::geom::is_strictly_convex(&mesh.quad_points(q)))
+            .map(|q| mesh.quad(q))
+            .collect();
+        assert!(tangled.is_empty(), "tangled raw quads {tangled:?}");
+    }
 }

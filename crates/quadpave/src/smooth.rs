@@ -844,6 +844,16 @@ impl Work {
             .live_quads()
             .map(|q| mesh.quad(q).map(|n| n.0))
             .collect();
+        Work::build(pos, quads, |i| {
+            let n = NodeId(i as u32);
+            mesh.node_alive(n) && !mesh.is_fixed(n)
+        })
+    }
+
+    /// The work arrays of `quads` over the nodes `pos`; a node is movable if `movable` says
+    /// so and it has a quad.
+    fn build(pos: Vec<Point>, quads: Vec<[u32; 4]>, movable: impl Fn(usize) -> bool) -> Self {
+        let ns = pos.len();
         let mut start = vec![0u32; ns + 1];
         for q in &quads {
             for &n in q {
@@ -861,11 +871,8 @@ impl Work {
                 fill[n as usize] += 1;
             }
         }
-        let movable = (0..ns as u32)
-            .map(|i| {
-                let n = NodeId(i);
-                mesh.node_alive(n) && !mesh.is_fixed(n) && start[i as usize + 1] > start[i as usize]
-            })
+        let movable = (0..ns)
+            .map(|i| movable(i) && start[i + 1] > start[i])
             .collect();
         let n_quads = quads.len();
         Work {
@@ -1361,6 +1368,121 @@ pub fn untangle(mesh: &mut Mesh) -> usize {
     w.untangle_all(&SmoothOptions::default(), &mut ring, &mut stats);
     w.write_back(mesh);
     w.invalid_quads().len()
+}
+
+/// Rings of edge neighbours around the seed quads that [`untangle_near`] may move.
+const UNTANGLE_DEPTH: usize = 6;
+
+/// Untangle the quads `seeds` (those not strictly convex) by moving nodes near them, except
+/// fixed nodes and those `frozen` says must stay; returns whether every seed is now strictly
+/// convex, and leaves the mesh as it was when not. First the seeds' own nodes are smoothed a
+/// little (that is mostly enough); if not, the nodes within [`UNTANGLE_DEPTH`] edges are
+/// untangled (node moves, then patch resets) on a local copy of the patch, so the cost is
+/// that of the patch, not of the mesh, and smoothed the same way. No strictly convex quad
+/// stops being so.
+pub fn untangle_near(
+    mesh: &mut Mesh,
+    seeds: &[crate::mesh::QuadId],
+    frozen: impl Fn(NodeId) -> bool,
+) -> bool {
+    use crate::mesh::QuadId;
+    let convex = |mesh: &Mesh, q: QuadId| crate::geom::is_strictly_convex(&mesh.quad_points(q));
+    let untangled = |mesh: &Mesh| seeds.iter().all(|&q| convex(mesh, q));
+    let can_move = |mesh: &Mesh, n: NodeId| !mesh.is_fixed(n) && !frozen(n);
+    let mut own: Vec<NodeId> = seeds.iter().flat_map(|&q| mesh.quad(q)).collect();
+    own.sort();
+    own.dedup();
+    own.retain(|&n| can_move(mesh, n));
+    let start: Vec<Point> = own.iter().map(|&n| mesh.pos(n)).collect();
+    polish(mesh, &own);
+    if untangled(mesh) {
+        return true;
+    }
+    // The movable nodes within UNTANGLE_DEPTH edges of the seeds (breadth first).
+    let mut nodes: Vec<NodeId> = seeds.iter().flat_map(|&q| mesh.quad(q)).collect();
+    nodes.sort();
+    nodes.dedup();
+    let mut from = 0;
+    for _ in 0..UNTANGLE_DEPTH {
+        let to = nodes.len();
+        for i in from..to {
+            if can_move(mesh, nodes[i]) {
+                for m in mesh.neighbors(nodes[i]) {
+                    if !nodes.contains(&m) {
+                        nodes.push(m);
+                    }
+                }
+            }
+        }
+        from = to;
+    }
+    nodes.retain(|&n| can_move(mesh, n));
+    nodes.sort();
+    // Every quad at a movable node, over local node numbers.
+    let mut quads: Vec<QuadId> = nodes
+        .iter()
+        .flat_map(|&n| mesh.quads_of(n).iter().copied())
+        .collect();
+    quads.sort();
+    quads.dedup();
+    let mut ids: Vec<NodeId> = quads.iter().flat_map(|&q| mesh.quad(q)).collect();
+    ids.sort();
+    ids.dedup();
+    let local = |n: NodeId| ids.binary_search(&n).expect("node of a patch quad") as u32;
+    let local_quads: Vec<[u32; 4]> = quads.iter().map(|&q| mesh.quad(q).map(local)).collect();
+    let was_convex: Vec<bool> = quads.iter().map(|&q| convex(mesh, q)).collect();
+    let saved: Vec<Point> = ids.iter().map(|&n| mesh.pos(n)).collect();
+    let mut w = Work::build(saved.clone(), local_quads, |i| {
+        nodes.binary_search(&ids[i]).is_ok()
+    });
+    w.untangle_all(
+        &SmoothOptions::default(),
+        &mut Ring::new(),
+        &mut SmoothStats::default(),
+    );
+    for (v, &n) in ids.iter().enumerate() {
+        if w.movable[v] {
+            mesh.set_pos(n, w.pos[v]);
+        }
+    }
+    polish(mesh, &own);
+    let broke = quads
+        .iter()
+        .zip(&was_convex)
+        .any(|(&q, &was)| was && !convex(mesh, q));
+    if broke || !untangled(mesh) {
+        for (v, &n) in ids.iter().enumerate() {
+            if w.movable[v] {
+                mesh.set_pos(n, saved[v]);
+            }
+        }
+        for (&n, &p) in own.iter().zip(&start) {
+            mesh.set_pos(n, p);
+        }
+        return false;
+    }
+    true
+}
+
+/// A few constrained Laplacian sweeps over `nodes` ([`smooth_nodes`]), taken back if a quad
+/// around them that was strictly convex stops being so.
+fn polish(mesh: &mut Mesh, nodes: &[NodeId]) {
+    let convex =
+        |mesh: &Mesh, q: crate::mesh::QuadId| crate::geom::is_strictly_convex(&mesh.quad_points(q));
+    let mut around: Vec<crate::mesh::QuadId> = nodes
+        .iter()
+        .flat_map(|&n| mesh.quads_of(n).iter().copied())
+        .collect();
+    around.sort();
+    around.dedup();
+    around.retain(|&q| convex(mesh, q));
+    let saved: Vec<Point> = nodes.iter().map(|&n| mesh.pos(n)).collect();
+    smooth_nodes(mesh, nodes, 8);
+    if around.iter().any(|&q| !convex(mesh, q)) {
+        for (&n, &p) in nodes.iter().zip(&saved) {
+            mesh.set_pos(n, p);
+        }
+    }
 }
 
 /// Fill `ring` with the quads around `n` straight from the mesh; false if it does not fit.
@@ -1992,6 +2114,40 @@ mod tests {
         smooth(&mut mesh, &SmoothOptions::default());
         let qm = mesh.compact();
         assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
+    }
+
+    #[test]
+    fn a_crumpled_patch_is_untangled_locally_or_left_as_it_was() {
+        // The crumpled block of the test above, as the paver's lenient closures leave it: the
+        // seeds are its invalid quads, which need their neighbours moved too.
+        let (mut mesh, _, id) = grid(12, 12);
+        let mut rng = Lcg(99);
+        for i in 4..7 {
+            for j in 4..7 {
+                let p = mesh.pos(id[i][j]);
+                mesh.set_pos(
+                    id[i][j],
+                    Point::new(p.x + 1.2 * rng.next(), p.y + 1.2 * rng.next()),
+                );
+            }
+        }
+        let convex = |mesh: &Mesh, q: crate::mesh::QuadId| {
+            crate::geom::is_strictly_convex(&mesh.quad_points(q))
+        };
+        let seeds: Vec<_> = mesh.live_quads().filter(|&q| !convex(&mesh, q)).collect();
+        assert!(seeds.len() > 3);
+        // With the block held, a seed with all four corners in it cannot be fixed: nothing
+        // moves.
+        let held = |n: NodeId| (4..7).any(|i| (4..7).any(|j| id[i][j] == n));
+        assert!(seeds.iter().any(|&q| mesh.quad(q).iter().all(|&n| held(n))));
+        let crumpled: Vec<Point> = mesh.live_nodes().map(|n| mesh.pos(n)).collect();
+        assert!(!untangle_near(&mut mesh, &seeds, held));
+        let now: Vec<Point> = mesh.live_nodes().map(|n| mesh.pos(n)).collect();
+        assert_eq!(now, crumpled);
+        assert!(untangle_near(&mut mesh, &seeds, |_| false));
+        assert!(mesh.live_quads().all(|q| convex(&mesh, q)));
+        // Only nodes near the seeds moved: the far corner of the grid is where it was.
+        assert_eq!(mesh.pos(id[10][10]), Point::new(10.0, 10.0));
     }
 
     #[test]
