@@ -9,7 +9,9 @@ use crate::mesh::{Mesh, NodeId, QuadId};
 /// Collapse every diamond that lowers the valence deviation; returns how many were.
 pub fn collapse_diamonds(mesh: &mut Mesh) -> usize {
     let mut ctx = Ctx::new(mesh, &super::CleanupOptions::default());
-    run(mesh, &mut ctx)
+    let done = run(mesh, &mut ctx);
+    ctx.polish_moved(mesh);
+    done
 }
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {

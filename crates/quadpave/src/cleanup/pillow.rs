@@ -11,7 +11,9 @@ use crate::mesh::{Mesh, NodeId, QuadId};
 /// Remove every quad-in-quad that lowers the valence deviation; returns how many.
 pub fn remove_pillows(mesh: &mut Mesh) -> usize {
     let mut ctx = Ctx::new(mesh, &super::CleanupOptions::default());
-    run(mesh, &mut ctx)
+    let done = run(mesh, &mut ctx);
+    ctx.polish_moved(mesh);
+    done
 }
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {

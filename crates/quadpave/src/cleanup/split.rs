@@ -10,7 +10,9 @@ use crate::mesh::{Mesh, NodeId, QuadId};
 /// Split every high-valence node where that lowers the valence deviation; returns how many.
 pub fn split_high_valence(mesh: &mut Mesh) -> usize {
     let mut ctx = Ctx::new(mesh, &super::CleanupOptions::default());
-    run(mesh, &mut ctx)
+    let done = run(mesh, &mut ctx);
+    ctx.polish_moved(mesh);
+    done
 }
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {

@@ -9,7 +9,9 @@ use crate::mesh::{Mesh, NodeId, QuadId};
 /// Do every edge swap that lowers the valence deviation; returns how many were done.
 pub fn swap_edges(mesh: &mut Mesh) -> usize {
     let mut ctx = Ctx::new(mesh, &super::CleanupOptions::default());
-    run(mesh, &mut ctx)
+    let done = run(mesh, &mut ctx);
+    ctx.polish_moved(mesh);
+    done
 }
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
