@@ -210,15 +210,25 @@ fn candidates(
     max_gain: i64,
     scratch: &mut Scratch,
 ) -> Best {
-    let Scratch { quads, edges, .. } = scratch;
+    let Scratch {
+        quads,
+        edges,
+        candidate_marks,
+        ..
+    } = scratch;
+    // Each quad once (the nodes of `around` share most of theirs), then in id order.
     quads.clear();
+    candidate_marks.clear();
     for &n in around {
         if mesh.node_alive(n) {
-            quads.extend_from_slice(mesh.quads_of(n));
+            for &q in mesh.quads_of(n) {
+                if candidate_marks.insert(q.idx()) {
+                    quads.push(q);
+                }
+            }
         }
     }
     quads.sort_unstable();
-    quads.dedup();
     edges.clear();
     let mut best = Best::new(max_gain);
     for &q in quads.iter() {
@@ -262,6 +272,8 @@ struct Scratch {
     nodes: Vec<NodeId>,
     marks: super::Marks,
     quad_marks: super::Marks,
+    /// The quads already in `quads` while [`candidates`] gathers them.
+    candidate_marks: super::Marks,
 }
 
 /// The [`BRANCH`] lowest deviation changes offered, earliest first among equals, at most
@@ -395,6 +407,24 @@ mod tests {
         assert_eq!(interior_valences(&mesh), vec![4; 9]);
         assert_valid(&mesh, &domain);
         assert_eq!(multi_step_moves(&mut mesh), 0);
+    }
+
+    #[test]
+    fn candidates_look_at_each_quad_around_once_in_id_order() {
+        let (mesh, _) = super::super::tests::tri_split_mesh(4);
+        let ctx = Ctx::new(&mesh, &CleanupOptions::default());
+        let mut scratch = Scratch::default();
+        let nodes: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
+        for around in nodes.windows(3).step_by(5) {
+            candidates(&mesh, &ctx, around, SLACK, &mut scratch);
+            let mut expected: Vec<QuadId> = around
+                .iter()
+                .flat_map(|&n| mesh.quads_of(n).to_vec())
+                .collect();
+            expected.sort_unstable();
+            expected.dedup();
+            assert_eq!(scratch.quads, expected);
+        }
     }
 
     #[test]
