@@ -24,9 +24,11 @@ pub enum CloseMode {
     Strict,
     /// Any valid elements; a non-convex 4-loop may first move one node.
     Valid,
-    /// Last resort: elements with positive area, untangled by moving the nodes near them if
-    /// that can be done, else left to the smoother.
-    Lenient,
+    /// Elements with positive area, kept only if moving the nodes near them untangles them.
+    Untangled,
+    /// Last resort: elements with positive area, untangled if that can be done, else left to
+    /// the smoother.
+    Tangled,
 }
 
 /// Score of a set of quads (worst QEAS), or `None` if one is not strictly convex or would
@@ -92,7 +94,7 @@ impl Plan {
 }
 
 /// A plan's elements in the mesh, until they are kept or taken back.
-#[derive(Default, Debug)]
+#[derive(Default)]
 struct Placed {
     /// The live new quads.
     quads: Vec<QuadId>,
@@ -177,35 +179,47 @@ fn take_back(mesh: &mut Mesh, placed: Placed) {
     }
 }
 
-/// Close loop `lp` by `plans[0]`, or in lenient mode by the first of `plans` whose elements
-/// can be untangled near them ([`crate::smooth::untangle_near`]) until every one is strictly
-/// convex, and by `plans[0]` as it is when none can.
-fn close_by(front: &mut Front, mesh: &mut Mesh, lp: LoopId, plans: &[Plan], lenient: bool) {
+/// Close loop `lp` by `plans[0]`; in the lenient modes by the first of `plans` whose
+/// elements can be untangled near them ([`crate::smooth::untangle_near`]) until every one is
+/// strictly convex, and when none can, in [`CloseMode::Tangled`] by `plans[0]` as it is, in
+/// [`CloseMode::Untangled`] not at all. Returns whether the loop was closed.
+fn close_by(
+    front: &mut Front,
+    mesh: &mut Mesh,
+    lp: LoopId,
+    plans: &[Plan],
+    mode: CloseMode,
+) -> bool {
     let ents = front.loop_entries(lp);
     let on_loop: Vec<NodeId> = ents.iter().map(|&e| front.node(e)).collect();
-    let placed = if lenient {
-        // The loop's nodes leave the front with it; nodes on other loops must stay.
-        let frozen = |n: NodeId| {
-            usize::from(front.entries_at(n)) > on_loop.iter().filter(|&&m| m == n).count()
-        };
-        let mut chosen = None;
-        let last = plans.len();
-        for (i, plan) in plans.iter().chain(&plans[..1]).enumerate() {
-            let placed = place(mesh, plan, Some(&frozen));
-            if crate::smooth::untangle_near(mesh, &placed.quads, frozen) || i == last {
-                chosen = Some(placed);
-                break;
+    let placed = match mode {
+        CloseMode::Strict | CloseMode::Valid => place(mesh, &plans[0], None),
+        CloseMode::Untangled | CloseMode::Tangled => {
+            // The loop's nodes leave the front with it; nodes on other loops must stay.
+            let frozen = |n: NodeId| {
+                usize::from(front.entries_at(n)) > on_loop.iter().filter(|&&m| m == n).count()
+            };
+            let mut chosen = None;
+            for plan in plans {
+                let placed = place(mesh, plan, Some(&frozen));
+                if crate::smooth::untangle_near(mesh, &placed.quads, frozen) {
+                    chosen = Some(placed);
+                    break;
+                }
+                take_back(mesh, placed);
             }
-            take_back(mesh, placed);
+            match chosen {
+                Some(placed) => placed,
+                None if mode == CloseMode::Tangled => place(mesh, &plans[0], Some(&frozen)),
+                None => return false,
+            }
         }
-        chosen.expect("the last plan tried is kept")
-    } else {
-        place(mesh, &plans[0], None)
     };
     front.retire_loop(lp);
     for &n in &placed.dropped {
         mesh.remove_node(n);
     }
+    true
 }
 
 /// Close loop `lp` if it has 2, 4 or 6 edges and a template fits (always for 2; for 4 and
@@ -213,7 +227,7 @@ fn close_by(front: &mut Front, mesh: &mut Mesh, lp: LoopId, plans: &[Plan], leni
 /// may be left not convex, for the smoother.
 pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, mode: CloseMode) -> bool {
     let force = mode != CloseMode::Strict;
-    let lenient = mode == CloseMode::Lenient;
+    let lenient = matches!(mode, CloseMode::Untangled | CloseMode::Tangled);
     let ents = front.loop_entries(lp);
     let nodes: Vec<NodeId> = ents.iter().map(|&e| front.node(e)).collect();
     let p: Vec<Point> = nodes.iter().map(|&n| mesh.pos(n)).collect();
@@ -296,8 +310,7 @@ pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, mode: CloseMo
         return false;
     }
     let plans: Vec<Plan> = plans.into_iter().map(|(_, plan)| plan).collect();
-    close_by(front, mesh, lp, &plans, lenient);
-    true
+    close_by(front, mesh, lp, &plans, mode)
 }
 
 fn p4(p: &[Point]) -> [Point; 4] {

@@ -240,13 +240,14 @@ enum Unstuck {
 }
 
 /// One step of the closure round on stuck loop `lp`, from the best remedy to the last
-/// resort; `None` when nothing applies.
+/// resort (a closure left `tangled`, if allowed); `None` when nothing applies.
 fn unstick(
     front: &mut Front,
     mesh: &mut Mesh,
     lp: LoopId,
     minimal: bool,
     rings: &mut Vec<u8>,
+    tangled: bool,
 ) -> Option<Unstuck> {
     let small = front.loop_len(lp) <= 6;
     if small && closure::close_small(front, mesh, lp, CloseMode::Valid) {
@@ -263,7 +264,12 @@ fn unstick(
         rings[lp.idx()] += 1;
         return Some(Unstuck::Ring);
     }
-    if small && closure::close_small(front, mesh, lp, CloseMode::Lenient) {
+    let mode = if tangled {
+        CloseMode::Tangled
+    } else {
+        CloseMode::Untangled
+    };
+    if small && closure::close_small(front, mesh, lp, mode) {
         return Some(Unstuck::ClosedLeniently);
     }
     if !small && closure::split_by_chord(front, mesh, lp, minimal, true) {
@@ -513,51 +519,65 @@ pub fn pave_with(
             requeue_all(&mut front, &mesh, &mut q);
             continue;
         }
+        // A lenient closure that cannot be untangled (nodes on other loops in the way) waits
+        // while any other loop can be unstuck: closing those frees their nodes. Only when
+        // none can is one closed tangled, for the smoother.
+        let mut waiting: Vec<LoopId> = Vec::new();
+        let mut tried = 0;
         for lp in left {
             if !front.loop_info(lp).alive {
                 continue;
             }
-            let before = mesh.quad_slots() as u32;
-            if let Some(op) = unstick(&mut front, &mut mesh, lp, minimal, &mut rings) {
-                if matches!(op, Unstuck::ClosedLeniently) {
-                    // Its elements are untangled where nothing is in the way.
-                    let range = (before, mesh.quad_slots() as u32);
-                    let tangled = (range.0..range.1).map(crate::mesh::QuadId).any(|q| {
-                        mesh.quad_alive(q) && !crate::geom::is_strictly_convex(&mesh.quad_points(q))
-                    });
-                    if tangled {
-                        lenient.push(range);
-                    }
+            tried += 1;
+            match unstick(&mut front, &mut mesh, lp, minimal, &mut rings, false) {
+                Some(op) => {
+                    trace.event(
+                        "unstick",
+                        serde_json::json!({"loop": lp.0, "op": format!("{op:?}")}),
+                    );
+                    check_front(opts, &mut front, &mesh, &lenient, || {
+                        format!(
+                            "{op:?} of loop {} in closure round {rounds} of '{}'",
+                            lp.0, domain.name
+                        )
+                    })?;
                 }
-                trace.event(
-                    "unstick",
-                    serde_json::json!({"loop": lp.0, "op": format!("{op:?}")}),
-                );
-                check_front(opts, &mut front, &mesh, &lenient, || {
-                    format!(
-                        "{op:?} of loop {} in closure round {rounds} of '{}'",
-                        lp.0, domain.name
-                    )
-                })?;
-                continue;
+                None => waiting.push(lp),
             }
-            trace.front("failed", &front, &mesh);
-            let pts: Vec<String> = front
-                .loop_entries(lp)
-                .iter()
-                .take(12)
-                .map(|&e| {
-                    let n = front.node(e);
-                    let p = mesh.pos(n);
-                    format!("{}:({:.6}, {:.6})", n.0, p.x, p.y)
-                })
-                .collect();
-            return Err(Error::Internal(format!(
-                "paving of '{}' left a loop of {} edges that no element or chord can close: {}",
-                domain.name,
-                front.loop_len(lp),
-                pts.join(" ")
-            )));
+        }
+        if !waiting.is_empty() && waiting.len() == tried {
+            let lp = waiting[0];
+            let before = mesh.quad_slots() as u32;
+            let Some(op) = unstick(&mut front, &mut mesh, lp, minimal, &mut rings, true) else {
+                trace.front("failed", &front, &mesh);
+                let pts: Vec<String> = front
+                    .loop_entries(lp)
+                    .iter()
+                    .take(12)
+                    .map(|&e| {
+                        let n = front.node(e);
+                        let p = mesh.pos(n);
+                        format!("{}:({:.6}, {:.6})", n.0, p.x, p.y)
+                    })
+                    .collect();
+                return Err(Error::Internal(format!(
+                    "paving of '{}' left a loop of {} edges that no element or chord can close: {}",
+                    domain.name,
+                    front.loop_len(lp),
+                    pts.join(" ")
+                )));
+            };
+            let range = (before, mesh.quad_slots() as u32);
+            let tangled = (range.0..range.1).map(crate::mesh::QuadId).any(|q| {
+                mesh.quad_alive(q) && !crate::geom::is_strictly_convex(&mesh.quad_points(q))
+            });
+            if tangled {
+                lenient.push(range);
+            }
+            trace.event(
+                "unstick",
+                serde_json::json!({"loop": lp.0, "op": format!("{op:?}")}),
+            );
         }
         check_front(opts, &mut front, &mesh, &lenient, || {
             format!("closure round {rounds} of '{}'", domain.name)
@@ -589,5 +609,21 @@ mod tests {
             .map(|q| mesh.quad(q))
             .collect();
         assert!(tangled.is_empty(), "tangled raw quads {tangled:?}");
+    }
+
+    /// Random domains whose stuck loops were closed tangled because a node on another
+    /// stuck loop was in the way of the untangling: with those loops closed first, none is.
+    #[test]
+    fn a_tangled_closure_waits_for_the_loops_in_its_way() {
+        let opts = crate::testing::RandomDomainOptions::default();
+        for seed in [4552, 4631, 4906] {
+            let d = crate::testing::random_domain(seed, &opts);
+            let mesh = pave(&d, &MeshOptions::default()).unwrap();
+            let tangled = mesh
+                .live_quads()
+                .filter(|&q| !crate::geom::is_strictly_convex(&mesh.quad_points(q)))
+                .count();
+            assert_eq!(tangled, 0, "seed {seed}");
+        }
     }
 }
