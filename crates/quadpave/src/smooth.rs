@@ -61,16 +61,8 @@ pub struct SmoothOptions {
     pub laplace: LaplaceKind,
     /// Most constrained Laplacian sweeps over the mesh.
     pub max_sweeps: usize,
-    /// A move shorter than this fraction of the node's mean edge length is not significant:
-    /// the local sweeps ([`smooth_nodes`]) stop when no node moved more, and an optimization
-    /// pass after one without a significant move is not run.
+    /// Stop sweeping when no node moved more than this fraction of its mean edge length.
     pub tolerance: f64,
-    /// A constrained Laplacian sweep of the whole mesh visits only the nodes next to one that
-    /// moved at least this fraction of its mean edge length in the previous sweep, and the
-    /// sweeps stop when none did. Coarser than [`SmoothOptions::tolerance`]: the Laplacian
-    /// creeps on for many sweeps with moves of a few thousandths of an edge that change no
-    /// bin, and the guarded optimization after it does that work for less.
-    pub laplace_tolerance: f64,
     /// A Laplacian move is accepted even if the worst corner around the node gets worse, as
     /// long as every quad around it stays below this QEAS (0 = strict Canann criterion).
     pub free_qeas: f64,
@@ -108,7 +100,6 @@ impl Default for SmoothOptions {
             laplace: LaplaceKind::Plain,
             max_sweeps: 15,
             tolerance: 0.005,
-            laplace_tolerance: 0.01,
             free_qeas: 0.05,
             optimize_above_qeas: 0.25,
             optimize_passes: 4,
@@ -1203,7 +1194,7 @@ impl Work {
                 });
                 if let Some((_, _, rel)) = found {
                     stats.laplace_moves += 1;
-                    if rel >= opts.laplace_tolerance {
+                    if rel >= opts.tolerance {
                         any = true;
                         self.mark_around(v, &mut next);
                     }
@@ -1511,30 +1502,24 @@ fn gather_mesh(mesh: &Mesh, n: NodeId, ring: &mut Ring) -> bool {
 }
 
 /// Local smoothing of some nodes (for the paver after it closes a loop, and for the
-/// clean-up after a topological change): [`relax_nodes`], then [`polish_nodes`]. Works
-/// directly on the mesh adjacency, so its cost is proportional to `nodes.len()`, not to the
-/// mesh size. Fixed and dead nodes are skipped. Returns the number of moves made.
+/// clean-up after a topological change): `iterations` constrained Laplacian sweeps over the
+/// nodes, then one optimization step for those still next to a poor quad. Works directly on
+/// the mesh adjacency, so its cost is proportional to `nodes.len()`, not to the mesh size.
+/// Fixed and dead nodes are skipped. Returns the number of moves made.
 pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usize {
-    relax_nodes(mesh, nodes, iterations) + polish_nodes(mesh, nodes)
-}
-
-/// Whether the local smoothing may move `n`.
-fn locally_movable(mesh: &Mesh, n: NodeId) -> bool {
-    mesh.node_alive(n) && !mesh.is_fixed(n) && !mesh.quads_of(n).is_empty()
-}
-
-/// Up to `iterations` constrained Laplacian sweeps over the nodes, stopping once no node
-/// moves more than [`SmoothOptions::tolerance`]; returns the number of moves made.
-pub(crate) fn relax_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usize {
     let opts = SmoothOptions::default();
     let free_bad = badness_of_qeas(opts.free_qeas);
+    let thr = badness_of_qeas(opts.optimize_above_qeas);
     let guard = opts.guard();
     let mut ring = Ring::new();
     let mut moves = 0;
+    let movable = |mesh: &Mesh, n: NodeId| {
+        mesh.node_alive(n) && !mesh.is_fixed(n) && !mesh.quads_of(n).is_empty()
+    };
     for _ in 0..iterations {
         let mut max_rel: f64 = 0.0;
         for &n in nodes {
-            if !locally_movable(mesh, n) || !gather_mesh(mesh, n, &mut ring) {
+            if !movable(mesh, n) || !gather_mesh(mesh, n, &mut ring) {
                 continue;
             }
             if let Some((p, rel)) = laplace_step(&ring, mesh.pos(n), &opts, free_bad, guard) {
@@ -1547,19 +1532,8 @@ pub(crate) fn relax_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) 
             break;
         }
     }
-    moves
-}
-
-/// One min–max optimization of each of the nodes next to an invalid quad or one above
-/// [`SmoothOptions::optimize_above_qeas`]; returns the number of moves made. A node moves
-/// only to a strictly better position: the worst corner around it never grows.
-pub(crate) fn polish_nodes(mesh: &mut Mesh, nodes: &[NodeId]) -> usize {
-    let opts = SmoothOptions::default();
-    let thr = badness_of_qeas(opts.optimize_above_qeas);
-    let mut ring = Ring::new();
-    let mut moves = 0;
     for &n in nodes {
-        if !locally_movable(mesh, n) || !gather_mesh(mesh, n, &mut ring) {
+        if !movable(mesh, n) || !gather_mesh(mesh, n, &mut ring) {
             continue;
         }
         let s = ring.score(mesh.pos(n));
@@ -2223,71 +2197,6 @@ mod tests {
         assert!(stats.sweeps <= SmoothOptions::default().max_sweeps);
         let qm = mesh.compact();
         assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
-    }
-
-    /// Worst corner badness of the quads around `n` (a full quad score, not only the
-    /// corners that move with the node).
-    fn worst_around(mesh: &Mesh, n: NodeId) -> f64 {
-        mesh.quads_of(n)
-            .iter()
-            .map(|&q| quad_badness(mesh.quad_points(q)).0)
-            .fold(0.0, f64::max)
-    }
-
-    #[test]
-    fn polish_moves_only_nodes_next_to_poor_quads_and_only_for_the_better() {
-        let (mut mesh, domain, id) = grid(6, 6);
-        // A poor node (its quads well above QEAS 0.25) and a nearly regular one.
-        mesh.set_pos(id[2][2], Point::new(2.45, 2.4));
-        mesh.set_pos(id[4][4], Point::new(4.03, 4.0));
-        let thr = badness_of_qeas(SmoothOptions::default().optimize_above_qeas);
-        let poor_before = worst_around(&mesh, id[2][2]);
-        assert!(poor_before > thr && worst_around(&mesh, id[4][4]) < thr);
-        let good = mesh.pos(id[4][4]);
-        let interior: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
-        assert!(polish_nodes(&mut mesh, &interior) > 0);
-        assert_eq!(mesh.pos(id[4][4]), good);
-        assert!(worst_around(&mesh, id[2][2]) < poor_before);
-        // Nothing left near a poor quad: a second polish finds nothing to do.
-        assert!(worst_around(&mesh, id[2][2]) < thr);
-        assert_eq!(polish_nodes(&mut mesh, &interior), 0);
-        let qm = mesh.compact();
-        assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
-    }
-
-    #[test]
-    fn laplace_sweeps_follow_the_nodes_that_moved_more_than_the_laplace_tolerance() {
-        let perturbed = || {
-            let (mut mesh, _, _) = grid(10, 10);
-            let mut rng = Lcg(11);
-            let interior: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
-            for &n in &interior {
-                let p = mesh.pos(n);
-                mesh.set_pos(
-                    n,
-                    Point::new(p.x + 0.2 * rng.next(), p.y + 0.2 * rng.next()),
-                );
-            }
-            mesh
-        };
-        let sweeps = |laplace_tolerance: f64| {
-            let mut mesh = perturbed();
-            let mut w = Work::new(&mesh);
-            let mut ring = Ring::new();
-            let mut stats = SmoothStats::default();
-            let opts = SmoothOptions {
-                laplace_tolerance,
-                ..SmoothOptions::default()
-            };
-            w.laplace(&opts, &mut ring, &mut stats);
-            w.write_back(&mut mesh);
-            assert_eq!(report(&mesh).invalid_elements, 0);
-            stats.sweeps
-        };
-        // Nothing moves that far: one sweep. Finer tolerances follow the moves longer.
-        assert_eq!(sweeps(f64::INFINITY), 1);
-        let (coarse, fine) = (sweeps(0.01), sweeps(0.0));
-        assert!(1 < coarse && coarse <= fine, "{coarse} {fine}");
     }
 
     #[test]

@@ -8,9 +8,7 @@ use crate::mesh::{Mesh, NodeId, QuadId};
 /// Delete every doublet that can be removed validly; returns how many were.
 pub fn delete_doublets(mesh: &mut Mesh) -> usize {
     let mut ctx = Ctx::new(mesh, &super::CleanupOptions::default());
-    let done = run(mesh, &mut ctx);
-    ctx.polish_moved(mesh);
-    done
+    run(mesh, &mut ctx)
 }
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {

@@ -17,11 +17,8 @@
 //! interior nodes plus `(quads − ideal)²` over boundary nodes (squared, so that one 6-valent node counts worse
 //! than two 5-valent ones: its quads cannot get better than 60° corners), where `ideal` is the boundary angle in right angles
 //! (1 at a 90° corner, 2 on a straight boundary, 3 at a 270° re-entrant corner). After each
-//! change the nodes around it get constrained Laplacian sweeps
-//! (`smooth::relax_nodes`); the change is then checked with exact predicates and,
-//! if it fails, the nodes next to poor quads get a min–max polish
-//! (`smooth::polish_nodes`) and a second check; what fails that is rolled back.
-//! What the kept changes moved is polished once at the end. Boundary nodes
+//! change the nodes around it get local smoothing ([`crate::smooth::smooth_nodes`]); the
+//! change is then checked with exact predicates and rolled back if it failed. Boundary nodes
 //! are never moved or removed and boundary edges never change. [`cleanup`] repeats the
 //! operations until none applies (every operation lowers the deviation or the quad count, and
 //! only the tiny-quad collapse, which lowers the count, can raise the deviation; a pass limit
@@ -46,7 +43,7 @@ pub mod tiny;
 
 use crate::geom::{interior_angle, orient, Point};
 use crate::mesh::{Mesh, NodeId, QuadId};
-use crate::smooth::{badness_of_qeas, polish_nodes, quad_badness, relax_nodes, smooth_nodes};
+use crate::smooth::{badness_of_qeas, quad_badness, smooth_nodes};
 
 /// Options of the clean-up.
 #[derive(Clone, Debug)]
@@ -141,7 +138,6 @@ pub fn cleanup_with(mesh: &mut Mesh, opts: &CleanupOptions) -> CleanupStats {
             break;
         }
     }
-    ctx.polish_moved(mesh);
     ctx.stats.deviation_after = ctx.total_deviation(mesh);
     ctx.stats.clone()
 }
@@ -167,9 +163,6 @@ pub(crate) struct Ctx {
     lists: [Worklist; 6],
     marks: Marks,
     quad_marks: Marks,
-    /// The nodes the committed changes moved (with repeats), polished once at the end (see
-    /// [`Txn::smooth_and_judge`]).
-    moved: Vec<NodeId>,
 }
 
 /// How many quads away from its candidate (node, or any node of its quad) a single operation
@@ -234,7 +227,6 @@ impl Ctx {
             lists: Default::default(),
             marks: Marks::default(),
             quad_marks: Marks::default(),
-            moved: Vec::new(),
         }
     }
 
@@ -359,15 +351,6 @@ impl Ctx {
             self.near_change_at[n.idx()] = clock;
         }
         self.near_change_log.extend_from_slice(&nodes);
-    }
-
-    /// Polish the nodes the committed changes moved ([`Ctx::moved`]), each once, in id order.
-    fn polish_moved(&mut self, mesh: &mut Mesh) -> usize {
-        let mut moved = std::mem::take(&mut self.moved);
-        moved.sort_unstable();
-        moved.dedup();
-        moved.retain(|&n| node_live(mesh, n.0));
-        polish_nodes(mesh, &moved)
     }
 
     /// Drop the part of the change log that every work list has taken in.
@@ -632,10 +615,9 @@ impl Txn {
         self.rollback_to(mesh, 0);
     }
 
-    /// The movable nodes within one edge of `seeds`, the seeds first (so that their
-    /// neighbours adapt to them), with their positions logged: what the local smoothing
-    /// around a change may move.
-    fn nodes_around(&mut self, mesh: &Mesh, seeds: &[NodeId]) -> Vec<NodeId> {
+    /// Smooth the movable nodes within one edge of `seeds` (the seeds first, so that their
+    /// neighbours adapt to them), logging the moves.
+    fn smooth_around(&mut self, mesh: &mut Mesh, ctx: &Ctx, seeds: &[NodeId]) {
         let mut nodes: Vec<NodeId> = Vec::new();
         for &s in seeds {
             if mesh.node_alive(s) && !mesh.quads_of(s).is_empty() {
@@ -646,44 +628,30 @@ impl Txn {
         nodes.sort_unstable();
         nodes.dedup();
         nodes.retain(|&n| !mesh.is_fixed(n));
+        // The changed nodes first, so that their neighbours adapt to them.
         nodes.sort_by_key(|n| !seeds.contains(n));
         for &n in &nodes {
             self.log.push(Edit::Moved(n, mesh.pos(n)));
         }
-        nodes
+        smooth_nodes(mesh, &nodes, ctx.opts.local_smoothing);
     }
 
     /// Smooth around `seeds` before changing anything and judge the change against that: for
     /// an operation that a smoothing alone might make unnecessary ([`tiny`]).
     pub(crate) fn smooth_first(&mut self, mesh: &mut Mesh, ctx: &Ctx, seeds: &[NodeId]) {
-        let nodes = self.nodes_around(mesh, seeds);
-        smooth_nodes(mesh, &nodes, ctx.opts.local_smoothing);
+        self.smooth_around(mesh, ctx, seeds);
         self.before = Some(region_score(mesh, &self.region));
     }
 
     /// Local smoothing around `seeds`, then whether the change is acceptable (see
     /// [`Txn::finish`]). The node moves are logged, so a refusal can be rolled back.
-    ///
-    /// Lazy: the Laplacian sweeps ([`relax_nodes`]) first, and the min–max polish of the
-    /// nodes next to poor quads ([`polish_nodes`], most of the cost of a judgement) only if
-    /// the change does not pass without it. What the kept changes moved is polished once at
-    /// the end of the clean-up ([`Ctx::moved`]), when the changes nearby have settled.
     pub(crate) fn smooth_and_judge(
         &mut self,
         mesh: &mut Mesh,
         ctx: &Ctx,
         seeds: &[NodeId],
     ) -> bool {
-        let nodes = self.nodes_around(mesh, seeds);
-        relax_nodes(mesh, &nodes, ctx.opts.local_smoothing);
-        if self.acceptable(mesh, ctx, seeds) {
-            return true;
-        }
-        polish_nodes(mesh, &nodes) > 0 && self.acceptable(mesh, ctx, seeds)
-    }
-
-    /// Whether the change, as the mesh holds it now, is acceptable (see [`Txn::finish`]).
-    fn acceptable(&self, mesh: &Mesh, ctx: &Ctx, seeds: &[NodeId]) -> bool {
+        self.smooth_around(mesh, ctx, seeds);
         let before = self.before.expect("Txn::begin sets it");
         let mut quads = region_quads(mesh, seeds);
         quads.extend(self.region.iter().copied().filter(|&q| mesh.quad_alive(q)));
@@ -735,10 +703,7 @@ impl Txn {
                 Edit::Doomed(n) if mesh.node_alive(n) && mesh.quads_of(n).is_empty() => {
                     mesh.remove_node(n)
                 }
-                Edit::Moved(n, _) => {
-                    touched.push(n);
-                    ctx.moved.push(n);
-                }
+                Edit::Moved(n, _) => touched.push(n),
                 _ => {}
             }
         }
@@ -870,39 +835,6 @@ pub(crate) mod tests {
             .collect();
         v.sort_unstable();
         v
-    }
-
-    #[test]
-    fn a_change_that_passes_after_the_sweeps_is_kept_unpolished_and_polished_at_the_end() {
-        let (mut mesh, domain, id) = crate::smooth::test_meshes::grid(4, 4);
-        let c = id[2][2];
-        mesh.set_pos(c, Point::new(2.45, 2.4));
-        let mut ctx = Ctx::new(&mesh, &CleanupOptions::default());
-        // The nodes the judge smooths, as `nodes_around` orders them: the seed first.
-        let mut nodes: Vec<NodeId> = std::iter::once(c)
-            .chain(mesh.neighbors(c).into_iter().filter(|&n| !mesh.is_fixed(n)))
-            .collect();
-        nodes[1..].sort_unstable();
-        nodes.dedup();
-        let mut swept = mesh.clone();
-        relax_nodes(&mut swept, &nodes, ctx.opts.local_smoothing);
-        let mut txn = Txn::begin(&mesh, &[c]);
-        assert!(txn.smooth_and_judge(&mut mesh, &ctx, &[c]));
-        // Judged on the sweeps alone: exactly where they put the nodes.
-        for &n in &nodes {
-            assert_eq!(mesh.pos(n), swept.pos(n));
-        }
-        txn.commit(&mut mesh, &mut ctx);
-        let mut logged = ctx.moved.clone();
-        logged.sort_unstable();
-        nodes.sort_unstable();
-        assert_eq!(logged, nodes);
-        let mut polished = mesh.clone();
-        let expected = polish_nodes(&mut polished, &nodes);
-        assert_eq!(ctx.polish_moved(&mut mesh), expected);
-        assert!(ctx.moved.is_empty());
-        assert_eq!(mesh.compact(), polished.compact());
-        assert_valid(&mesh, &domain);
     }
 
     #[test]

@@ -27,9 +27,7 @@ enum Step {
 /// Do every multi-step move that lowers the valence deviation; returns how many were done.
 pub fn multi_step_moves(mesh: &mut Mesh) -> usize {
     let mut ctx = Ctx::new(mesh, &super::CleanupOptions::default());
-    let done = run(mesh, &mut ctx);
-    ctx.polish_moved(mesh);
-    done
+    run(mesh, &mut ctx)
 }
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {

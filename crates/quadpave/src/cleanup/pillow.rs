@@ -11,9 +11,7 @@ use crate::mesh::{Mesh, NodeId, QuadId};
 /// Remove every quad-in-quad that lowers the valence deviation; returns how many.
 pub fn remove_pillows(mesh: &mut Mesh) -> usize {
     let mut ctx = Ctx::new(mesh, &super::CleanupOptions::default());
-    let done = run(mesh, &mut ctx);
-    ctx.polish_moved(mesh);
-    done
+    run(mesh, &mut ctx)
 }
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {

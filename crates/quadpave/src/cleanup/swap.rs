@@ -9,9 +9,7 @@ use crate::mesh::{Mesh, NodeId, QuadId};
 /// Do every edge swap that lowers the valence deviation; returns how many were done.
 pub fn swap_edges(mesh: &mut Mesh) -> usize {
     let mut ctx = Ctx::new(mesh, &super::CleanupOptions::default());
-    let done = run(mesh, &mut ctx);
-    ctx.polish_moved(mesh);
-    done
+    run(mesh, &mut ctx)
 }
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
