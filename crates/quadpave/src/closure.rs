@@ -2,8 +2,9 @@
 //!
 //! Small loops are closed with templates, as in the original paving: 2 edges are sealed
 //! (the two edges are one mesh edge), 4 edges make one element, 6 edges are closed by the
-//! best of the template splittings (two elements across one of the three diagonals, or
-//! three around a centre node). A loop that paving cannot advance any more is split by the
+//! best of the template splittings (two elements across one of the three diagonals, three
+//! around a centre node, or, for a tip narrower than one element, four around two nodes on
+//! its axis). A loop that paving cannot advance any more is split by the
 //! best chord into two even loops (a chord joining nodes an odd number of steps apart is
 //! one edge; otherwise it gets an extra node), so the mesher never gives up on a valid
 //! domain: repeated splitting ends in 4- and 6-loops.
@@ -22,7 +23,9 @@ const TEMPLATE_MAX_QEAS: f64 = 0.75;
 pub enum CloseMode {
     /// Templates with valid elements of acceptable quality only.
     Strict,
-    /// Any valid elements; a non-convex 4-loop may first move one node.
+    /// Any valid elements; a non-convex 4-loop may first move one node. A 6-loop is left
+    /// open rather than given a corner flatter than
+    /// [`crate::geom::MAX_BOUNDARY_CORNER_DEG`] at a boundary node.
     Valid,
     /// Elements with positive area, kept only if moving the nodes near them untangles them.
     Untangled,
@@ -77,19 +80,41 @@ fn score_quads_lenient(
     Some(worst + 1.0)
 }
 
-/// One way to close a small loop: quads over the loop's nodes, `None` standing for a new
-/// node at `centre`.
+/// A corner of a planned quad: a node of the mesh, or the plan's `k`-th new node.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Slot {
+    Node(NodeId),
+    New(usize),
+}
+
+/// One way to close a small loop: quads over the loop's nodes and new nodes at `inner`.
 struct Plan {
-    quads: Vec<[Option<NodeId>; 4]>,
-    centre: Option<Point>,
+    quads: Vec<[Slot; 4]>,
+    inner: Vec<Point>,
 }
 
 impl Plan {
     fn of(quads: Vec<[NodeId; 4]>) -> Self {
         Plan {
-            quads: quads.into_iter().map(|q| q.map(Some)).collect(),
-            centre: None,
+            quads: quads.into_iter().map(|q| q.map(Slot::Node)).collect(),
+            inner: Vec::new(),
         }
+    }
+
+    /// The quads as [`score_quads`] takes them: nodes (`None` for new ones) and positions.
+    fn corners(&self, mesh: &Mesh) -> (Vec<[Option<NodeId>; 4]>, Vec<[Point; 4]>) {
+        let node = |s: Slot| match s {
+            Slot::Node(n) => Some(n),
+            Slot::New(_) => None,
+        };
+        let pos = |s: Slot| match s {
+            Slot::Node(n) => mesh.pos(n),
+            Slot::New(k) => self.inner[k],
+        };
+        (
+            self.quads.iter().map(|q| q.map(node)).collect(),
+            self.quads.iter().map(|q| q.map(pos)).collect(),
+        )
     }
 }
 
@@ -100,7 +125,8 @@ struct Placed {
     quads: Vec<QuadId>,
     /// Quads that were there before and were merged away, with their nodes.
     removed: Vec<(QuadId, [NodeId; 4])>,
-    centre: Option<NodeId>,
+    /// The plan's new nodes.
+    inner: Vec<NodeId>,
     /// Doublet nodes merged away: removed from the mesh once the loop is retired.
     dropped: Vec<NodeId>,
 }
@@ -110,11 +136,14 @@ struct Placed {
 /// so one is never convex) are merged into one quad each, which untangling can fix.
 fn place(mesh: &mut Mesh, plan: &Plan, frozen: Option<&dyn Fn(NodeId) -> bool>) -> Placed {
     let mut placed = Placed {
-        centre: plan.centre.map(|c| mesh.add_node(c)),
+        inner: plan.inner.iter().map(|&p| mesh.add_node(p)).collect(),
         ..Placed::default()
     };
     for q in &plan.quads {
-        let q = q.map(|n| n.or(placed.centre).expect("a plan's centre is placed"));
+        let q = q.map(|s| match s {
+            Slot::Node(n) => n,
+            Slot::New(k) => placed.inner[k],
+        });
         placed.quads.push(mesh.add_quad(q));
     }
     let Some(frozen) = frozen else {
@@ -174,8 +203,8 @@ fn take_back(mesh: &mut Mesh, placed: Placed) {
     for &(q, nodes) in placed.removed.iter().rev() {
         mesh.restore_quad(q, nodes);
     }
-    if let Some(c) = placed.centre {
-        mesh.remove_node(c);
+    for &n in &placed.inner {
+        mesh.remove_node(n);
     }
 }
 
@@ -266,37 +295,28 @@ pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, mode: CloseMo
                         .flatten()
                 })
             };
-            for k in 0..3 {
-                let i = |d: usize| (k + d) % 6;
-                let qs = [
-                    [i(0), i(1), i(2), i(3)].map(|j| nodes[j]),
-                    [i(3), i(4), i(5), i(0)].map(|j| nodes[j]),
-                ];
-                let ps = qs.map(|q| q.map(|n| mesh.pos(n)));
-                if let Some(s) = score(front, &qs.map(|q| q.map(Some)), &ps) {
-                    plans.push((s, Plan::of(qs.to_vec())));
+            let mut flat_best: Option<(f64, bool)> = None;
+            for (plan, ladder) in six_plans(&nodes, &p) {
+                let (qs, ps) = plan.corners(mesh);
+                // A ladder is for tips only: never forced into a shape it was not made for.
+                let s = if ladder {
+                    score_quads(front, mesh, &qs, &ps)
+                } else {
+                    score(front, &qs, &ps)
+                };
+                let Some(s) = s else { continue };
+                // Each new node is an irregular node: more of them only when clearly better.
+                let flat = flat_fixed_corner(mesh, &qs, &ps);
+                let s = s + 0.1 * plan.inner.len() as f64 + if flat { FLAT_PENALTY } else { 0.0 };
+                if flat_best.map_or(true, |b| s < b.0) {
+                    flat_best = Some((s, flat));
                 }
+                plans.push((s, plan));
             }
-            for k in 0..2 {
-                let i = |d: usize| (k + d) % 6;
-                let c = centre(&[p[i(0)], p[i(2)], p[i(4)]], &[p[i(1)], p[i(3)], p[i(5)]]);
-                let qs = [0, 2, 4].map(|d| {
-                    [
-                        Some(nodes[i(d)]),
-                        Some(nodes[i(d + 1)]),
-                        Some(nodes[i(d + 2)]),
-                        None,
-                    ]
-                });
-                let ps = [0, 2, 4].map(|d| [p[i(d)], p[i(d + 1)], p[i(d + 2)], c]);
-                if let Some(s) = score(front, &qs, &ps) {
-                    // A centre node adds an irregular node: only when clearly better.
-                    let plan = Plan {
-                        quads: qs.to_vec(),
-                        centre: Some(c),
-                    };
-                    plans.push((s + 0.1, plan));
-                }
+            // A flat corner at a boundary node is final: short of the last resort, a row
+            // inside the loop ([`ring`]), whose nodes can move, does better.
+            if !lenient && flat_best.is_some_and(|b| b.1) {
+                plans.clear();
             }
             // Kept in the order found among equal scores (the first best wins).
             plans.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -525,6 +545,129 @@ fn ring_valid(front: &mut Front, mesh: &Mesh, ents: &[EntryId], p: &[Point], q: 
     })
 }
 
+/// Added to a 6-loop template's score when it leaves a boundary node a single corner
+/// flatter than [`crate::geom::MAX_BOUNDARY_CORNER_DEG`]: such a corner stays as it is (the
+/// node never moves), so any template without one is preferred.
+const FLAT_PENALTY: f64 = 1.0;
+
+/// Every template of the 6-loop of `nodes` at `p`, with whether it is a ladder: the three
+/// splits, the two centred ones and, for each tip, the best-shaped ladder
+/// ([`ladder_place`]), if any.
+fn six_plans(nodes: &[NodeId], p: &[Point]) -> Vec<(Plan, bool)> {
+    let at = |q: [usize; 4]| {
+        q.map(|j| {
+            if j < 6 {
+                Slot::Node(nodes[j])
+            } else {
+                Slot::New(j - 6)
+            }
+        })
+    };
+    let mut out = Vec::new();
+    for k in 0..3 {
+        let i = |d: usize| (k + d) % 6;
+        let quads = vec![at([i(0), i(1), i(2), i(3)]), at([i(3), i(4), i(5), i(0)])];
+        out.push((
+            Plan {
+                quads,
+                inner: Vec::new(),
+            },
+            false,
+        ));
+    }
+    for k in 0..2 {
+        let i = |d: usize| (k + d) % 6;
+        let c = centre(&[p[i(0)], p[i(2)], p[i(4)]], &[p[i(1)], p[i(3)], p[i(5)]]);
+        let quads = [0, 2, 4]
+            .map(|d| at([i(d), i(d + 1), i(d + 2), 6]))
+            .to_vec();
+        out.push((
+            Plan {
+                quads,
+                inner: vec![c],
+            },
+            false,
+        ));
+    }
+    for t in 0..6 {
+        if let Some((_, x, y)) = ladder_place(p, t) {
+            let quads = ladder_quads(t).map(at).to_vec();
+            out.push((
+                Plan {
+                    quads,
+                    inner: vec![x, y],
+                },
+                true,
+            ));
+        }
+    }
+    out
+}
+
+/// The ladder closure of a 6-loop with its tip at position `t`: new nodes X (6) near the
+/// tip and Y (7) beyond it, as quads [t−1, t, t+1, X], [t+1, t+2, Y, X], [t−2, t−1, X, Y]
+/// and [t+2, t+3, t−2, Y]. Only the tip and the node opposite hold a single quad; the
+/// other four get two. A tip narrower than one element leaves a 6-loop of boundary nodes
+/// on two nearly straight sides, where every split or centred template gives one of them
+/// a single flat quad (180°): the ladder gives each two corners of about 90°.
+fn ladder_quads(t: usize) -> [[usize; 4]; 4] {
+    let i = |d: usize| (t + d) % 6;
+    [
+        [i(5), i(0), i(1), 6],
+        [i(1), i(2), 7, 6],
+        [i(4), i(5), 6, 7],
+        [i(2), i(3), i(4), 7],
+    ]
+}
+
+/// Places of the ladder's X and Y tried: fractions of the way from the midpoint of the
+/// tip's neighbours to the midpoint of the next two nodes.
+const LADDER_PLACES: [(f64, f64); 4] =
+    [(1.0 / 3.0, 2.0 / 3.0), (0.25, 0.5), (0.5, 0.75), (0.2, 0.8)];
+
+/// The best placement of the ladder with tip `t` ([`ladder_quads`]) whose quads are all
+/// strictly convex: their worst QEAS, X and Y. It is a template for tips: no quad may be
+/// worse than [`TEMPLATE_MAX_QEAS`] or than the tip's own corner (which its quad keeps).
+fn ladder_place(p: &[Point], t: usize) -> Option<(f64, Point, Point)> {
+    let i = |d: usize| p[(t + d) % 6];
+    let tip = crate::geom::interior_angle(i(5), i(0), i(1)).to_degrees();
+    let limit = TEMPLATE_MAX_QEAS.max((tip - 90.0).abs() / 90.0);
+    let (m1, m2) = (i(5).lerp(i(1), 0.5), i(4).lerp(i(2), 0.5));
+    let mut best: Option<(f64, Point, Point)> = None;
+    for (s, u) in LADDER_PLACES {
+        let (x, y) = (m1.lerp(m2, s), m1.lerp(m2, u));
+        let pos = |k: usize| match k {
+            6 => x,
+            7 => y,
+            k => p[k],
+        };
+        let mut worst: f64 = 0.0;
+        for q in ladder_quads(t) {
+            let qp = q.map(pos);
+            if !is_strictly_convex(&qp) {
+                worst = f64::INFINITY;
+                break;
+            }
+            worst = worst.max(quad_quality(qp).qeas);
+        }
+        if worst <= limit && best.map_or(true, |b| worst < b.0) {
+            best = Some((worst, x, y));
+        }
+    }
+    best
+}
+
+/// Whether one of the quads has a corner at a boundary node flatter than
+/// [`crate::geom::MAX_BOUNDARY_CORNER_DEG`].
+fn flat_fixed_corner(mesh: &Mesh, quads: &[[Option<NodeId>; 4]], pos: &[[Point; 4]]) -> bool {
+    quads.iter().zip(pos).any(|(q, p)| {
+        (0..4).any(|k| {
+            q[k].is_some_and(|n| mesh.is_fixed(n))
+                && crate::geom::too_flat_for_boundary(p[(k + 3) % 4], p[k], p[(k + 1) % 4])
+        })
+    })
+}
+
 /// Centre node of a 6-loop closed around the corners `a` (the three the centre joins):
 /// the centroid of those corners pulled slightly toward the other three, so the three
 /// elements are as square as can be before smoothing.
@@ -565,8 +708,8 @@ pub fn four_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>]) 
 
 /// Whether a loop of four or six nodes could be closed by its templates later without a
 /// nearly flat corner at a boundary node ([`four_loop_closable`]; for six boundary nodes:
-/// one of the two-quad splits or centred templates leaves every node it gives a single
-/// quad a corner of at most 165°). Other lengths: true.
+/// one of the two-quad splits, centred templates or ladders leaves every node it gives a
+/// single quad a corner of at most 165°). Other lengths: true.
 pub fn small_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>]) -> bool {
     match pts.len() {
         4 => four_loop_closable(mesh, pts, nodes),
@@ -584,7 +727,10 @@ pub fn small_loop_closable(mesh: &Mesh, pts: &[Point], nodes: &[Option<NodeId>])
             });
             // Centred templates: the nodes k+1, k+3, k+5 are held by one quad each.
             let centred = (0..2).any(|k| [1, 3, 5].iter().all(|&d| !flat[(k + d) % 6]));
-            split || centred
+            // Ladders: the tip t and the node t+3 are.
+            let ladder =
+                (0..6).any(|t| !flat[t] && !flat[(t + 3) % 6] && ladder_place(pts, t).is_some());
+            split || centred || ladder
         }
         _ => true,
     }
@@ -832,7 +978,8 @@ mod tests {
             .collect();
         assert!(closable(hexagon));
         // A tip whose lower side holds two nodes on a straight line (179.x°), counter-
-        // clockwise: every split or centred template holds one of them by a single quad.
+        // clockwise: every split or centred template holds one of them by a single quad, a
+        // ladder with its tip at node 0 holds both by two.
         let mut tip = vec![
             Point::new(0.0, 0.0),
             Point::new(1.0, -0.103),
@@ -841,12 +988,24 @@ mod tests {
             Point::new(3.0, 0.5),
             Point::new(1.5, 0.6),
         ];
-        assert!(!closable(tip.clone()));
+        assert!(closable(tip.clone()));
+        assert!(ladder_place(&tip, 0).is_some());
         // With the second bent to 149° a centred template holds the flat first one (175°)
         // by two quads and every lone corner is below 165°.
         tip[1].y = -0.35;
         tip[2].y = -0.6;
         assert!(closable(tip));
+        // Three flat nodes in a row (a triangle with four edges on one side): every
+        // template holds one of them by a single quad.
+        let triangle = vec![
+            Point::new(1.0, 0.0),
+            Point::new(2.0, 0.0),
+            Point::new(3.0, 0.0),
+            Point::new(4.0, 0.0),
+            Point::new(2.0, 2.0),
+            Point::new(0.0, 0.0),
+        ];
+        assert!(!closable(triangle));
     }
 
     fn front_of(d: &Domain) -> (Front, Mesh) {
@@ -934,5 +1093,153 @@ mod tests {
     fn the_whole_pipeline_meshes_the_flat_four_loop() {
         let m = crate::mesh(&flat_four(), &MeshOptions::default()).unwrap();
         assert_eq!(m.quads.len(), 5);
+    }
+
+    /// The tip of random domain 4534 (sharp-tip, 19°, sides of about 0.25 and 13 nodes,
+    /// narrower than one element down to its base) and a straight base of three nodes.
+    fn tip_4534() -> Domain {
+        let pts = [
+            (92.94625734282268, 92.85961078760978),
+            (92.91969241764326, 92.61561526198065),
+            (92.89283044321107, 92.36889137600113),
+            (92.86566809791843, 92.11940862111912),
+            (92.83820202301548, 91.86713614763563),
+            (92.81042882219474, 91.61204276089002),
+            (92.78234506117118, 91.35409691740261),
+            (92.75394726725762, 91.0932667209743),
+            (92.72523192893517, 90.82951991874232),
+            (92.69619549541918, 90.56282389719208),
+            (92.66683437622004, 90.29314567812436),
+            (92.63714494069929, 90.02045191457742),
+            (92.60712351762061, 89.74470888670342),
+            (92.88414313048483, 89.68501108364477),
+            (93.16116274334905, 89.62531328058611),
+            (93.43818235621328, 89.56561547752744),
+            (93.7152019690775, 89.50591767446879),
+            (93.64213889673488, 89.8245766704147),
+            (93.57084459406536, 90.13552131285726),
+            (93.5012762412688, 90.43893835707637),
+            (93.43339205516122, 90.73501003722973),
+            (93.36715126407962, 91.02391417580388),
+            (93.30251408339423, 91.30582429041546),
+            (93.23944169161362, 91.58090969802691),
+            (93.1778962070683, 91.8493356166394),
+            (93.1178406651587, 92.11126326452367),
+            (93.05923899615405, 92.36684995704883),
+            (93.00205600352866, 92.61624920116682),
+        ];
+        let pts = pts.iter().map(|&(x, y)| Point::new(x, y)).collect();
+        Domain::from_loops("tip_4534", vec![pts])
+    }
+
+    /// 6-loops that paving left in thin tips of random domains: the tip, two nodes down one
+    /// side and three down the other (the row's last element joined the third node of one
+    /// side to the second of the other), all boundary nodes on nearly straight sides. Each
+    /// split or centred template gives one of the side nodes a single quad with a flat
+    /// corner (180° in domain 4534; 165°–180° in 4568, where such a split's worst QEAS is
+    /// below the ladder's, set by the tip's 16° corner); the ladder gives every side node
+    /// two quads.
+    #[test]
+    fn a_thin_tips_six_loop_is_closed_by_a_ladder() {
+        let tip = tip_4534().loops[0].points.clone();
+        let loop_4534: Vec<Point> = [26, 27, 0, 1, 2, 3].iter().map(|&i| tip[i]).collect();
+        let loop_4568 = [
+            (4911.637013512347, -482.7418292631854),
+            (4932.663402719603, -482.76011596428987),
+            (4945.556041548805, -470.4153001238907),
+            (4957.951237462343, -458.54679027998543),
+            (4942.89982156043, -466.4098086670002),
+            (4927.465002375529, -474.47312097210386),
+        ]
+        .map(|(x, y)| Point::new(x, y));
+        for (name, pts, tip) in [(4534, loop_4534, 2), (4568, loop_4568.to_vec(), 3)] {
+            let (mut front, mut mesh) = front_of(&Domain::from_loops("tip6", vec![pts.clone()]));
+            let nodes: Vec<Option<NodeId>> = (0..6).map(|i| Some(NodeId(i))).collect();
+            assert!(small_loop_closable(&mesh, &pts, &nodes), "{name}");
+            let lp = front.loop_ids().next().unwrap();
+            assert!(
+                close_small(&mut front, &mut mesh, lp, CloseMode::Valid),
+                "{name}"
+            );
+            let new = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).count();
+            assert_eq!((new, mesh.quad_count()), (2, 4), "{name}");
+            for q in 0..4 {
+                let q = mesh.quad(crate::mesh::QuadId(q));
+                let p = q.map(|n| mesh.pos(n));
+                assert!(is_strictly_convex(&p), "{name}: {q:?}");
+                for k in 0..4 {
+                    assert!(
+                        !mesh.is_fixed(q[k])
+                            || !crate::geom::too_flat_for_boundary(
+                                p[(k + 3) % 4],
+                                p[k],
+                                p[(k + 1) % 4]
+                            ),
+                        "{name}: {q:?} leaves boundary node {} a flat corner",
+                        q[k].0
+                    );
+                }
+            }
+            // Only the tip and the node across the loop from it hold a single quad.
+            let single: Vec<u32> = (0..6)
+                .filter(|&n| mesh.quads_of(NodeId(n)).len() == 1)
+                .collect();
+            let (a, b) = (tip, (tip + 3) % 6);
+            assert_eq!(single, [a.min(b), a.max(b)], "{name}");
+        }
+    }
+
+    /// Before the ladder, the tip of domain 4534 was meshed with a 180° corner at the first
+    /// node down its side (QEAS 1).
+    #[test]
+    fn the_whole_pipeline_meshes_a_thin_tip_without_flat_corners() {
+        let m = crate::mesh(&tip_4534(), &MeshOptions::default()).unwrap();
+        let r = crate::quality::report(&m.points, &m.quads);
+        assert_eq!(r.invalid_elements, 0);
+        assert!(
+            r.max_angle < crate::geom::MAX_BOUNDARY_CORNER_DEG,
+            "{}",
+            r.summary()
+        );
+    }
+
+    /// The 6-loop left at the end of the paving of random domain 4704 (sliver: a curved
+    /// channel about one element wide): one interior node and five boundary nodes down one
+    /// side, three of them on a straight run (179°). Every template gives one of the three a
+    /// single quad with that corner; a row inside the loop first lets the loop's nodes move.
+    fn flat_six_4704() -> Domain {
+        let pts = [
+            (0.5572854907863096, 0.12113195417682807),
+            (0.569941972118029, 0.11761634262841),
+            (0.565705608287123, 0.12672514371125296),
+            (0.5613476186076509, 0.1357763846001158),
+            (0.5568687849680292, 0.14476844136724107),
+            (0.5522699109378855, 0.15369970070338598),
+        ];
+        let pts = pts.iter().map(|&(x, y)| Point::new(x, y)).collect();
+        Domain::from_loops("flat_six_4704", vec![pts])
+    }
+
+    #[test]
+    fn a_six_loop_with_three_flat_boundary_nodes_gets_a_ring_first() {
+        let (mut front, mut mesh) = front_of(&flat_six_4704());
+        let lp = front.loop_ids().next().unwrap();
+        assert!(!close_small(&mut front, &mut mesh, lp, CloseMode::Valid));
+        assert_eq!(mesh.quad_count(), 0);
+        assert!(close_small(&mut front, &mut mesh, lp, CloseMode::Tangled));
+        // The whole pipeline gives every boundary node corners below 165°.
+        let m = crate::mesh(&flat_six_4704(), &MeshOptions::default()).unwrap();
+        for q in &m.quads {
+            let p = q.map(|n| m.points[n as usize]);
+            for k in (0..4).filter(|&k| (q[k] as usize) < m.n_boundary_nodes) {
+                let a = crate::geom::interior_angle(p[(k + 3) % 4], p[k], p[(k + 1) % 4]);
+                assert!(
+                    a.to_degrees() < crate::geom::MAX_BOUNDARY_CORNER_DEG,
+                    "quad {q:?}: {:.1}° at boundary node {}",
+                    a.to_degrees(),
+                    q[k]
+                );
+            }
+        }
     }
 }
