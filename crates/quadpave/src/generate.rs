@@ -1032,11 +1032,7 @@ mod tests {
     #[test]
     fn the_candidate_bound_changes_no_element() {
         for name in ["pit", "three_circles"] {
-            let path = format!(
-                "{}/../../../shared/domains/{name}.json",
-                env!("CARGO_MANIFEST_DIR")
-            );
-            let d = crate::io::read_domain(path.as_ref()).unwrap();
+            let d = crate::testing::shared_domain(name);
             let opts = MeshOptions::default();
             let pave = |full: bool| {
                 super::EXHAUSTIVE.with(|e| e.set(full));
@@ -1079,11 +1075,7 @@ mod tests {
     /// edges above 3 times). With far corners paying for their reach, none above 3 times.
     #[test]
     fn meeting_fronts_build_no_fans() {
-        let path = format!(
-            "{}/../../../shared/domains/three_circles.json",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let d = crate::io::read_domain(path.as_ref()).unwrap();
+        let d = crate::testing::shared_domain("three_circles");
         let m = crate::pave::pave(&d, &MeshOptions::default())
             .unwrap()
             .compact();

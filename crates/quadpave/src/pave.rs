@@ -597,11 +597,7 @@ mod tests {
     /// merged quad and untangled near it, the raw paving has no tangled element.
     #[test]
     fn lenient_closures_leave_no_tangled_element_in_transition() {
-        let path = format!(
-            "{}/../../../shared/domains/transition.json",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let d = crate::io::read_domain(path.as_ref()).unwrap();
+        let d = crate::testing::shared_domain("transition");
         let mesh = pave(&d, &MeshOptions::default()).unwrap();
         let tangled: Vec<_> = mesh
             .live_quads()

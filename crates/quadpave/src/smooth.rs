@@ -2095,10 +2095,9 @@ mod tests {
         assert!(report(&mesh).max_qeas < 0.05);
     }
 
-    #[test]
-    fn several_folds_and_a_crumpled_patch_are_untangled() {
-        let (mut mesh, domain, id) = grid(12, 12);
-        // A crumpled 3x3 block of nodes: each moved by up to 1.2 cells.
+    /// A crumpled 3x3 block of nodes (grid points 4..7 both ways): each moved by up to 1.2
+    /// cells.
+    fn crumple(mesh: &mut Mesh, id: &[Vec<NodeId>]) {
         let mut rng = Lcg(99);
         for i in 4..7 {
             for j in 4..7 {
@@ -2109,6 +2108,12 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn several_folds_and_a_crumpled_patch_are_untangled() {
+        let (mut mesh, domain, id) = grid(12, 12);
+        crumple(&mut mesh, &id);
         mesh.set_pos(id[9][2], Point::new(10.5, 1.2));
         assert!(report(&mesh).invalid_elements > 3);
         smooth(&mut mesh, &SmoothOptions::default());
@@ -2121,16 +2126,7 @@ mod tests {
         // The crumpled block of the test above, as the paver's lenient closures leave it: the
         // seeds are its invalid quads, which need their neighbours moved too.
         let (mut mesh, _, id) = grid(12, 12);
-        let mut rng = Lcg(99);
-        for i in 4..7 {
-            for j in 4..7 {
-                let p = mesh.pos(id[i][j]);
-                mesh.set_pos(
-                    id[i][j],
-                    Point::new(p.x + 1.2 * rng.next(), p.y + 1.2 * rng.next()),
-                );
-            }
-        }
+        crumple(&mut mesh, &id);
         let convex = |mesh: &Mesh, q: crate::mesh::QuadId| {
             crate::geom::is_strictly_convex(&mesh.quad_points(q))
         };
@@ -2263,14 +2259,6 @@ mod tests {
         assert_eq!(check_mesh(&qm.points, &qm.quads, Some(&domain)), Ok(()));
     }
 
-    fn paper_domain(name: &str) -> crate::Domain {
-        let path = format!(
-            "{}/../../../shared/domains/{name}.json",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        crate::io::read_domain(path.as_ref()).unwrap_or_else(|e| panic!("{name}: {e}"))
-    }
-
     /// On real paved meshes (after the clean-up, so valid): the final smoothing never
     /// loses a best-bin quad (QEAS < 0.1) and never raises the worst QEAS above
     /// max(before, cap) (the unguarded Laplacian this replaced took three_circles' raw paving
@@ -2278,7 +2266,7 @@ mod tests {
     #[test]
     fn smoothing_a_paved_mesh_keeps_its_best_bin_quads() {
         for name in ["pit", "three_circles"] {
-            let d = paper_domain(name);
+            let d = crate::testing::shared_domain(name);
             let mut mesh = match crate::pave::pave(&d, &crate::MeshOptions::default()) {
                 Ok(m) => m,
                 // The paver's failures are its own tests' business.

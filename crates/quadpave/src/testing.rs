@@ -172,6 +172,16 @@ pub fn random_domain(seed: u64, opts: &RandomDomainOptions) -> Domain {
     Domain::from_loops(format!("random-{seed}-{}", kind.name()), loops)
 }
 
+/// A domain of `shared/domains` (beside the checkout) by name, for tests; panics with the
+/// name when it cannot be read.
+pub fn shared_domain(name: &str) -> Domain {
+    let path = format!(
+        "{}/../../../shared/domains/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    crate::io::read_domain(path.as_ref()).unwrap_or_else(|e| panic!("shared domain {name}: {e}"))
+}
+
 /// The domain as JSON in the `shared/domains` format (`{"name", "description", "loops"}`),
 /// coordinates written so that they read back bit for bit.
 pub fn domain_to_json(d: &Domain, description: &str) -> String {

@@ -1014,13 +1014,7 @@ mod paper_domains {
     use crate::quality::report;
     use crate::MeshOptions;
 
-    fn domain(name: &str) -> crate::Domain {
-        let path = format!(
-            "{}/../../../shared/domains/{name}.json",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        crate::io::read_domain(path.as_ref()).unwrap_or_else(|e| panic!("{name}: {e}"))
-    }
+    use crate::testing::shared_domain as domain;
 
     /// Prints one line per domain and variant; fails if clean-up + smoothing breaks a
     /// domain that smoothing alone meshes, or is worse than it on the worst element.
