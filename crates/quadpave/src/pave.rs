@@ -546,9 +546,12 @@ pub fn pave_with(
             }
         }
         if !waiting.is_empty() && waiting.len() == tried {
-            let lp = waiting[0];
             let before = mesh.quad_slots() as u32;
-            let Some(op) = unstick(&mut front, &mut mesh, lp, minimal, &mut rings, true) else {
+            let unstuck = waiting.iter().find_map(|&lp| {
+                unstick(&mut front, &mut mesh, lp, minimal, &mut rings, true).map(|op| (lp, op))
+            });
+            let Some((lp, op)) = unstuck else {
+                let lp = waiting[0];
                 trace.front("failed", &front, &mesh);
                 let pts: Vec<String> = front
                     .loop_entries(lp)
