@@ -268,9 +268,9 @@ pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, mode: CloseMo
             return true;
         }
         4 if distinct => {
-            let four = nodes_of(&nodes);
+            let four: [NodeId; 4] = nodes[..].try_into().expect("a loop of four nodes");
             let q = four.map(Some);
-            if score_quads(front, mesh, &[q], &[p4(&p)]).is_none() && force {
+            if score_quads(front, mesh, &[q], &[four.map(|n| mesh.pos(n))]).is_none() && force {
                 convexify_four(front, mesh, &ents, &nodes);
             }
             let pos = four.map(|n| mesh.pos(n));
@@ -331,14 +331,6 @@ pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, mode: CloseMo
     }
     let plans: Vec<Plan> = plans.into_iter().map(|(_, plan)| plan).collect();
     close_by(front, mesh, lp, &plans, mode)
-}
-
-fn p4(p: &[Point]) -> [Point; 4] {
-    [p[0], p[1], p[2], p[3]]
-}
-
-fn nodes_of(nodes: &[NodeId]) -> [NodeId; 4] {
-    [nodes[0], nodes[1], nodes[2], nodes[3]]
 }
 
 /// Try to make a non-convex 4-loop convex by moving its offending movable node across the
