@@ -135,8 +135,13 @@ fn main() {
             .iter()
             .map(|b| b.count.to_string())
             .collect();
+        let tangled = m
+            .quads
+            .iter()
+            .filter(|q| !quadpave::geom::is_strictly_convex(&q.map(|n| m.points[n as usize])))
+            .count();
         println!(
-            "{:<16} Table 1 bins (QEAS 0-0.1 / … / 0.5-1): {}",
+            "{:<16} Table 1 bins (QEAS 0-0.1 / … / 0.5-1): {} | not strictly convex {tangled}",
             "",
             bins.join(" / ")
         );

@@ -260,6 +260,15 @@ fn unstick(
     if rings.len() <= lp.idx() {
         rings.resize(lp.idx() + 1, 0);
     }
+    // A 4-loop still stuck after a ring is closed and untangled before a second ring: more
+    // rings copy its bad shape inwards in ever thinner rows that the clean-up cannot mend
+    // (a 3° corner in random gear 5208).
+    if rings[lp.idx()] > 0
+        && front.loop_len(lp) == 4
+        && closure::close_small(front, mesh, lp, CloseMode::Untangled)
+    {
+        return Some(Unstuck::ClosedLeniently);
+    }
     if rings[lp.idx()] < MAX_RINGS && closure::ring(front, mesh, lp) {
         rings[lp.idx()] += 1;
         return Some(Unstuck::Ring);
@@ -595,34 +604,53 @@ pub fn pave_with(
 mod tests {
     use super::*;
 
+    /// The raw paving of `d` and its quads that are not strictly convex.
+    fn tangled_quads(d: &Domain) -> Vec<[crate::mesh::NodeId; 4]> {
+        let mesh = pave(d, &MeshOptions::default()).unwrap();
+        mesh.live_quads()
+            .filter(|&q| !crate::geom::is_strictly_convex(&mesh.quad_points(q)))
+            .map(|q| mesh.quad(q))
+            .collect()
+    }
+
+    /// Random domains `seeds` whose raw paving must have no tangled element.
+    fn assert_untangled(seeds: &[u64]) {
+        let opts = crate::testing::RandomDomainOptions::default();
+        for &seed in seeds {
+            let tangled = tangled_quads(&crate::testing::random_domain(seed, &opts));
+            assert!(
+                tangled.is_empty(),
+                "seed {seed}: tangled raw quads {tangled:?}"
+            );
+        }
+    }
+
     /// `transition`'s paving got stuck at a 4-loop whose only closing quad made a doublet:
     /// a node with two quads on the same two edges, one of them never convex. Closed by the
     /// merged quad and untangled near it, the raw paving has no tangled element.
     #[test]
     fn lenient_closures_leave_no_tangled_element_in_transition() {
-        let d = crate::testing::shared_domain("transition");
-        let mesh = pave(&d, &MeshOptions::default()).unwrap();
-        let tangled: Vec<_> = mesh
-            .live_quads()
-            .filter(|&q| !crate::geom::is_strictly_convex(&mesh.quad_points(q)))
-            .map(|q| mesh.quad(q))
-            .collect();
+        let tangled = tangled_quads(&crate::testing::shared_domain("transition"));
         assert!(tangled.is_empty(), "tangled raw quads {tangled:?}");
+    }
+
+    /// Random domain 5208 (a gear) had a 4-loop that stayed stuck after a ring; more rings
+    /// copied its bad shape inwards in ever thinner rows, which the clean-up could not
+    /// mend: a 3° corner in the finished mesh. Closed and untangled after the first ring,
+    /// the mesh has no corner under 20° or over 160°.
+    #[test]
+    fn a_ringed_four_loop_is_untangled_before_a_second_ring() {
+        let d =
+            crate::testing::random_domain(5208, &crate::testing::RandomDomainOptions::default());
+        let m = crate::mesh(&d, &MeshOptions::default()).unwrap();
+        let r = crate::quality::report(&m.points, &m.quads);
+        assert!(r.min_angle > 20.0 && r.max_angle < 160.0, "{}", r.summary());
     }
 
     /// Random domains whose stuck loops were closed tangled because a node on another
     /// stuck loop was in the way of the untangling: with those loops closed first, none is.
     #[test]
     fn a_tangled_closure_waits_for_the_loops_in_its_way() {
-        let opts = crate::testing::RandomDomainOptions::default();
-        for seed in [4552, 4631, 4906] {
-            let d = crate::testing::random_domain(seed, &opts);
-            let mesh = pave(&d, &MeshOptions::default()).unwrap();
-            let tangled = mesh
-                .live_quads()
-                .filter(|&q| !crate::geom::is_strictly_convex(&mesh.quad_points(q)))
-                .count();
-            assert_eq!(tangled, 0, "seed {seed}");
-        }
+        assert_untangled(&[4552, 4631, 4906]);
     }
 }
