@@ -48,8 +48,22 @@ impl Strategy {
             Strategy::Brisk => 3,
         }
     }
+
+    /// Whether another strategy follows this one when it fails.
+    fn has_next(self) -> bool {
+        Strategy::ALL.last() != Some(&self)
+    }
 }
 
+/// An element whose shortest edge is under this fraction of the size field at its centre is
+/// far finer than anything the boundary asks for there ...
+const RUNAWAY_FRACTION: f64 = 0.005;
+/// ... and this many of them mean the size control ran away (a ring or seam in a sliver
+/// left edges a thousand times too short, and paving copied them along the front). The
+/// finished meshes of 1000 random domains have at most 8 such elements; a run-away attempt
+/// gives up so that the next strategy gets its turn, instead of splitting a loop of
+/// hundreds of tiny edges for seconds.
+const RUNAWAY_ELEMENTS: u32 = 64;
 /// Rows a stuck loop may be given by [`closure::ring`] before the lenient last resort.
 const MAX_RINGS: u8 = 4;
 /// Times one edge may wait because the size field ahead of it is finer (the fine front
@@ -338,6 +352,7 @@ pub fn pave_with(
     let mut rounds = 0u32;
     let mut rings: Vec<u8> = Vec::new();
     let mut lenient: Vec<(u32, u32)> = Vec::new();
+    let mut tiny = 0u32;
     loop {
         while let Some(e) = q.pop(&front) {
             steps += 1;
@@ -430,6 +445,22 @@ pub fn pave_with(
                 continue; // stuck for now: re-queued when its neighbourhood changes
             };
             let applied = generate::apply(&mut front, &mut mesh, &cand);
+            if strategy.has_next() {
+                let p = mesh.quad_points(crate::mesh::QuadId(mesh.quad_slots() as u32 - 1));
+                let shortest = (0..4)
+                    .map(|i| p[i].dist(p[(i + 1) % 4]))
+                    .fold(f64::INFINITY, f64::min);
+                if shortest < RUNAWAY_FRACTION * field.at((p[0] + p[1] + p[2] + p[3]) * 0.25) {
+                    tiny += 1;
+                    if tiny > RUNAWAY_ELEMENTS {
+                        return Err(Error::Internal(format!(
+                            "paving of '{}' made over {RUNAWAY_ELEMENTS} elements {}x finer than the size field: the element size ran away",
+                            domain.name,
+                            1.0 / RUNAWAY_FRACTION
+                        )));
+                    }
+                }
+            }
             if trace.enabled() {
                 let quad = mesh.quad(crate::mesh::QuadId(mesh.quad_slots() as u32 - 1));
                 trace.event(
@@ -645,6 +676,32 @@ mod tests {
         let m = crate::mesh(&d, &MeshOptions::default()).unwrap();
         let r = crate::quality::report(&m.points, &m.quads);
         assert!(r.min_angle > 20.0 && r.max_angle < 160.0, "{}", r.summary());
+    }
+
+    /// In random star 5372 a ring in a sliver left edges a thousand times shorter than the
+    /// size field, and the patient strategy paved a loop of 500 such edges, then split it
+    /// chord by chord for seconds before it failed. It now gives up as soon as the size
+    /// runs away, and the brisk strategy meshes the domain.
+    #[test]
+    fn a_run_away_element_size_hands_over_to_the_next_strategy() {
+        let d =
+            crate::testing::random_domain(5372, &crate::testing::RandomDomainOptions::default());
+        let opts = MeshOptions::default();
+        match pave_with(&d, &opts, Strategy::Patient, Instant::now()) {
+            Err(Error::Internal(why)) => {
+                assert!(why.contains("finer than the size field"), "{why}")
+            }
+            r => panic!(
+                "expected the patient strategy to run away: {:?}",
+                r.map(|m| m.quad_count())
+            ),
+        }
+        let (m, stats) = crate::mesh_with_stats(&d, &opts).unwrap();
+        assert_eq!(stats.attempts, 2);
+        assert_eq!(
+            crate::quality::report(&m.points, &m.quads).invalid_elements,
+            0
+        );
     }
 
     /// Random domains whose stuck loops were closed tangled because a node on another
