@@ -26,6 +26,7 @@
 
 use crate::geom::{orient, Point};
 use crate::mesh::{Mesh, NodeId};
+use std::cell::Cell;
 
 /// Nodes with more quads than this are left where they are (none occur in sane meshes).
 const MAX_RING: usize = 24;
@@ -162,6 +163,10 @@ pub(crate) struct Ring {
     q: [[Point; 3]; MAX_RING],
     /// What does not depend on the node, per quad: computed once per gather, not per trial.
     pre: [Fixed; MAX_RING],
+    /// The moving corners of each quad as the last exact score found them (badness at p, a,
+    /// c and their exact convexity, bits 0–2): when that score was of the position the node
+    /// then moves to, the global smoother keeps them instead of scoring the ring again.
+    scored: [Cell<([f64; 3], u8)>; MAX_RING],
 }
 
 /// The node-independent part of a ring quad `p, a, b, c`: the edges `b − a` and `b − c` with
@@ -292,6 +297,36 @@ pub(crate) struct Score {
 }
 
 impl Score {
+    const ZERO: Score = Score {
+        invalid: 0,
+        worst: 0.0,
+        sum: 0.0,
+        nbad: 0,
+        excess: 0.0,
+    };
+
+    /// Add a ring quad: the badness of its corners at the node and its two neighbours
+    /// (`[p, a, c]`), that of its far corner, and whether it is valid.
+    #[inline(always)]
+    fn add_quad(&mut self, bads: [f64; 3], bad_b: f64, ok: bool) {
+        let [bp, ba, bc] = bads;
+        self.invalid += u32::from(!ok);
+        // Plain comparisons rather than f64::max: a badness is never NaN.
+        let w = if ba > bp { ba } else { bp };
+        let w = if bc > w { bc } else { w };
+        let quad_worst = if w > bad_b { w } else { bad_b };
+        for bad in bads {
+            self.sum += bad;
+        }
+        if w > self.worst {
+            self.worst = w;
+        }
+        self.nbad += u32::from(!ok || quad_worst >= GOOD);
+        if quad_worst > GOOD {
+            self.excess += (quad_worst - GOOD).sqrt();
+        }
+    }
+
     #[inline]
     fn better_than(&self, o: &Score) -> bool {
         if self.invalid != o.invalid {
@@ -440,6 +475,7 @@ impl Ring {
             len: 0,
             q: [[Point::default(); 3]; MAX_RING],
             pre: [Fixed::default(); MAX_RING],
+            scored: std::array::from_fn(|_| Cell::new(([0.0; 3], 0))),
         }
     }
     #[inline]
@@ -449,15 +485,23 @@ impl Ring {
     /// Add a quad; false when the ring is full.
     #[inline]
     pub(crate) fn push(&mut self, a: Point, b: Point, c: Point) -> bool {
+        // corner_badness(a, b, c), as push_known's edges give it: `c − b` is `−(b − c)`
+        // exactly.
+        let (ba, bc) = (b - a, b - c);
+        let neg = |v: Point| Point::new(-v.x, -v.y);
+        let bad_b = corner_parts(neg(bc), neg(ba), bc.dot(bc), ba.dot(ba)).0;
+        self.push_known(a, b, c, bad_b)
+    }
+
+    /// [`Ring::push`] of a quad whose far corner's badness `bad_b` is known.
+    #[inline]
+    fn push_known(&mut self, a: Point, b: Point, c: Point, bad_b: f64) -> bool {
         if self.len == MAX_RING {
             return false;
         }
         self.q[self.len] = [a, b, c];
         let (ba, bc) = (b - a, b - c);
         let (ba2, bc2) = (ba.dot(ba), bc.dot(bc));
-        // corner_badness(a, b, c) from the same edges: `c − b` is `−(b − c)` exactly.
-        let neg = |v: Point| Point::new(-v.x, -v.y);
-        let bad_b = corner_parts(neg(bc), neg(ba), bc2, ba2).0;
         self.pre[self.len] = Fixed {
             ba,
             bc,
@@ -495,28 +539,22 @@ impl Ring {
     /// checked with [`Ring::invalid_at`]).
     #[inline]
     fn score_with<const EXACT: bool>(&self, p: Point) -> Score {
-        match self.score_until::<EXACT>(p, |_| false) {
+        match self.score_until::<EXACT, false>(p, |_| false) {
             Some(s) => s,
             None => unreachable!("a score that never stops early is complete"),
         }
     }
 
     /// [`Ring::score_with`], given up (`None`) as soon as `stop` says so of the score of the
-    /// quads so far.
+    /// quads so far. With `CAPTURE`, an exact score leaves its corners in [`Ring::scored`].
     #[inline(always)]
-    fn score_until<const EXACT: bool>(
+    fn score_until<const EXACT: bool, const CAPTURE: bool>(
         &self,
         p: Point,
         stop: impl Fn(&Score) -> bool,
     ) -> Option<Score> {
-        let mut s = Score {
-            invalid: 0,
-            worst: 0.0,
-            sum: 0.0,
-            nbad: 0,
-            excess: 0.0,
-        };
-        for (&[a, b, c], f) in self.quads().iter().zip(&self.pre) {
+        let mut s = Score::ZERO;
+        for ((&[a, b, c], f), out) in self.quads().iter().zip(&self.pre).zip(&self.scored) {
             // The three corners that move with the node, as corner_badness would compute
             // them (c, p, a), (p, a, b), (b, c, p): the edge vectors p→a and p→c are shared,
             // and `-x` is exact, so every value is bit for bit the same.
@@ -528,7 +566,13 @@ impl Ring {
             let (ba, xa, ua) = corner_parts(f.ba, ne1, f.ba2, n1);
             let (bc, xc, uc) = corner_parts(ne2, f.bc, n2, f.bc2);
             let bads = [bp, ba, bc];
-            let ok = if EXACT {
+            let ok = if EXACT && CAPTURE {
+                let convex = u8::from(positive_exact(xp, up, c, p, a))
+                    | u8::from(positive_exact(xa, ua, p, a, b)) << 1
+                    | u8::from(positive_exact(xc, uc, b, c, p)) << 2;
+                out.set((bads, convex));
+                convex == 7
+            } else if EXACT {
                 positive_exact(xp, up, c, p, a)
                     && positive_exact(xa, ua, p, a, b)
                     && positive_exact(xc, uc, b, c, p)
@@ -536,21 +580,7 @@ impl Ring {
                 // corner_badness is below 1 exactly when the corner's cross product is positive.
                 bads.iter().all(|&b| b < 1.0)
             };
-            s.invalid += u32::from(!ok);
-            // Plain comparisons rather than f64::max: a badness is never NaN.
-            let w = if ba > bp { ba } else { bp };
-            let w = if bc > w { bc } else { w };
-            let quad_worst = if w > f.bad_b { w } else { f.bad_b };
-            for bad in bads {
-                s.sum += bad;
-            }
-            if w > s.worst {
-                s.worst = w;
-            }
-            s.nbad += u32::from(!ok || quad_worst >= GOOD);
-            if quad_worst > GOOD {
-                s.excess += (quad_worst - GOOD).sqrt();
-            }
+            s.add_quad(bads, f.bad_b, ok);
             if stop(&s) {
                 return None;
             }
@@ -648,11 +678,14 @@ impl Ring {
     }
 }
 
-/// Constrained Laplacian step of one node: the new position, if a full, half or quarter step
-/// is acceptable. Returns the move length relative to the mean edge length too.
-fn laplace_step(
+/// Constrained Laplacian step of one node whose ring scores `old` (exactly) where it is: the
+/// new position, if a full, half or quarter step is acceptable. Returns the move length
+/// relative to the mean edge length too. With `CAPTURE`, the ring's [`Ring::scored`] corners
+/// are then those of the new position.
+fn laplace_step<const CAPTURE: bool>(
     ring: &Ring,
     p: Point,
+    old: Score,
     opts: &SmoothOptions,
     free_bad: f64,
     guard: Guard,
@@ -664,7 +697,6 @@ fn laplace_step(
     if !target.is_finite() {
         return None;
     }
-    let old = ring.score(p);
     for frac in [1.0, 0.5, 0.25] {
         let q = p + (target - p) * frac;
         if q == p {
@@ -679,8 +711,9 @@ fn laplace_step(
                     || new.worst <= old.worst + EPS
                     || (new.invalid == 0 && new.worst <= free_bad))
         };
-        let new =
-            ring.score_until::<true>(q, |part| part.invalid >= old.invalid && !acceptable(part));
+        let new = ring.score_until::<true, CAPTURE>(q, |part| {
+            part.invalid >= old.invalid && !acceptable(part)
+        });
         if new.as_ref().is_some_and(acceptable) {
             let len = ring.mean_edge(p);
             let rel = if len > 0.0 { q.dist(p) / len } else { 0.0 };
@@ -691,28 +724,16 @@ fn laplace_step(
 }
 
 /// Pattern search (compass directions and diagonals, halving step) for the position of the
-/// node that minimises its [`Score`]; starts by trying the Laplacian target. `None` when no
-/// strictly better position was found.
-fn optimize_node(ring: &Ring, p: Point, kind: LaplaceKind, iterations: usize) -> Option<Point> {
-    search::<true>(ring, p, kind, iterations, 0.25, 1e-2, &MinMax)
-}
-
-/// Pattern search for a strictly better position under the quality guard ([`Guard`]).
-/// Rings already all in the best bin are left alone (nothing measurable to gain).
-fn optimize_node_guarded(
+/// node that minimises its [`Score`] (`start` where it is, exact); starts by trying the
+/// Laplacian target. `None` when no strictly better position was found.
+fn optimize_node(
     ring: &Ring,
     p: Point,
+    start: Score,
     kind: LaplaceKind,
     iterations: usize,
-    guard: Guard,
 ) -> Option<Point> {
-    let start = ring.score(p);
-    if start.invalid == 0 && start.nbad == 0 {
-        return None;
-    }
-    // The node is near its optimum after the Laplacian sweeps: start with small steps and
-    // stop at a fiftieth of an edge (finer moves rarely change a bin).
-    search::<false>(ring, p, kind, iterations, 0.08, 0.25, &guard)
+    search::<true>(ring, p, start, kind, iterations, 0.25, 1e-2, &MinMax)
 }
 
 /// `Some(x)` if the search moved the node and, decided exactly, the move adds no invalid
@@ -722,9 +743,13 @@ fn accept_exact(ring: &Ring, p: Point, x: Point) -> Option<Point> {
     (x != p && ring.invalid_at(x) <= ring.invalid_at(p)).then_some(x)
 }
 
+/// The pattern search from `p`, whose ring scores `start` ([`Ring::score_with`] of the same
+/// exactness).
+#[allow(clippy::too_many_arguments)] // the search's parameters, each used once
 fn search<const EXACT: bool>(
     ring: &Ring,
     p: Point,
+    start: Score,
     kind: LaplaceKind,
     iterations: usize,
     first_step: f64,
@@ -734,12 +759,12 @@ fn search<const EXACT: bool>(
     if ring.len < 2 {
         return None;
     }
-    let mut best = ring.score_with::<EXACT>(p);
+    let mut best = start;
     let mut x = p;
     let target = ring.laplace_target(p, kind);
     // A trial is scored only until it cannot beat the best so far.
     let trial = |y: Point, best: &Score| {
-        ring.score_until::<EXACT>(y, |part| obj.hopeless(part, best))
+        ring.score_until::<EXACT, false>(y, |part| obj.hopeless(part, best))
             .filter(|s| obj.better(s, best))
     };
     if target.is_finite() {
@@ -827,9 +852,11 @@ struct Work {
     start: Vec<u32>,
     inc: Vec<u32>,
     movable: Vec<bool>,
-    /// Worst corner badness and validity of each quad ([`quad_badness`]), recomputed only
-    /// after one of its nodes moved: the passes scan every quad, the moves touch few.
-    state: Vec<(f64, bool)>,
+    /// The badness of each corner of each quad and its exact convexity (bit k: corner k),
+    /// recomputed only after a node of the quad moved, unless the move's own exact score
+    /// gave them ([`Work::set_pos_scored`]): the passes scan every quad and score every ring
+    /// where it is, the moves touch few.
+    corners: Vec<([f64; 4], u8)>,
     stale: Vec<bool>,
     /// Nodes whose last search (in the current phase) found nothing and whose quads have not
     /// moved since: the same search would find nothing again, so it is skipped.
@@ -881,7 +908,7 @@ impl Work {
             start,
             inc,
             movable,
-            state: vec![(0.0, false); n_quads],
+            corners: vec![([0.0; 4], 0); n_quads],
             stale: vec![true; n_quads],
             settled: vec![false; ns],
         }
@@ -889,17 +916,40 @@ impl Work {
 
     /// Fill `ring` with the quads around `v`; false if it does not fit.
     #[inline]
-    fn gather(&self, v: usize, ring: &mut Ring) -> bool {
+    fn gather(&mut self, v: usize, ring: &mut Ring) -> bool {
         ring.clear();
-        for &e in &self.inc[self.start[v] as usize..self.start[v + 1] as usize] {
-            let q = &self.quads[(e >> 2) as usize];
-            let k = (e & 3) as usize;
+        for i in self.start[v] as usize..self.start[v + 1] as usize {
+            let e = self.inc[i];
+            let (qi, k) = ((e >> 2) as usize, (e & 3) as usize);
+            let bad_b = self.quad_corners(qi).0[(k + 2) & 3];
+            let q = &self.quads[qi];
             let p = |i: usize| self.pos[q[(k + i) & 3] as usize];
-            if !ring.push(p(1), p(2), p(3)) {
+            if !ring.push_known(p(1), p(2), p(3), bad_b) {
                 return false;
             }
         }
         true
+    }
+
+    /// [`Ring::score_with`] of `v`'s ring where `v` is, from the corner cache (the same
+    /// values, added in the same order).
+    #[inline]
+    fn ring_score<const EXACT: bool>(&mut self, v: usize) -> Score {
+        let mut s = Score::ZERO;
+        for i in self.start[v] as usize..self.start[v + 1] as usize {
+            let e = self.inc[i];
+            let (q, k) = ((e >> 2) as usize, (e & 3) as usize);
+            let &(bad, convex) = self.quad_corners(q);
+            let bads = [bad[k], bad[(k + 1) & 3], bad[(k + 3) & 3]];
+            let ok = if EXACT {
+                let moving = 1 << k | 1 << ((k + 1) & 3) | 1 << ((k + 3) & 3);
+                convex & moving == moving
+            } else {
+                bads.iter().all(|&b| b < 1.0)
+            };
+            s.add_quad(bads, bad[(k + 2) & 3], ok);
+        }
+        s
     }
 
     /// Mark the movable nodes of the quads around `v` (including `v`).
@@ -915,7 +965,8 @@ impl Work {
         self.quads[q].map(|n| self.pos[n as usize])
     }
 
-    /// Move node `v` (every move goes through here, so that [`Work::quad_state`] stays true).
+    /// Move node `v` (every move goes through here or [`Work::set_pos_scored`], so that
+    /// [`Work::quad_corners`] stays true).
     #[inline]
     fn set_pos(&mut self, v: usize, p: Point) {
         self.pos[v] = p;
@@ -928,23 +979,53 @@ impl Work {
         }
     }
 
-    /// Run `search` (a new position and what else it tells) on node `v` unless it is
-    /// settled (see [`Work::settled`]); a move goes through [`Work::set_pos`]. Returns the old
-    /// position with the search's answer. A phase with another search starts with
-    /// [`Work::unsettle`].
-    fn search_node<T>(
+    /// [`Work::set_pos`] to the position of `ring`'s last exact score, with the corners it
+    /// computed: a move changes only the three corners of each quad that it scores (the far
+    /// corner's neighbours are not the node), and a corner's value depends only on its
+    /// three points, so they are the values a recomputation would give.
+    #[inline]
+    fn set_pos_scored(&mut self, v: usize, p: Point, ring: &Ring) {
+        self.pos[v] = p;
+        let range = self.start[v] as usize..self.start[v + 1] as usize;
+        for (&e, scored) in self.inc[range].iter().zip(&ring.scored) {
+            let (q, k) = ((e >> 2) as usize, (e & 3) as usize);
+            let (bads, convex) = scored.get();
+            let (bad, bits) = &mut self.corners[q];
+            let (k1, k3) = ((k + 1) & 3, (k + 3) & 3);
+            (bad[k], bad[k1], bad[k3]) = (bads[0], bads[1], bads[2]);
+            let moving = 1 << k | 1 << k1 | 1 << k3;
+            let new = (convex & 1) << k | (convex >> 1 & 1) << k1 | (convex >> 2 & 1) << k3;
+            *bits = *bits & !moving | new;
+            for &n in &self.quads[q] {
+                self.settled[n as usize] = false;
+            }
+        }
+    }
+
+    /// Run `search` (a new position and what else it tells, from the ring and the node's
+    /// position and [`Work::ring_score`] there) on node `v` unless it is settled (see
+    /// [`Work::settled`]); a move goes through [`Work::set_pos`], or [`Work::set_pos_scored`]
+    /// when `SCORED` says the search's last exact score was of the position it returns.
+    /// Returns the old position with the search's answer. A phase with another search starts
+    /// with [`Work::unsettle`].
+    fn search_node<const EXACT: bool, const SCORED: bool, T>(
         &mut self,
         v: usize,
         ring: &mut Ring,
-        search: impl FnOnce(&Ring, Point) -> Option<(Point, T)>,
+        search: impl FnOnce(&Ring, Point, Score) -> Option<(Point, T)>,
     ) -> Option<(Point, Point, T)> {
         if self.settled[v] || !self.gather(v, ring) {
             return None;
         }
         let old = self.pos[v];
-        match search(ring, old) {
+        let start = self.ring_score::<EXACT>(v);
+        match search(ring, old, start) {
             Some((p, t)) => {
-                self.set_pos(v, p);
+                if SCORED {
+                    self.set_pos_scored(v, p, ring);
+                } else {
+                    self.set_pos(v, p);
+                }
                 Some((old, p, t))
             }
             None => {
@@ -958,21 +1039,44 @@ impl Work {
         self.settled.fill(false);
     }
 
-    /// [`quad_badness`] of quad `q`, from the cache unless a node of `q` moved since.
+    /// The badness and exact convexity of the corners of quad `q`, from the cache unless a
+    /// node of `q` moved since.
+    #[inline(always)]
+    fn quad_corners(&mut self, q: usize) -> &([f64; 4], u8) {
+        if self.stale[q] {
+            self.refresh(q);
+        }
+        &self.corners[q]
+    }
+
+    /// Recompute the corner cache of quad `q` ([`corner_badness`] and exact convexity).
+    #[inline(never)]
+    fn refresh(&mut self, q: usize) {
+        let p = self.quad_points(q);
+        let (bad, convex) = &mut self.corners[q];
+        *convex = 0;
+        for k in 0..4 {
+            let (a, b, c) = (p[(k + 3) & 3], p[k], p[(k + 1) & 3]);
+            let (u, w) = (c - b, a - b);
+            let (bk, cross, uncertain) = corner_parts(u, w, u.dot(u), w.dot(w));
+            bad[k] = bk;
+            *convex |= u8::from(positive_exact(cross, uncertain, a, b, c)) << k;
+        }
+        self.stale[q] = false;
+    }
+
+    /// [`quad_badness`] of quad `q`, from the corner cache.
     #[inline]
     fn quad_state(&mut self, q: usize) -> (f64, bool) {
-        if self.stale[q] {
-            self.state[q] = quad_badness(self.quad_points(q));
-            self.stale[q] = false;
-        }
-        self.state[q]
+        let (bad, convex) = self.quad_corners(q);
+        (bad.iter().fold(0.0, |w: f64, &b| w.max(b)), *convex == 15)
     }
 
     /// Whether every quad around `v` is valid with its worst corner inside Table 1's best bin,
-    /// from the quad cache: exactly the rings that [`optimize_node_guarded`] leaves alone
-    /// (a ring's score counts a quad outside the bin when a corner that moves with the node
-    /// is not convex or any corner is at or above [`GOOD`]; a fixed corner below it is
-    /// convex beyond doubt).
+    /// from the quad cache: exactly the rings whose exact score has `invalid == 0` and
+    /// `nbad == 0`, which the guarded search cannot improve (a ring's score counts a quad
+    /// outside the bin when a corner that moves with the node is not convex or any corner is
+    /// at or above [`GOOD`]; a fixed corner below it is convex beyond doubt).
     fn all_in_best_bin(&mut self, v: usize) -> bool {
         (self.start[v] as usize..self.start[v + 1] as usize).all(|i| {
             let (worst, valid) = self.quad_state((self.inc[i] >> 2) as usize);
@@ -1026,8 +1130,8 @@ impl Work {
             }
             let nodes = self.nodes_of(&bad, pass > 0, &mut mark);
             for v in nodes {
-                let found = self.search_node(v, ring, |ring, p| {
-                    optimize_node(ring, p, LaplaceKind::Plain, 40).map(|q| (q, ()))
+                let found = self.search_node::<true, false, _>(v, ring, |ring, p, start| {
+                    optimize_node(ring, p, start, LaplaceKind::Plain, 40).map(|q| (q, ()))
                 });
                 stats.optimized_moves += usize::from(found.is_some());
             }
@@ -1155,7 +1259,10 @@ impl Work {
             for _ in 0..opts.untangle_passes.min(4) {
                 for &v in &nodes {
                     if self.gather(v, ring) {
-                        if let Some(p) = optimize_node(ring, self.pos[v], LaplaceKind::Plain, 20) {
+                        let start = self.ring_score::<true>(v);
+                        if let Some(p) =
+                            optimize_node(ring, self.pos[v], start, LaplaceKind::Plain, 20)
+                        {
                             self.set_pos(v, p);
                         }
                     }
@@ -1189,8 +1296,8 @@ impl Work {
                 if !active[v] {
                     continue;
                 }
-                let found = self.search_node(v, ring, |ring, p| {
-                    laplace_step(ring, p, opts, free_bad, guard)
+                let found = self.search_node::<true, true, _>(v, ring, |ring, p, old| {
+                    laplace_step::<true>(ring, p, old, opts, free_bad, guard)
                 });
                 if let Some((_, _, rel)) = found {
                     stats.laplace_moves += 1;
@@ -1231,8 +1338,9 @@ impl Work {
             let quads: Vec<usize> = worst.into_iter().map(|(_, q)| q).collect();
             let mut moved = 0;
             for v in self.nodes_of(&quads, false, &mut mark) {
-                let found = self.search_node(v, ring, |ring, p| {
-                    search::<false>(ring, p, opts.laplace, 15, 0.08, 0.125, &guard).map(|q| (q, ()))
+                let found = self.search_node::<false, false, _>(v, ring, |ring, p, start| {
+                    search::<false>(ring, p, start, opts.laplace, 15, 0.08, 0.125, &guard)
+                        .map(|q| (q, ()))
                 });
                 if let Some((old, p, ())) = found {
                     // Another pass only for moves that matter (not the last 1e-9).
@@ -1263,8 +1371,8 @@ impl Work {
             }
             let mut moved = 0;
             for v in self.nodes_of(&bad, true, &mut mark) {
-                let found = self.search_node(v, ring, |ring, p| {
-                    optimize_node(ring, p, opts.laplace, 20).map(|q| (q, ()))
+                let found = self.search_node::<true, false, _>(v, ring, |ring, p, start| {
+                    optimize_node(ring, p, start, opts.laplace, 20).map(|q| (q, ()))
                 });
                 if let Some((old, p, ())) = found {
                     moved += usize::from(significant(ring, old, p, opts));
@@ -1293,12 +1401,15 @@ impl Work {
                     continue;
                 }
                 if !self.settled[v] && self.all_in_best_bin(v) {
-                    // What the search would conclude, without gathering the ring.
+                    // A ring all in the best bin has nothing measurable to gain.
                     self.settled[v] = true;
                     continue;
                 }
-                let found = self.search_node(v, ring, |ring, p| {
-                    optimize_node_guarded(ring, p, opts.laplace, 12, guard).map(|q| (q, ()))
+                // The node is near its optimum after the Laplacian sweeps: start with small
+                // steps and stop at a fiftieth of an edge (finer moves rarely change a bin).
+                let found = self.search_node::<false, false, _>(v, ring, |ring, p, start| {
+                    search::<false>(ring, p, start, opts.laplace, 12, 0.08, 0.25, &guard)
+                        .map(|q| (q, ()))
                 });
                 if let Some((old, p, ())) = found {
                     // Tiny moves do not wake the neighbours: passes end instead of polishing
@@ -1522,7 +1633,9 @@ pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usi
             if !movable(mesh, n) || !gather_mesh(mesh, n, &mut ring) {
                 continue;
             }
-            if let Some((p, rel)) = laplace_step(&ring, mesh.pos(n), &opts, free_bad, guard) {
+            let p = mesh.pos(n);
+            let old = ring.score(p);
+            if let Some((p, rel)) = laplace_step::<false>(&ring, p, old, &opts, free_bad, guard) {
                 mesh.set_pos(n, p);
                 moves += 1;
                 max_rel = max_rel.max(rel);
@@ -1538,7 +1651,7 @@ pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usi
         }
         let s = ring.score(mesh.pos(n));
         if s.invalid > 0 || s.worst > thr {
-            if let Some(p) = optimize_node(&ring, mesh.pos(n), opts.laplace, 30) {
+            if let Some(p) = optimize_node(&ring, mesh.pos(n), s, opts.laplace, 30) {
                 mesh.set_pos(n, p);
                 moves += 1;
             }
@@ -1864,12 +1977,12 @@ mod tests {
             };
             check(
                 &|a, b| MinMax.better(a, b),
-                ring.score_until::<false>(q, |part| MinMax.hopeless(part, &best)),
+                ring.score_until::<false, false>(q, |part| MinMax.hopeless(part, &best)),
             );
             for g in guards {
                 check(
                     &|a, b| g.better(a, b),
-                    ring.score_until::<false>(q, |part| g.hopeless(part, &best)),
+                    ring.score_until::<false, false>(q, |part| g.hopeless(part, &best)),
                 );
             }
         }
@@ -1956,22 +2069,95 @@ mod tests {
                 usize::from(got.is_some())
             };
             let kind = LaplaceKind::Plain;
+            let (exact, float) = (ring.score_with::<true>(p), ring.score_with::<false>(p));
             moved += same(
-                search::<true>(&ring, p, kind, 30, 0.25, 1e-2, &MinMax),
+                search::<true>(&ring, p, exact, kind, 30, 0.25, 1e-2, &MinMax),
                 reference_search::<true>(&ring, p, 30, 0.25, 1e-2, &|a, b| MinMax.better(a, b)),
             );
             moved += same(
-                search::<false>(&ring, p, kind, 12, 0.08, 0.25, &guard),
+                search::<false>(&ring, p, float, kind, 12, 0.08, 0.25, &guard),
                 reference_search::<false>(&ring, p, 12, 0.08, 0.25, &|a, b| guard.better(a, b)),
             );
             moved += same(
-                search::<false>(&ring, p, kind, 15, 0.08, 0.125, &polish),
+                search::<false>(&ring, p, float, kind, 15, 0.08, 0.125, &polish),
                 reference_search::<false>(&ring, p, 15, 0.08, 0.125, &|a, b| polish.better(a, b)),
             );
         }
         // Most searches move the node: the comparison covers long searches, not only
         // immediate stops.
         assert!(moved > 5_000, "{moved}");
+    }
+
+    #[test]
+    fn the_corner_cache_scores_every_ring_as_the_ring_itself_does() {
+        let bits = |s: &Score| {
+            (
+                s.invalid,
+                s.nbad,
+                s.worst.to_bits(),
+                s.sum.to_bits(),
+                s.excess.to_bits(),
+            )
+        };
+        let (mut mesh, _, _) = grid(8, 8);
+        let mut rng = Lcg(5);
+        let interior: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
+        for &n in &interior {
+            let p = mesh.pos(n);
+            mesh.set_pos(
+                n,
+                Point::new(p.x + 0.3 * rng.next(), p.y + 0.3 * rng.next()),
+            );
+        }
+        let mut w = Work::new(&mesh);
+        let mut ring = Ring::new();
+        let mut invalid_seen = 0;
+        for round in 0..400 {
+            // Moves of both kinds, some of them folding quads: the cache must follow each.
+            let v = loop {
+                let v = (rng.next().abs() * w.pos.len() as f64) as usize % w.pos.len();
+                if w.movable[v] {
+                    break v;
+                }
+            };
+            let p = w.pos[v];
+            let q = Point::new(p.x + 0.6 * rng.next(), p.y + 0.6 * rng.next());
+            if round % 2 == 0 {
+                assert!(w.gather(v, &mut ring));
+                ring.score_until::<true, true>(q, |_| false);
+                w.set_pos_scored(v, q, &ring);
+            } else {
+                w.set_pos(v, q);
+            }
+            for u in 0..w.pos.len() {
+                if !w.movable[u] {
+                    continue;
+                }
+                assert!(w.gather(u, &mut ring));
+                let (exact, float) = (w.ring_score::<true>(u), w.ring_score::<false>(u));
+                assert_eq!(
+                    bits(&exact),
+                    bits(&ring.score_with::<true>(w.pos[u])),
+                    "{round}"
+                );
+                assert_eq!(
+                    bits(&float),
+                    bits(&ring.score_with::<false>(w.pos[u])),
+                    "{round}"
+                );
+                invalid_seen += usize::from(exact.invalid > 0);
+            }
+            for q in 0..w.quads.len() {
+                let want = quad_badness(w.quad_points(q));
+                let got = w.quad_state(q);
+                assert_eq!(
+                    (got.0.to_bits(), got.1),
+                    (want.0.to_bits(), want.1),
+                    "{round}"
+                );
+            }
+        }
+        assert!(invalid_seen > 1000, "{invalid_seen}");
     }
 
     #[test]
