@@ -376,6 +376,14 @@ impl Front {
         if self.entries_at(node) > 1 {
             for x in (0..self.entries.v.len() as u32).map(EntryId) {
                 if self.alive(x) && self.node(x) == node {
+                    if x != e {
+                        // The node's edges on its other loops moved with it.
+                        for y in [self.prev(x), x] {
+                            self.unfile_edge(y);
+                            self.file_edge(mesh, y);
+                            self.touch(y);
+                        }
+                    }
                     self.classify_around(mesh, x);
                 }
             }
@@ -840,6 +848,13 @@ impl Front {
                 {
                     return Err(format!("entry {} has a stale end-node class", e.0));
                 }
+                let (u, v) = self.entries.edge_nodes(e);
+                if self.entries.v[e.idx()].cells != self.grid.range_of(mesh.pos(u), mesh.pos(v)) {
+                    return Err(format!(
+                        "front edge {}-{} is filed in the grid cells of an old position",
+                        u.0, v.0
+                    ));
+                }
                 e = self.next(e);
             }
             if e != info.head {
@@ -878,7 +893,9 @@ impl Front {
                 let mut parity = self.loop_len(l) % 2;
                 for &o in &self.odd {
                     if o != l && self.loop_sign(mesh, o) < 0 {
-                        let p = mesh.pos(self.node(self.loops[o.idx()].head));
+                        // An edge's midpoint, not a node: the loops may touch at a node.
+                        let (u, v) = self.entries.edge_nodes(self.loops[o.idx()].head);
+                        let p = (mesh.pos(u) + mesh.pos(v)) * 0.5;
                         if crate::geom::point_in_polygon(p, &pts) {
                             parity ^= 1;
                         }
@@ -932,6 +949,44 @@ pub fn pos(front: &Front, mesh: &Mesh, e: EntryId) -> Point {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A front node that two loops share (a pinch) moves: the edges at it on both loops are
+    /// re-filed in the grid, and both loops' running areas follow.
+    #[test]
+    fn moving_a_pinch_node_refiles_its_edges_on_every_loop() {
+        let square = |lo: f64, hi: f64, per_side: usize, ccw: bool| {
+            let t = |i: usize| lo + (hi - lo) * i as f64 / per_side as f64;
+            let mut pts: Vec<Point> = (0..per_side)
+                .map(|i| Point::new(t(i), lo))
+                .chain((0..per_side).map(|i| Point::new(hi, t(i))))
+                .chain((0..per_side).map(|i| Point::new(t(per_side - i), hi)))
+                .chain((0..per_side).map(|i| Point::new(lo, t(per_side - i))))
+                .collect();
+            if !ccw {
+                pts.reverse();
+            }
+            pts
+        };
+        let d = crate::Domain::from_loops(
+            "pinch",
+            vec![square(0.0, 10.0, 10, true), square(4.0, 6.0, 4, false)],
+        );
+        let mut mesh = Mesh::from_domain(&d);
+        let lens: Vec<usize> = d.loops.iter().map(|l| l.len()).collect();
+        let mut front = Front::from_boundary(&mesh, &lens);
+        let loops: Vec<LoopId> = front.loop_ids().collect();
+        let pinch = mesh.add_node(Point::new(3.0, 3.0));
+        let (outer, hole) = (
+            front.loop_entries(loops[0])[0],
+            front.loop_entries(loops[1])[0],
+        );
+        front.set_node(&mesh, outer, pinch);
+        front.set_node(&mesh, hole, pinch);
+        front.sanity_check(&mesh).unwrap();
+        mesh.set_pos(pinch, Point::new(2.0, 1.0));
+        front.refile_around(&mesh, outer);
+        front.sanity_check(&mesh).unwrap();
+    }
 
     #[test]
     fn point_in_loop_from_the_grid_is_point_in_polygon() {

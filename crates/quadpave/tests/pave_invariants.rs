@@ -1,33 +1,34 @@
 //! Paving with the front invariants checked after every step (debug builds).
-use quadpave::{io, MeshOptions};
+use quadpave::testing::{random_domain, shared_domain, RandomDomainOptions};
+use quadpave::{Domain, MeshOptions};
 
-fn domain(name: &str) -> quadpave::Domain {
-    let p = format!(
-        "{}/../../../shared/domains/{name}.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    io::read_domain(p.as_ref()).unwrap()
-}
-
-fn pave_checked(name: &str) {
-    let d = domain(name);
+fn pave_checked(d: &Domain) {
     let mut o = MeshOptions::default();
     o.check_front = true;
-    let m = quadpave::pave::pave(&d, &o).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let m = quadpave::pave::pave(d, &o).unwrap_or_else(|e| panic!("{}: {e}", d.name));
     assert!(m.quad_count() > 0);
 }
 
 #[test]
 fn front_stays_valid_on_pit() {
-    pave_checked("pit");
+    pave_checked(&shared_domain("pit"));
 }
 
 #[test]
 fn front_stays_valid_on_complex() {
-    pave_checked("complex");
+    pave_checked(&shared_domain("complex"));
 }
 
 #[test]
 fn front_stays_valid_on_transition() {
-    pave_checked("transition");
+    pave_checked(&shared_domain("transition"));
+}
+
+/// Random domains where a hole's front touched a small loop at a node: the face parity
+/// check took that node as inside the loop and reported an odd face that was not there.
+#[test]
+fn front_stays_valid_where_loops_touch_at_a_node() {
+    for seed in [46, 195, 781, 2378] {
+        pave_checked(&random_domain(seed, &RandomDomainOptions::default()));
+    }
 }
