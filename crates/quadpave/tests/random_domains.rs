@@ -1,6 +1,7 @@
 //! Property test: the mesher on 500 random hard-but-valid domains
-//! ([`quadpave::testing::random_domain`], seeds 0..500). Every domain must mesh; the finished
-//! mesh has passed `sanity_check` inside the pipeline, and is re-checked here independently.
+//! ([`quadpave::testing::random_domain`], seeds 0..500). Every domain must mesh, with the
+//! front's invariants checked after every paving step (debug builds); the finished mesh has
+//! passed `sanity_check` inside the pipeline, and is re-checked here independently.
 //! All failures are collected and reported together with their seeds and messages, grouped
 //! by kind. `cargo test -p quadpave --test random_domains -- --nocapture`.
 //!
@@ -21,6 +22,8 @@ const TIMEOUT: Duration = Duration::from_secs(10);
 fn mesh_checked(d: &Domain) -> Result<usize, String> {
     let mut opts = MeshOptions::default();
     opts.timeout = Some(TIMEOUT);
+    // The front's invariants after every paving step, as the issue asks of tests.
+    opts.check_front = true;
     let m = match catch_unwind(AssertUnwindSafe(|| quadpave::mesh(d, &opts))) {
         Ok(Ok(m)) => m,
         Ok(Err(e)) => return Err(e.to_string()),
