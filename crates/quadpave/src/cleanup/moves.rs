@@ -196,11 +196,15 @@ fn search(
 }
 
 /// The [`BRANCH`] best steps possible at the quads of `around` (lowest deviation change first,
-/// ties in enumeration order: collapses quad by quad, then swaps edge by edge, then doublet
-/// deletions). Steps that change the deviation by more than `max_gain` are left out. Once
-/// [`BRANCH`] steps are held, a later one can only enter with a strictly lower change, so the
-/// limit tightens as they are found and most edges are dismissed on a bound (a swap's new
-/// diagonal ends lower the deviation by at most 2).
+/// ties in enumeration order: collapses quad by quad in id order, then swaps edge by edge,
+/// then doublet deletions). Steps that change the deviation by more than `max_gain` are left
+/// out. Once [`BRANCH`] steps are held, a later one can only enter with a strictly lower
+/// change, so the limit tightens as they are found and most edges are dismissed on a bound (a
+/// swap's new diagonal ends lower the deviation by at most 2).
+///
+/// The limit never rises, so whatever is over `max_gain` is dropped as it is found, before the
+/// sorting that fixes the order: most of the time (near the end of a move, where only a step
+/// that lowers the deviation is wanted) nearly nothing is left to sort.
 fn candidates(
     mesh: &Mesh,
     ctx: &Ctx,
@@ -210,11 +214,12 @@ fn candidates(
 ) -> Best {
     let Scratch {
         quads,
+        collapses,
         edges,
         candidate_marks,
         ..
     } = scratch;
-    // Each quad once (the nodes of `around` share most of theirs), then in id order.
+    // Each quad once (the nodes of `around` share most of theirs).
     quads.clear();
     candidate_marks.clear();
     for &n in around {
@@ -226,27 +231,37 @@ fn candidates(
             }
         }
     }
-    quads.sort_unstable();
+    collapses.clear();
     edges.clear();
-    let mut best = Best::new(max_gain);
     for &q in quads.iter() {
         for k in 0..2 {
             if let Some(g) = collapse::gain_with(mesh, ctx, q, k, true) {
-                best.offer(g, || Step::Collapse(mesh.quad(q), k));
+                if g <= max_gain {
+                    // (quad, diagonal) as one key: sorts like the pair.
+                    collapses.push(((q.0 as u64) << 1 | k as u64, g));
+                }
             }
         }
         let v = mesh.quad(q);
         for k in 0..4 {
             let (a, b) = (v[k], v[(k + 1) % 4]);
-            // (lower id, higher id) as one key: sorts like the pair.
-            edges.push((a.min(b).0 as u64) << 32 | a.max(b).0 as u64);
+            if swap_bound(mesh, ctx, a, b) <= max_gain {
+                // (lower id, higher id) as one key: sorts like the pair.
+                edges.push((a.min(b).0 as u64) << 32 | a.max(b).0 as u64);
+            }
         }
+    }
+    collapses.sort_unstable_by_key(|&(key, _)| key);
+    let mut best = Best::new(max_gain);
+    for &(key, g) in collapses.iter() {
+        let q = QuadId((key >> 1) as u32);
+        best.offer(g, || Step::Collapse(mesh.quad(q), (key & 1) as usize));
     }
     edges.sort_unstable();
     edges.dedup();
     for &key in edges.iter() {
         let (u, v) = (NodeId((key >> 32) as u32), NodeId(key as u32));
-        if ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1) - 2 > best.limit() {
+        if swap_bound(mesh, ctx, u, v) > best.limit() {
             continue;
         }
         swap::options_within(mesh, ctx, u, v, best.limit(), &mut |g, quads| {
@@ -262,10 +277,18 @@ fn candidates(
     best
 }
 
+/// The lowest deviation change [`candidates`] expects of a swap of edge `u-v`: its ends lose
+/// a quad each, the new diagonal's ends are taken to gain at most 2.
+fn swap_bound(mesh: &Mesh, ctx: &Ctx, u: NodeId, v: NodeId) -> i64 {
+    ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1) - 2
+}
+
 /// Reused buffers of a search.
 #[derive(Default)]
 struct Scratch {
     quads: Vec<QuadId>,
+    /// The collapses within the limit, as (quad id and diagonal, deviation change).
+    collapses: Vec<(u64, i64)>,
     edges: Vec<u64>,
     nodes: Vec<NodeId>,
     marks: super::Marks,
@@ -407,22 +430,84 @@ mod tests {
         assert_eq!(multi_step_moves(&mut mesh), 0);
     }
 
+    /// Every possible step around, in the documented enumeration order (collapses by quad
+    /// id, swaps by edge, doublet deletions), the [`BRANCH`] lowest changes within `max_gain`,
+    /// earliest first among equals: what [`candidates`] must return, found without its bounds.
+    fn all_steps_best(mesh: &Mesh, ctx: &Ctx, around: &[NodeId], max_gain: i64) -> String {
+        let mut quads: Vec<QuadId> = around
+            .iter()
+            .flat_map(|&n| mesh.quads_of(n).to_vec())
+            .collect();
+        quads.sort_unstable();
+        quads.dedup();
+        let mut steps = Vec::new();
+        for &q in &quads {
+            for k in 0..2 {
+                if let Some(g) = collapse::gain_with(mesh, ctx, q, k, true) {
+                    steps.push((g, Step::Collapse(mesh.quad(q), k)));
+                }
+            }
+        }
+        let mut edges: Vec<(NodeId, NodeId)> = quads
+            .iter()
+            .flat_map(|&q| {
+                let v = mesh.quad(q);
+                (0..4).map(move |k| (v[k].min(v[(k + 1) % 4]), v[k].max(v[(k + 1) % 4])))
+            })
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        for (u, v) in edges {
+            for (g, quads) in swap::options(mesh, ctx, u, v) {
+                steps.push((g, Step::Swap(u, v, quads)));
+            }
+        }
+        for &n in around {
+            if let Some(g) = doublet::gain(mesh, ctx, n) {
+                steps.push((g, Step::Doublet(n)));
+            }
+        }
+        steps.retain(|&(g, _)| g <= max_gain);
+        steps.sort_by_key(|&(g, _)| g);
+        steps.truncate(BRANCH);
+        format!("{steps:?}")
+    }
+
     #[test]
-    fn candidates_look_at_each_quad_around_once_in_id_order() {
-        let (mesh, _) = super::super::tests::tri_split_mesh(4);
+    fn candidates_are_the_best_steps_around_in_enumeration_order() {
+        // The paver's 3-5 pairs offer collapses and swaps of equal changes.
+        let domain = crate::testing::shared_domain("pit");
+        let mesh = crate::pave::pave(&domain, &crate::MeshOptions::default()).unwrap();
         let ctx = Ctx::new(&mesh, &CleanupOptions::default());
         let mut scratch = Scratch::default();
-        let nodes: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
-        for around in nodes.windows(3).step_by(5) {
-            candidates(&mesh, &ctx, around, SLACK, &mut scratch);
-            let mut expected: Vec<QuadId> = around
-                .iter()
-                .flat_map(|&n| mesh.quads_of(n).to_vec())
-                .collect();
-            expected.sort_unstable();
-            expected.dedup();
-            assert_eq!(scratch.quads, expected);
+        // Newest first, so that the quads are not met in id order.
+        let mut starts: Vec<NodeId> = mesh
+            .live_nodes()
+            .filter(|&n| irregular(&mesh, &ctx, n))
+            .collect();
+        starts.reverse();
+        let mut collapses = 0;
+        for &s in &starts {
+            let mut around = mesh.neighbors(s);
+            around.push(s);
+            around.reverse();
+            for max_gain in [SLACK, 0, -1] {
+                let got: Vec<(i64, Step)> =
+                    candidates(&mesh, &ctx, &around, max_gain, &mut scratch)
+                        .iter()
+                        .collect();
+                collapses += got
+                    .iter()
+                    .filter(|(_, s)| matches!(s, Step::Collapse(..)))
+                    .count();
+                assert_eq!(
+                    format!("{got:?}"),
+                    all_steps_best(&mesh, &ctx, &around, max_gain),
+                    "around {around:?}, max_gain {max_gain}"
+                );
+            }
         }
+        assert!(collapses > 0);
     }
 
     #[test]
