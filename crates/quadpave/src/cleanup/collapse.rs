@@ -3,7 +3,7 @@
 //! `b` and `d` lose a quad each. Done only when it lowers the valence deviation, e.g. a
 //! 3-5-3-5 diamond becomes one regular node with two regular neighbours.
 
-use super::{has_edge, quad_live, Ctx, Op, Txn};
+use super::{has_edge, quad_live, Corners, Ctx, Op, Txn};
 use crate::mesh::{Mesh, NodeId, QuadId};
 
 /// Collapse every diamond that lowers the valence deviation; returns how many were.
@@ -40,34 +40,27 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
 /// Change of the valence deviation if quad `q` is collapsed along its diagonal `k`–`k+2`;
 /// `None` if that would leave a doublet or an empty boundary corner.
 fn gain(mesh: &Mesh, ctx: &Ctx, q: QuadId, k: usize) -> Option<i64> {
-    gain_with(mesh, ctx, q, k, false)
+    gain_with(mesh, ctx, &ctx.corners(mesh, q), k, false)
 }
 
-/// [`gain`], optionally allowing the collapse to leave doublets at the other diagonal's ends
-/// (a multi-step move removes them next).
+/// [`gain`] of the quad with corners `c`, optionally allowing the collapse to leave doublets
+/// at the other diagonal's ends (a multi-step move removes them next).
 pub(crate) fn gain_with(
     mesh: &Mesh,
     ctx: &Ctx,
-    q: QuadId,
+    c: &Corners,
     k: usize,
     doublets: bool,
 ) -> Option<i64> {
-    let v = mesh.quad(q);
-    let (a, b, c, d) = (v[k], v[(k + 1) % 4], v[(k + 2) % 4], v[(k + 3) % 4]);
-    if mesh.is_fixed(a) || mesh.is_fixed(c) {
+    let (a, b, cc, d) = (k, (k + 1) % 4, (k + 2) % 4, (k + 3) % 4);
+    if c.fixed[a] || c.fixed[cc] {
         return None;
     }
-    let (qa, qc) = (mesh.quads_of(a).len(), mesh.quads_of(c).len());
-    // The merged node keeps the other quads of both.
-    let merged = qa + qc - 2;
-    let before = ctx.dev(mesh, a, qa) + ctx.dev(mesh, c, qc);
-    let after = ctx.dev(mesh, a, merged);
-    let change = after - before + ctx.dev_change(mesh, b, -1) + ctx.dev_change(mesh, d, -1);
     // b and d must keep at least two quads (interior) or one (boundary), otherwise the
     // collapse creates a doublet or an empty corner.
-    let keeps = |n: NodeId| {
-        mesh.quads_of(n).len()
-            > if mesh.is_fixed(n) {
+    let keeps = |i: usize| {
+        c.quads[i]
+            > if c.fixed[i] {
                 1
             } else if doublets {
                 2
@@ -75,7 +68,16 @@ pub(crate) fn gain_with(
                 3
             }
     };
-    (keeps(b) && keeps(d)).then_some(change)
+    if !keeps(b) || !keeps(d) {
+        return None;
+    }
+    let (qa, qc) = (c.quads[a], c.quads[cc]);
+    // The merged node keeps the other quads of both.
+    let merged = qa + qc - 2;
+    let (na, nc) = (c.nodes[a], c.nodes[cc]);
+    let before = ctx.dev(mesh, na, qa) + ctx.dev(mesh, nc, qc);
+    let after = ctx.dev(mesh, na, merged);
+    Some(after - before + c.lose[b] + c.lose[d])
 }
 
 /// Whether merging `a` and `c` keeps the mesh a manifold: their only common neighbours are

@@ -373,6 +373,24 @@ impl Ctx {
         (quads as i64 - want).pow(2)
     }
 
+    /// The corners of quad `q` with their quad counts and deviation changes on losing one.
+    #[inline]
+    pub(crate) fn corners(&self, mesh: &Mesh, q: QuadId) -> Corners {
+        let nodes = mesh.quad(q);
+        let quads = nodes.map(|n| mesh.quads_of(n).len());
+        let fixed = nodes.map(|n| mesh.is_fixed(n));
+        let lose = [0, 1, 2, 3].map(|i| {
+            let n = nodes[i];
+            self.dev(mesh, n, quads[i].saturating_sub(1)) - self.dev(mesh, n, quads[i])
+        });
+        Corners {
+            nodes,
+            quads,
+            fixed,
+            lose,
+        }
+    }
+
     /// Change of node `n`'s deviation when its quad count changes by `delta`.
     #[inline]
     pub(crate) fn dev_change(&self, mesh: &Mesh, n: NodeId, delta: i64) -> i64 {
@@ -386,6 +404,17 @@ impl Ctx {
             .map(|n| self.dev(mesh, n, mesh.quads_of(n).len()) as usize)
             .sum()
     }
+}
+
+/// What the steps on one quad are judged by, read once for all of them: its corners, their
+/// quad counts, which are boundary nodes, and the change of their deviations on losing a
+/// quad ([`Ctx::dev_change`] by −1).
+#[derive(Copy, Clone, Debug)]
+pub(crate) struct Corners {
+    pub(crate) nodes: [NodeId; 4],
+    pub(crate) quads: [usize; 4],
+    pub(crate) fixed: [bool; 4],
+    pub(crate) lose: [i64; 4],
 }
 
 /// The quads around an interior node in counter-clockwise order, each as

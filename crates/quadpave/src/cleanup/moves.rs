@@ -234,20 +234,21 @@ fn candidates(
     collapses.clear();
     edges.clear();
     for &q in quads.iter() {
+        let c = ctx.corners(mesh, q);
         for k in 0..2 {
-            if let Some(g) = collapse::gain_with(mesh, ctx, q, k, true) {
+            if let Some(g) = collapse::gain_with(mesh, ctx, &c, k, true) {
                 if g <= max_gain {
                     // (quad, diagonal) as one key: sorts like the pair.
                     collapses.push(((q.0 as u64) << 1 | k as u64, g));
                 }
             }
         }
-        let v = mesh.quad(q);
         for k in 0..4 {
-            let (a, b) = (v[k], v[(k + 1) % 4]);
-            if swap_bound(mesh, ctx, a, b) <= max_gain {
+            let bound = swap_bound(c.lose[k], c.lose[(k + 1) % 4]);
+            if bound <= max_gain {
+                let (a, b) = (c.nodes[k], c.nodes[(k + 1) % 4]);
                 // (lower id, higher id) as one key: sorts like the pair.
-                edges.push((a.min(b).0 as u64) << 32 | a.max(b).0 as u64);
+                edges.push(((a.min(b).0 as u64) << 32 | a.max(b).0 as u64, bound));
             }
         }
     }
@@ -257,11 +258,12 @@ fn candidates(
         let q = QuadId((key >> 1) as u32);
         best.offer(g, || Step::Collapse(mesh.quad(q), (key & 1) as usize));
     }
+    // The bound goes with the edge: sorting and deduplicating the pairs is by edge.
     edges.sort_unstable();
     edges.dedup();
-    for &key in edges.iter() {
+    for &(key, bound) in edges.iter() {
         let (u, v) = (NodeId((key >> 32) as u32), NodeId(key as u32));
-        if swap_bound(mesh, ctx, u, v) > best.limit() {
+        if bound > best.limit() {
             continue;
         }
         swap::options_within(mesh, ctx, u, v, best.limit(), &mut |g, quads| {
@@ -277,10 +279,11 @@ fn candidates(
     best
 }
 
-/// The lowest deviation change [`candidates`] expects of a swap of edge `u-v`: its ends lose
-/// a quad each, the new diagonal's ends are taken to gain at most 2.
-fn swap_bound(mesh: &Mesh, ctx: &Ctx, u: NodeId, v: NodeId) -> i64 {
-    ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, v, -1) - 2
+/// The lowest deviation change [`candidates`] expects of a swap of an edge whose ends'
+/// deviations change by `lose_u` and `lose_v` on losing a quad: the new diagonal's ends are
+/// taken to lower it by at most 2.
+fn swap_bound(lose_u: i64, lose_v: i64) -> i64 {
+    lose_u + lose_v - 2
 }
 
 /// Reused buffers of a search.
@@ -289,7 +292,8 @@ struct Scratch {
     quads: Vec<QuadId>,
     /// The collapses within the limit, as (quad id and diagonal, deviation change).
     collapses: Vec<(u64, i64)>,
-    edges: Vec<u64>,
+    /// The edges whose swaps may be within the limit, as (edge, [`swap_bound`]).
+    edges: Vec<(u64, i64)>,
     nodes: Vec<NodeId>,
     marks: super::Marks,
     quad_marks: super::Marks,
@@ -443,7 +447,7 @@ mod tests {
         let mut steps = Vec::new();
         for &q in &quads {
             for k in 0..2 {
-                if let Some(g) = collapse::gain_with(mesh, ctx, q, k, true) {
+                if let Some(g) = collapse::gain_with(mesh, ctx, &ctx.corners(mesh, q), k, true) {
                     steps.push((g, Step::Collapse(mesh.quad(q), k)));
                 }
             }
