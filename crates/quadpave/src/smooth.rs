@@ -294,6 +294,35 @@ pub(crate) struct Score {
     /// corner's excess over the bin edge: concave, so it favours bringing the nearly good
     /// quads into the bin over spreading small gains.
     pub excess: f64,
+    /// The ring quad that holds the worst corner: a trial that makes it worse can be dropped
+    /// after scoring that quad alone, so trials score it first ([`Ring::score_until`]).
+    pub worst_at: u32,
+}
+
+/// One quad's part of a [`Score`]: the badness of its corners at the node and its two
+/// neighbours, their worst, the quad's worst and its validity.
+#[derive(Copy, Clone)]
+struct QuadPart {
+    bads: [f64; 3],
+    worst: f64,
+    quad_worst: f64,
+    ok: bool,
+}
+
+impl QuadPart {
+    #[inline(always)]
+    fn new(bads: [f64; 3], bad_b: f64, ok: bool) -> Self {
+        let [bp, ba, bc] = bads;
+        // Plain comparisons rather than f64::max: a badness is never NaN.
+        let w = if ba > bp { ba } else { bp };
+        let w = if bc > w { bc } else { w };
+        QuadPart {
+            bads,
+            worst: w,
+            quad_worst: if w > bad_b { w } else { bad_b },
+            ok,
+        }
+    }
 }
 
 impl Score {
@@ -303,27 +332,30 @@ impl Score {
         sum: 0.0,
         nbad: 0,
         excess: 0.0,
+        worst_at: 0,
     };
 
-    /// Add a ring quad: the badness of its corners at the node and its two neighbours
-    /// (`[p, a, c]`), that of its far corner, and whether it is valid.
+    /// Add ring quad `i`'s counts and worst corner (terms that do not depend on the order
+    /// in which quads are added).
     #[inline(always)]
-    fn add_quad(&mut self, bads: [f64; 3], bad_b: f64, ok: bool) {
-        let [bp, ba, bc] = bads;
-        self.invalid += u32::from(!ok);
-        // Plain comparisons rather than f64::max: a badness is never NaN.
-        let w = if ba > bp { ba } else { bp };
-        let w = if bc > w { bc } else { w };
-        let quad_worst = if w > bad_b { w } else { bad_b };
-        for bad in bads {
+    fn add_counts(&mut self, q: &QuadPart, i: usize) {
+        self.invalid += u32::from(!q.ok);
+        if q.worst > self.worst {
+            self.worst = q.worst;
+            self.worst_at = i as u32;
+        }
+        self.nbad += u32::from(!q.ok || q.quad_worst >= GOOD);
+    }
+
+    /// Add a quad's sums (floating-point sums, added in ring order so that their bits do not
+    /// depend on which quad a trial scored first).
+    #[inline(always)]
+    fn add_sums(&mut self, q: &QuadPart) {
+        for bad in q.bads {
             self.sum += bad;
         }
-        if w > self.worst {
-            self.worst = w;
-        }
-        self.nbad += u32::from(!ok || quad_worst >= GOOD);
-        if quad_worst > GOOD {
-            self.excess += (quad_worst - GOOD).sqrt();
+        if q.quad_worst > GOOD {
+            self.excess += (q.quad_worst - GOOD).sqrt();
         }
     }
 
@@ -347,6 +379,9 @@ trait Objective {
     /// Exact, because every term of a score only grows as quads are added: the answer is
     /// the same as `!better(full score, b)` whenever it says `true`.
     fn hopeless(&self, part: &Score, b: &Score) -> bool;
+    /// Whether trials should score the best position's worst quad first: for an order that
+    /// compares the worst corner right after the invalid count, one quad often decides.
+    fn probe(&self) -> bool;
 }
 
 /// The plain (invalid, worst, sum) order of [`Score::better_than`].
@@ -366,6 +401,10 @@ impl Objective for MinMax {
             return false;
         }
         a.worst > b.worst + EPS || a.sum >= b.sum * (1.0 - 1e-9) - EPS
+    }
+    #[inline]
+    fn probe(&self) -> bool {
+        true
     }
 }
 
@@ -467,6 +506,12 @@ impl Objective for Guard {
         }
         a.excess > b.excess + 1e-9 || a.sum >= b.sum * (1.0 - 1e-9) - EPS
     }
+    /// The count of quads outside the best bin comes before the worst corner: a part of one
+    /// quad can rarely be told hopeless.
+    #[inline]
+    fn probe(&self) -> bool {
+        false
+    }
 }
 
 impl Ring {
@@ -539,22 +584,80 @@ impl Ring {
     /// checked with [`Ring::invalid_at`]).
     #[inline]
     fn score_with<const EXACT: bool>(&self, p: Point) -> Score {
-        match self.score_until::<EXACT, false>(p, |_| false) {
+        match self.score_until::<EXACT, false>(p, None, |_| false) {
             Some(s) => s,
             None => unreachable!("a score that never stops early is complete"),
         }
     }
 
     /// [`Ring::score_with`], given up (`None`) as soon as `stop` says so of the score of the
-    /// quads so far. With `CAPTURE`, an exact score leaves its corners in [`Ring::scored`].
+    /// quads so far. Quad `first` is scored first (the best position's worst quad, where a
+    /// trial most often fails; `None`: ring order only), the others in ring order; the
+    /// counts and the worst corner do
+    /// not depend on the order and the sums are added in ring order, so the score is the
+    /// same whatever `first` is, and every term of a part is at most the full score's (a
+    /// sum in ring order over fewer quads is not larger, as rounding is monotone), which is
+    /// what `stop` may rely on. With `CAPTURE`, an exact score leaves its corners in
+    /// [`Ring::scored`].
     #[inline(always)]
     fn score_until<const EXACT: bool, const CAPTURE: bool>(
         &self,
         p: Point,
+        first: Option<u32>,
         stop: impl Fn(&Score) -> bool,
     ) -> Option<Score> {
         let mut s = Score::ZERO;
-        for ((&[a, b, c], f), out) in self.quads().iter().zip(&self.pre).zip(&self.scored) {
+        if let Some(f) = first.map(|f| f as usize).filter(|&f| f < self.len) {
+            let probe = self.quad_part::<EXACT, CAPTURE>(p, f);
+            s.add_counts(&probe, f);
+            if stop(&s) {
+                return None;
+            }
+            for i in 0..self.len {
+                let q = if i == f {
+                    probe
+                } else {
+                    let q = self.quad_part::<EXACT, CAPTURE>(p, i);
+                    s.add_counts(&q, i);
+                    q
+                };
+                s.add_sums(&q);
+                if stop(&s) {
+                    return None;
+                }
+            }
+        } else {
+            for i in 0..self.len {
+                let q = self.quad_part::<EXACT, CAPTURE>(p, i);
+                s.add_counts(&q, i);
+                s.add_sums(&q);
+                if stop(&s) {
+                    return None;
+                }
+            }
+        }
+        Some(s)
+    }
+
+    /// The score with the node at `y` if it is strictly better than `best` under `obj`,
+    /// scored only until it cannot be.
+    #[inline(always)]
+    fn trial<const EXACT: bool>(
+        &self,
+        y: Point,
+        best: &Score,
+        obj: &impl Objective,
+    ) -> Option<Score> {
+        let first = obj.probe().then_some(best.worst_at);
+        self.score_until::<EXACT, false>(y, first, |part| obj.hopeless(part, best))
+            .filter(|s| obj.better(s, best))
+    }
+
+    /// Ring quad `i`'s part of the score with the node at `p`.
+    #[inline(always)]
+    fn quad_part<const EXACT: bool, const CAPTURE: bool>(&self, p: Point, i: usize) -> QuadPart {
+        let ([a, b, c], f) = (self.q[i], &self.pre[i]);
+        {
             // The three corners that move with the node, as corner_badness would compute
             // them (c, p, a), (p, a, b), (b, c, p): the edge vectors p→a and p→c are shared,
             // and `-x` is exact, so every value is bit for bit the same.
@@ -570,7 +673,7 @@ impl Ring {
                 let convex = u8::from(positive_exact(xp, up, c, p, a))
                     | u8::from(positive_exact(xa, ua, p, a, b)) << 1
                     | u8::from(positive_exact(xc, uc, b, c, p)) << 2;
-                out.set((bads, convex));
+                self.scored[i].set((bads, convex));
                 convex == 7
             } else if EXACT {
                 positive_exact(xp, up, c, p, a)
@@ -580,12 +683,8 @@ impl Ring {
                 // corner_badness is below 1 exactly when the corner's cross product is positive.
                 bads.iter().all(|&b| b < 1.0)
             };
-            s.add_quad(bads, f.bad_b, ok);
-            if stop(&s) {
-                return None;
-            }
+            QuadPart::new(bads, f.bad_b, ok)
         }
-        Some(s)
     }
 
     /// Mean length of the edges at the node.
@@ -711,7 +810,7 @@ fn laplace_step<const CAPTURE: bool>(
                     || new.worst <= old.worst + EPS
                     || (new.invalid == 0 && new.worst <= free_bad))
         };
-        let new = ring.score_until::<true, CAPTURE>(q, |part| {
+        let new = ring.score_until::<true, CAPTURE>(q, Some(old.worst_at), |part| {
             part.invalid >= old.invalid && !acceptable(part)
         });
         if new.as_ref().is_some_and(acceptable) {
@@ -762,11 +861,7 @@ fn search<const EXACT: bool>(
     let mut best = start;
     let mut x = p;
     let target = ring.laplace_target(p, kind);
-    // A trial is scored only until it cannot beat the best so far.
-    let trial = |y: Point, best: &Score| {
-        ring.score_until::<EXACT, false>(y, |part| obj.hopeless(part, best))
-            .filter(|s| obj.better(s, best))
-    };
+    let trial = |y: Point, best: &Score| ring.trial::<EXACT>(y, best, obj);
     if target.is_finite() {
         if let Some(s) = trial(target, &best) {
             best = s;
@@ -947,7 +1042,9 @@ impl Work {
             } else {
                 bads.iter().all(|&b| b < 1.0)
             };
-            s.add_quad(bads, bad[(k + 2) & 3], ok);
+            let q = QuadPart::new(bads, bad[(k + 2) & 3], ok);
+            s.add_counts(&q, i - self.start[v] as usize);
+            s.add_sums(&q);
         }
         s
     }
@@ -1859,6 +1956,7 @@ mod tests {
             sum: 0.0,
             nbad: 0,
             excess: 0.0,
+            worst_at: 0, // not compared: only which quad a trial scores first
         };
         for &[a, b, c] in ring.quads() {
             let bads = [
@@ -1977,12 +2075,16 @@ mod tests {
             };
             check(
                 &|a, b| MinMax.better(a, b),
-                ring.score_until::<false, false>(q, |part| MinMax.hopeless(part, &best)),
+                ring.score_until::<false, false>(q, Some(best.worst_at), |part| {
+                    MinMax.hopeless(part, &best)
+                }),
             );
             for g in guards {
                 check(
                     &|a, b| g.better(a, b),
-                    ring.score_until::<false, false>(q, |part| g.hopeless(part, &best)),
+                    ring.score_until::<false, false>(q, Some(best.worst_at), |part| {
+                        g.hopeless(part, &best)
+                    }),
                 );
             }
         }
@@ -2124,7 +2226,7 @@ mod tests {
             let q = Point::new(p.x + 0.6 * rng.next(), p.y + 0.6 * rng.next());
             if round % 2 == 0 {
                 assert!(w.gather(v, &mut ring));
-                ring.score_until::<true, true>(q, |_| false);
+                ring.score_until::<true, true>(q, None, |_| false);
                 w.set_pos_scored(v, q, &ring);
             } else {
                 w.set_pos(v, q);
