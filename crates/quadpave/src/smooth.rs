@@ -170,14 +170,17 @@ pub(crate) struct Ring {
 }
 
 /// The node-independent part of a ring quad `p, a, b, c`: the edges `b − a` and `b − c` with
-/// their squared lengths, and the badness of the corner at `b`, which the node cannot change
-/// but which decides, with the others, whether the quad is in Table 1's best bin.
+/// their squared lengths (and the shorter and the longer of the two), and the badness of the
+/// corner at `b`, which the node cannot change but which decides, with the others, whether
+/// the quad is in Table 1's best bin.
 #[derive(Copy, Clone, Default)]
 struct Fixed {
     ba: Point,
     bc: Point,
     ba2: f64,
     bc2: f64,
+    short2: f64,
+    long2: f64,
     bad_b: f64,
 }
 
@@ -191,6 +194,13 @@ const THETA: f64 = 3.330_669_062_177_372_2e-16;
 /// product `u × v` with the bound under which its sign is not certain (see [`THETA`]).
 #[inline(always)]
 fn corner_parts(u: Point, v: Point, uu: f64, vv: f64) -> (f64, f64, f64) {
+    corner_parts_if::<true>(u, v, uu, vv)
+}
+
+/// [`corner_parts`], where `STRETCH` false says that the two edges are known to differ in
+/// length by at most [`STRETCH_FROM`] (the test is skipped).
+#[inline(always)]
+fn corner_parts_if<const STRETCH: bool>(u: Point, v: Point, uu: f64, vv: f64) -> (f64, f64, f64) {
     let l2 = uu * vv;
     let (left, right) = (u.x * v.y, u.y * v.x);
     let cross = left - right;
@@ -202,7 +212,7 @@ fn corner_parts(u: Point, v: Point, uu: f64, vv: f64) -> (f64, f64, f64) {
     let bad = if cross > 0.0 && finite {
         let angle = d * d / l2;
         let (short, long) = if uu < vv { (uu, vv) } else { (vv, uu) };
-        if long > STRETCH_FROM2 * short {
+        if STRETCH && long > STRETCH_FROM2 * short {
             stretched(angle, long / short)
         } else {
             angle
@@ -552,6 +562,9 @@ impl Ring {
             bc,
             ba2,
             bc2,
+            // f64::min and max keep the other value when one is NaN (see Ring::quad_part).
+            short2: ba2.min(bc2),
+            long2: ba2.max(bc2),
             bad_b,
         };
         self.len += 1;
@@ -657,34 +670,51 @@ impl Ring {
     #[inline(always)]
     fn quad_part<const EXACT: bool, const CAPTURE: bool>(&self, p: Point, i: usize) -> QuadPart {
         let ([a, b, c], f) = (self.q[i], &self.pre[i]);
-        {
-            // The three corners that move with the node, as corner_badness would compute
-            // them (c, p, a), (p, a, b), (b, c, p): the edge vectors p→a and p→c are shared,
-            // and `-x` is exact, so every value is bit for bit the same.
-            let (e1, e2) = (a - p, c - p);
-            let (n1, n2) = (e1.dot(e1), e2.dot(e2));
-            let ne1 = Point::new(-e1.x, -e1.y);
-            let ne2 = Point::new(-e2.x, -e2.y);
-            let (bp, xp, up) = corner_parts(e1, e2, n1, n2);
-            let (ba, xa, ua) = corner_parts(f.ba, ne1, f.ba2, n1);
-            let (bc, xc, uc) = corner_parts(ne2, f.bc, n2, f.bc2);
-            let bads = [bp, ba, bc];
-            let ok = if EXACT && CAPTURE {
-                let convex = u8::from(positive_exact(xp, up, c, p, a))
-                    | u8::from(positive_exact(xa, ua, p, a, b)) << 1
-                    | u8::from(positive_exact(xc, uc, b, c, p)) << 2;
-                self.scored[i].set((bads, convex));
-                convex == 7
-            } else if EXACT {
-                positive_exact(xp, up, c, p, a)
-                    && positive_exact(xa, ua, p, a, b)
-                    && positive_exact(xc, uc, b, c, p)
-            } else {
-                // corner_badness is below 1 exactly when the corner's cross product is positive.
-                bads.iter().all(|&b| b < 1.0)
-            };
-            QuadPart::new(bads, f.bad_b, ok)
-        }
+        // The three corners that move with the node, as corner_badness would compute them
+        // (c, p, a), (p, a, b), (b, c, p): the edge vectors p→a and p→c are shared, and `-x`
+        // is exact, so every value is bit for bit the same.
+        let (e1, e2) = (a - p, c - p);
+        let (n1, n2) = (e1.dot(e1), e2.dot(e2));
+        let ne1 = Point::new(-e1.x, -e1.y);
+        let ne2 = Point::new(-e2.x, -e2.y);
+        // When the four edges' squared lengths are within STRETCH_FROM2 of each other, so are
+        // those of every corner (`16 x` is exact): one test instead of three. A NaN length
+        // either reaches `short` or `long` (the test fails) or is dropped with every other
+        // length kept, and its corners are not finite, so never stretched.
+        let short = if n1 < n2 { n1 } else { n2 };
+        let long = if n1 < n2 { n2 } else { n1 };
+        let short = if f.short2 < short { f.short2 } else { short };
+        let long = if f.long2 > long { f.long2 } else { long };
+        let corners = if long <= STRETCH_FROM2 * short {
+            [
+                corner_parts_if::<false>(e1, e2, n1, n2),
+                corner_parts_if::<false>(f.ba, ne1, f.ba2, n1),
+                corner_parts_if::<false>(ne2, f.bc, n2, f.bc2),
+            ]
+        } else {
+            [
+                corner_parts(e1, e2, n1, n2),
+                corner_parts(f.ba, ne1, f.ba2, n1),
+                corner_parts(ne2, f.bc, n2, f.bc2),
+            ]
+        };
+        let [(bp, xp, up), (ba, xa, ua), (bc, xc, uc)] = corners;
+        let bads = [bp, ba, bc];
+        let ok = if EXACT && CAPTURE {
+            let convex = u8::from(positive_exact(xp, up, c, p, a))
+                | u8::from(positive_exact(xa, ua, p, a, b)) << 1
+                | u8::from(positive_exact(xc, uc, b, c, p)) << 2;
+            self.scored[i].set((bads, convex));
+            convex == 7
+        } else if EXACT {
+            positive_exact(xp, up, c, p, a)
+                && positive_exact(xa, ua, p, a, b)
+                && positive_exact(xc, uc, b, c, p)
+        } else {
+            // corner_badness is below 1 exactly when the corner's cross product is positive.
+            bads.iter().all(|&b| b < 1.0)
+        };
+        QuadPart::new(bads, f.bad_b, ok)
     }
 
     /// Mean length of the edges at the node.
