@@ -197,10 +197,10 @@ fn corner_parts(u: Point, v: Point, uu: f64, vv: f64) -> (f64, f64, f64) {
     corner_parts_if::<true>(u, v, uu, vv)
 }
 
-/// [`corner_parts`], where `STRETCH` false says that the two edges are known to differ in
-/// length by at most [`STRETCH_FROM`] (the test is skipped).
+/// [`corner_parts`]; `CHECKED` false says that the caller knows `0 < uu · vv < ∞` and that
+/// the two edges differ in length by at most [`STRETCH_FROM`] (both tests are skipped).
 #[inline(always)]
-fn corner_parts_if<const STRETCH: bool>(u: Point, v: Point, uu: f64, vv: f64) -> (f64, f64, f64) {
+fn corner_parts_if<const CHECKED: bool>(u: Point, v: Point, uu: f64, vv: f64) -> (f64, f64, f64) {
     let l2 = uu * vv;
     let (left, right) = (u.x * v.y, u.y * v.x);
     let cross = left - right;
@@ -208,11 +208,11 @@ fn corner_parts_if<const STRETCH: bool>(u: Point, v: Point, uu: f64, vv: f64) ->
     let d = u.dot(v);
     // `0 < l2 < ∞` as one unsigned comparison of the bits: a product of squares is never
     // negative, and -0, ∞ and NaN all fail it.
-    let finite = l2.to_bits().wrapping_sub(1) < f64::INFINITY.to_bits() - 1;
+    let finite = !CHECKED || l2.to_bits().wrapping_sub(1) < f64::INFINITY.to_bits() - 1;
     let bad = if cross > 0.0 && finite {
         let angle = d * d / l2;
         let (short, long) = if uu < vv { (uu, vv) } else { (vv, uu) };
-        if STRETCH && long > STRETCH_FROM2 * short {
+        if CHECKED && long > STRETCH_FROM2 * short {
             stretched(angle, long / short)
         } else {
             angle
@@ -222,6 +222,9 @@ fn corner_parts_if<const STRETCH: bool>(u: Point, v: Point, uu: f64, vv: f64) ->
     };
     (bad, cross, uncertain)
 }
+
+/// Squared edge lengths between which every product of two is a positive normal float.
+const SANE_LEN2: std::ops::RangeInclusive<f64> = 1e-150..=1e150;
 
 /// Edge-length ratio at a corner above which the corner counts as stretched, squared.
 const STRETCH_FROM2: f64 = STRETCH_FROM * STRETCH_FROM;
@@ -320,8 +323,11 @@ struct QuadPart {
 }
 
 impl QuadPart {
+    /// The part of a quad valid as `exact` says, or (`None`) when no corner is reflex in
+    /// floating point: corner_badness is below 1 exactly when the corner's cross product is
+    /// positive.
     #[inline(always)]
-    fn new(bads: [f64; 3], bad_b: f64, ok: bool) -> Self {
+    fn new(bads: [f64; 3], bad_b: f64, exact: Option<bool>) -> Self {
         let [bp, ba, bc] = bads;
         // Plain comparisons rather than f64::max: a badness is never NaN.
         let w = if ba > bp { ba } else { bp };
@@ -330,7 +336,7 @@ impl QuadPart {
             bads,
             worst: w,
             quad_worst: if w > bad_b { w } else { bad_b },
-            ok,
+            ok: exact.unwrap_or(w < 1.0),
         }
     }
 }
@@ -677,15 +683,17 @@ impl Ring {
         let (n1, n2) = (e1.dot(e1), e2.dot(e2));
         let ne1 = Point::new(-e1.x, -e1.y);
         let ne2 = Point::new(-e2.x, -e2.y);
-        // When the four edges' squared lengths are within STRETCH_FROM2 of each other, so are
-        // those of every corner (`16 x` is exact): one test instead of three. A NaN length
-        // either reaches `short` or `long` (the test fails) or is dropped with every other
-        // length kept, and its corners are not finite, so never stretched.
+        // When the four edges' squared lengths are sane and within STRETCH_FROM2 of each
+        // other, so are those of every corner (`16 x` is exact): one test instead of three
+        // per corner. A NaN length either reaches `short` or `long` (the test fails) or is
+        // dropped with every other length kept, and its corners are not finite, so never
+        // stretched.
         let short = if n1 < n2 { n1 } else { n2 };
         let long = if n1 < n2 { n2 } else { n1 };
         let short = if f.short2 < short { f.short2 } else { short };
         let long = if f.long2 > long { f.long2 } else { long };
-        let corners = if long <= STRETCH_FROM2 * short {
+        let sane = short >= *SANE_LEN2.start() && long <= *SANE_LEN2.end();
+        let corners = if sane && long <= STRETCH_FROM2 * short {
             [
                 corner_parts_if::<false>(e1, e2, n1, n2),
                 corner_parts_if::<false>(f.ba, ne1, f.ba2, n1),
@@ -700,21 +708,22 @@ impl Ring {
         };
         let [(bp, xp, up), (ba, xa, ua), (bc, xc, uc)] = corners;
         let bads = [bp, ba, bc];
-        let ok = if EXACT && CAPTURE {
+        let exact = if EXACT && CAPTURE {
             let convex = u8::from(positive_exact(xp, up, c, p, a))
                 | u8::from(positive_exact(xa, ua, p, a, b)) << 1
                 | u8::from(positive_exact(xc, uc, b, c, p)) << 2;
             self.scored[i].set((bads, convex));
-            convex == 7
+            Some(convex == 7)
         } else if EXACT {
-            positive_exact(xp, up, c, p, a)
-                && positive_exact(xa, ua, p, a, b)
-                && positive_exact(xc, uc, b, c, p)
+            Some(
+                positive_exact(xp, up, c, p, a)
+                    && positive_exact(xa, ua, p, a, b)
+                    && positive_exact(xc, uc, b, c, p),
+            )
         } else {
-            // corner_badness is below 1 exactly when the corner's cross product is positive.
-            bads.iter().all(|&b| b < 1.0)
+            None
         };
-        QuadPart::new(bads, f.bad_b, ok)
+        QuadPart::new(bads, f.bad_b, exact)
     }
 
     /// Mean length of the edges at the node.
@@ -1039,44 +1048,30 @@ impl Work {
         }
     }
 
-    /// Fill `ring` with the quads around `v`; false if it does not fit.
+    /// Fill `ring` with the quads around `v` and return the ring's score where `v` is
+    /// ([`Ring::score_with`] of the same exactness, from the corner cache: the same values,
+    /// added in the same order); `None` if the ring does not fit.
     #[inline]
-    fn gather(&mut self, v: usize, ring: &mut Ring) -> bool {
+    fn gather<const EXACT: bool>(&mut self, v: usize, ring: &mut Ring) -> Option<Score> {
         ring.clear();
-        for i in self.start[v] as usize..self.start[v + 1] as usize {
+        let mut s = Score::ZERO;
+        for (j, i) in (self.start[v] as usize..self.start[v + 1] as usize).enumerate() {
             let e = self.inc[i];
             let (qi, k) = ((e >> 2) as usize, (e & 3) as usize);
-            let bad_b = self.quad_corners(qi).0[(k + 2) & 3];
+            let &(bad, convex) = self.quad_corners(qi);
             let q = &self.quads[qi];
             let p = |i: usize| self.pos[q[(k + i) & 3] as usize];
-            if !ring.push_known(p(1), p(2), p(3), bad_b) {
-                return false;
+            if !ring.push_known(p(1), p(2), p(3), bad[(k + 2) & 3]) {
+                return None;
             }
-        }
-        true
-    }
-
-    /// [`Ring::score_with`] of `v`'s ring where `v` is, from the corner cache (the same
-    /// values, added in the same order).
-    #[inline]
-    fn ring_score<const EXACT: bool>(&mut self, v: usize) -> Score {
-        let mut s = Score::ZERO;
-        for i in self.start[v] as usize..self.start[v + 1] as usize {
-            let e = self.inc[i];
-            let (q, k) = ((e >> 2) as usize, (e & 3) as usize);
-            let &(bad, convex) = self.quad_corners(q);
             let bads = [bad[k], bad[(k + 1) & 3], bad[(k + 3) & 3]];
-            let ok = if EXACT {
-                let moving = 1 << k | 1 << ((k + 1) & 3) | 1 << ((k + 3) & 3);
-                convex & moving == moving
-            } else {
-                bads.iter().all(|&b| b < 1.0)
-            };
-            let q = QuadPart::new(bads, bad[(k + 2) & 3], ok);
-            s.add_counts(&q, i - self.start[v] as usize);
-            s.add_sums(&q);
+            let moving = 1 << k | 1 << ((k + 1) & 3) | 1 << ((k + 3) & 3);
+            let exact = EXACT.then_some(convex & moving == moving);
+            let part = QuadPart::new(bads, bad[(k + 2) & 3], exact);
+            s.add_counts(&part, j);
+            s.add_sums(&part);
         }
-        s
+        Some(s)
     }
 
     /// Mark the movable nodes of the quads around `v` (including `v`).
@@ -1130,7 +1125,7 @@ impl Work {
     }
 
     /// Run `search` (a new position and what else it tells, from the ring and the node's
-    /// position and [`Work::ring_score`] there) on node `v` unless it is settled (see
+    /// position and [`Work::gather`]'s score there) on node `v` unless it is settled (see
     /// [`Work::settled`]); a move goes through [`Work::set_pos`], or [`Work::set_pos_scored`]
     /// when `SCORED` says the search's last exact score was of the position it returns.
     /// Returns the old position with the search's answer. A phase with another search starts
@@ -1141,11 +1136,11 @@ impl Work {
         ring: &mut Ring,
         search: impl FnOnce(&Ring, Point, Score) -> Option<(Point, T)>,
     ) -> Option<(Point, Point, T)> {
-        if self.settled[v] || !self.gather(v, ring) {
+        if self.settled[v] {
             return None;
         }
+        let start = self.gather::<EXACT>(v, ring)?;
         let old = self.pos[v];
-        let start = self.ring_score::<EXACT>(v);
         match search(ring, old, start) {
             Some((p, t)) => {
                 if SCORED {
@@ -1385,8 +1380,7 @@ impl Work {
             }
             for _ in 0..opts.untangle_passes.min(4) {
                 for &v in &nodes {
-                    if self.gather(v, ring) {
-                        let start = self.ring_score::<true>(v);
+                    if let Some(start) = self.gather::<true>(v, ring) {
                         if let Some(p) =
                             optimize_node(ring, self.pos[v], start, LaplaceKind::Plain, 20)
                         {
@@ -2058,6 +2052,18 @@ mod tests {
             let len = 3 + i % 6;
             let spread = [0.05, 0.3, 1.0][i % 3];
             let (ring, p) = random_ring(&mut rng, len, spread, i % 4 == 0);
+            // Some rings far from unit size, where products of squared lengths underflow
+            // or overflow.
+            let scale = [1.0, 1.0, 1.0, 1e-77, 1e77, 1e150][i % 6];
+            let (ring, p) = if scale == 1.0 {
+                (ring, p)
+            } else {
+                let mut scaled = Ring::new();
+                for &[a, b, c] in ring.quads() {
+                    scaled.push(a * scale, b * scale, c * scale);
+                }
+                (scaled, p * scale)
+            };
             for exact in [true, false] {
                 let want = reference_score(&ring, p, exact);
                 let got = if exact {
@@ -2255,7 +2261,7 @@ mod tests {
             let p = w.pos[v];
             let q = Point::new(p.x + 0.6 * rng.next(), p.y + 0.6 * rng.next());
             if round % 2 == 0 {
-                assert!(w.gather(v, &mut ring));
+                assert!(w.gather::<true>(v, &mut ring).is_some());
                 ring.score_until::<true, true>(q, None, |_| false);
                 w.set_pos_scored(v, q, &ring);
             } else {
@@ -2265,8 +2271,8 @@ mod tests {
                 if !w.movable[u] {
                     continue;
                 }
-                assert!(w.gather(u, &mut ring));
-                let (exact, float) = (w.ring_score::<true>(u), w.ring_score::<false>(u));
+                let float = w.gather::<false>(u, &mut ring).unwrap();
+                let exact = w.gather::<true>(u, &mut ring).unwrap();
                 assert_eq!(
                     bits(&exact),
                     bits(&ring.score_with::<true>(w.pos[u])),
@@ -2312,7 +2318,7 @@ mod tests {
                 if !w.movable[v] {
                     continue;
                 }
-                assert!(w.gather(v, &mut ring));
+                assert!(w.gather::<true>(v, &mut ring).is_some());
                 let s = ring.score(w.pos[v]);
                 let left_alone = s.invalid == 0 && s.nbad == 0;
                 assert_eq!(
