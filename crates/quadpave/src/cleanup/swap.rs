@@ -15,6 +15,11 @@ pub fn swap_edges(mesh: &mut Mesh) -> usize {
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
     let mut done = 0;
     let cands = ctx.work(mesh, Op::Swap, true, |mesh, q| mesh.quad_alive(QuadId(q)));
+    // No new diagonal end lowers the deviation by more than this: an edge whose ends'
+    // losses are not outweighed by two such gains has no swap worth looking at (most edges
+    // between two regular nodes, unless a doublet or a boundary node far under its ideal
+    // count is somewhere). Swaps change it, so it is taken again after each.
+    let mut floor = lowest_gain(mesh, ctx);
     for q in cands {
         if !quad_live(mesh, q) {
             continue;
@@ -32,9 +37,13 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
             let v = mesh.quad(q);
             let (u, w) = (v[k], v[(k + 1) % 4]);
             // Each interior edge is seen from both of its quads; take it once.
-            if u < w && try_edge(mesh, ctx, u, w) {
+            if u < w
+                && ctx.dev_change(mesh, u, -1) + ctx.dev_change(mesh, w, -1) + 2 * floor < 0
+                && try_edge(mesh, ctx, u, w)
+            {
                 done += 1;
                 swapped = true;
+                floor = lowest_gain(mesh, ctx);
                 break;
             }
         }
@@ -44,6 +53,15 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
     }
     ctx.stats.swaps += done;
     done
+}
+
+/// The lowest change of a node's deviation on gaining a quad, over the mesh.
+fn lowest_gain(mesh: &Mesh, ctx: &Ctx) -> i64 {
+    mesh.live_nodes()
+        .filter(|&n| !mesh.quads_of(n).is_empty())
+        .map(|n| ctx.dev_change(mesh, n, 1))
+        .min()
+        .unwrap_or(0)
 }
 
 /// The hexagon around edge `u-v`: quads `u,v,p1,p2` and `v,u,p3,p4`. `None` unless exactly two
@@ -207,6 +225,50 @@ mod tests {
         assert_eq!(mesh.quad_count(), 16);
         assert_valid(&mesh, &domain);
         assert_eq!(swap_edges(&mut mesh), 0);
+    }
+
+    #[test]
+    fn the_lowest_gain_never_dismisses_an_edge_with_a_swap_that_lowers_the_deviation() {
+        // The paver's mesh of a real domain, with doublets made by collapses (their nodes gain
+        // the most from a new diagonal end).
+        let domain = crate::testing::shared_domain("pit");
+        let mut mesh = crate::pave::pave(&domain, &crate::MeshOptions::default()).unwrap();
+        let ctx = Ctx::new(&mesh, &super::super::CleanupOptions::default());
+        let mut txn = Txn::begin(&mesh, &[]);
+        let interior = |mesh: &Mesh, n: NodeId, quads: usize| {
+            !mesh.is_fixed(n) && mesh.quads_of(n).len() == quads
+        };
+        let mut made = 0;
+        for q in mesh.live_quads().collect::<Vec<_>>() {
+            let v = mesh.quad(q);
+            // b or d 3-valent: the collapse leaves a doublet there.
+            if made < 3
+                && mesh.quad_alive(q)
+                && v.iter().all(|&n| !mesh.is_fixed(n))
+                && (interior(&mesh, v[1], 3) || interior(&mesh, v[3], 3))
+                && super::super::collapse::apply(&mut mesh, &mut txn, q, 0).is_some()
+            {
+                made += 1;
+            }
+        }
+        let floor = lowest_gain(&mesh, &ctx);
+        assert!(made > 0);
+        let (mut kept, mut dismissed) = (0, 0);
+        for q in mesh.live_quads().collect::<Vec<_>>() {
+            let v = mesh.quad(q);
+            for k in 0..4 {
+                let (u, w) = (v[k], v[(k + 1) % 4]);
+                let bound = ctx.dev_change(&mesh, u, -1) + ctx.dev_change(&mesh, w, -1);
+                let best = options(&mesh, &ctx, u, w).map(|(g, _)| g).min();
+                if bound + 2 * floor < 0 {
+                    kept += 1;
+                } else {
+                    dismissed += 1;
+                }
+                assert!(best.is_none_or(|g| g >= bound + 2 * floor), "{u:?}-{w:?}");
+            }
+        }
+        assert!(kept > 0 && dismissed > 0, "{kept} {dismissed}");
     }
 
     #[test]
