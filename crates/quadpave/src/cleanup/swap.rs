@@ -70,6 +70,10 @@ fn hexagon(mesh: &Mesh, u: NodeId, v: NodeId) -> Option<(QuadId, QuadId, [NodeId
     let (mut left, mut right, mut count) = (None, None, 0);
     for &q in mesh.quads_of(u) {
         let n = mesh.quad(q);
+        // Most of u's quads do not hold v: dismissed before u's place is looked for.
+        if !n.contains(&v) {
+            continue;
+        }
         let k = n.iter().position(|&x| x == u)?;
         let (next, far, prev) = (n[(k + 1) % 4], n[(k + 2) % 4], n[(k + 3) % 4]);
         if next == v {
