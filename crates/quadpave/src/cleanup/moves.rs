@@ -234,6 +234,16 @@ fn candidates(
     collapses.clear();
     edges.clear();
     for &q in quads.iter() {
+        // At four regular interior corners a collapse raises the deviation by 6 and a swap's
+        // bound is 0: when only a lowering step is wanted, nothing there can be one.
+        if max_gain < 0
+            && mesh
+                .quad(q)
+                .iter()
+                .all(|&n| !mesh.is_fixed(n) && mesh.quads_of(n).len() == 4)
+        {
+            continue;
+        }
         let c = ctx.corners(mesh, q);
         for k in 0..2 {
             if let Some(g) = collapse::gain_with(mesh, ctx, &c, k, true) {
@@ -485,9 +495,10 @@ mod tests {
         let ctx = Ctx::new(&mesh, &CleanupOptions::default());
         let mut scratch = Scratch::default();
         // Newest first, so that the quads are not met in id order.
+        // The irregular nodes, and regular ones too, where the best steps can be neutral.
         let mut starts: Vec<NodeId> = mesh
             .live_nodes()
-            .filter(|&n| irregular(&mesh, &ctx, n))
+            .filter(|&n| !mesh.is_fixed(n) && !mesh.quads_of(n).is_empty())
             .collect();
         starts.reverse();
         let mut collapses = 0;
