@@ -7,7 +7,10 @@
 //! its axis). A loop that paving cannot advance any more is split by the
 //! best chord into two even loops (a chord joining nodes an odd number of steps apart is
 //! one edge; otherwise it gets an extra node), so the mesher never gives up on a valid
-//! domain: repeated splitting ends in 4- and 6-loops.
+//! domain: repeated splitting ends in 4- and 6-loops. A stuck loop whose nodes are fixed
+//! gets a row inside ([`ring`]); a small loop no template closes with convex elements is
+//! closed by one whose elements can be untangled near it, or else its surrounding elements
+//! are taken back and the larger region paved again ([`reopen`]).
 
 use crate::front::{EntryId, Front, LoopId};
 use crate::geom::{is_strictly_convex, orient, Point};
@@ -480,6 +483,125 @@ pub fn ring(front: &mut Front, mesh: &mut Mesh, lp: LoopId) -> bool {
         front.set_node(mesh, ents[k], inner[k]);
         front.set_row(ents[k], row);
     }
+    true
+}
+
+/// Take back the elements around a small stuck loop `lp` that no template closes untangled:
+/// every quad within `depth` rings of its nodes goes, and the loop becomes the front of the
+/// larger region they leave, to be paved again (a needle of nearly straight corners and two
+/// tips of 2° cannot be closed by moving nodes, but the region around it can be paved
+/// afresh). Only for a counter-clockwise loop of up to 6 edges whose quads touch no other
+/// loop, and only when the region left is bounded by one simple loop with no boundary node
+/// inside. Returns false (and changes nothing) otherwise.
+pub fn reopen(front: &mut Front, mesh: &mut Mesh, lp: LoopId, depth: usize) -> bool {
+    let ents = front.loop_entries(lp);
+    if ents.len() > 6 || front.loop_sign(mesh, lp) <= 0 {
+        return false;
+    }
+    let on_loop: Vec<NodeId> = ents.iter().map(|&e| front.node(e)).collect();
+    let own = |n: NodeId| on_loop.iter().filter(|&&m| m == n).count();
+    if on_loop
+        .iter()
+        .any(|&n| usize::from(front.entries_at(n)) != own(n))
+    {
+        return false;
+    }
+    // The quads within `depth` rings of the loop's nodes (not spreading past boundary
+    // nodes).
+    let mut seeds = on_loop.clone();
+    let mut taken: Vec<QuadId> = Vec::new();
+    for _ in 0..depth {
+        taken.extend(seeds.iter().flat_map(|&n| mesh.quads_of(n).iter().copied()));
+        taken.sort();
+        taken.dedup();
+        seeds = taken
+            .iter()
+            .flat_map(|&q| mesh.quad(q))
+            .filter(|&n| !mesh.is_fixed(n))
+            .collect();
+        seeds.sort();
+        seeds.dedup();
+    }
+    if taken.is_empty()
+        || taken.iter().any(|&q| {
+            mesh.quad(q)
+                .iter()
+                .any(|&n| own(n) == 0 && front.entries_at(n) > 0)
+        })
+    {
+        return false;
+    }
+    // The region's boundary, with the region on its left: the loop's own edges that no quad
+    // backs (boundary edges still on the front), and the taken quads' edges (quads are
+    // counter-clockwise) backed neither by another taken quad nor by the loop.
+    let loop_edges: Vec<(NodeId, NodeId)> = (0..on_loop.len())
+        .map(|k| (on_loop[k], on_loop[(k + 1) % on_loop.len()]))
+        .collect();
+    let quad_edges: Vec<(NodeId, NodeId)> = taken
+        .iter()
+        .flat_map(|&q| {
+            let v = mesh.quad(q);
+            (0..4).map(move |k| (v[k], v[(k + 1) % 4]))
+        })
+        .collect();
+    let mut rim: Vec<(NodeId, NodeId)> = loop_edges
+        .iter()
+        .filter(|&&(a, b)| !quad_edges.contains(&(b, a)))
+        .chain(
+            quad_edges
+                .iter()
+                .filter(|&&(a, b)| !quad_edges.contains(&(b, a)) && !loop_edges.contains(&(b, a))),
+        )
+        .copied()
+        .collect();
+    rim.sort();
+    // One simple cycle through every rim edge: each node starts exactly one of them.
+    if rim.len() < 4 || rim.len() % 2 != 0 || rim.windows(2).any(|w| w[0].0 == w[1].0) {
+        return false;
+    }
+    let next = |a: NodeId| {
+        rim.binary_search_by_key(&a, |&(x, _)| x)
+            .ok()
+            .map(|i| rim[i].1)
+    };
+    let mut cycle = vec![rim[0].0];
+    let mut at = rim[0].1;
+    while at != cycle[0] && cycle.len() < rim.len() {
+        cycle.push(at);
+        match next(at) {
+            Some(b) => at = b,
+            None => return false,
+        }
+    }
+    if at != cycle[0] || cycle.len() != rim.len() {
+        return false;
+    }
+    // Nodes left inside the region go with its quads; boundary nodes never do.
+    let mut inside: Vec<NodeId> = quad_edges
+        .iter()
+        .map(|&(a, _)| a)
+        .chain(on_loop.iter().copied())
+        .filter(|n| !cycle.contains(n))
+        .collect();
+    inside.sort();
+    inside.dedup();
+    if inside.iter().any(|&n| mesh.is_fixed(n)) {
+        return false;
+    }
+    // The rim is about `depth` rows behind the loop.
+    let row = ents
+        .iter()
+        .map(|&e| front.row(e))
+        .min()
+        .unwrap_or(0)
+        .saturating_sub(depth as u32);
+    for &q in &taken {
+        mesh.remove_quad(q);
+    }
+    for &n in &inside {
+        mesh.remove_node(n);
+    }
+    front.replace_loop(mesh, lp, &cycle, row);
     true
 }
 

@@ -818,6 +818,27 @@ impl Front {
     pub fn set_head(&mut self, lp: LoopId, e: EntryId) {
         self.loops[lp.idx()].head = e;
     }
+    /// Give loop `lp` the nodes `nodes` (a simple cycle, in front order) in place of its
+    /// entries, all in row `row`: the front of a region whose elements were taken back.
+    pub fn replace_loop(&mut self, mesh: &Mesh, lp: LoopId, nodes: &[NodeId], row: u32) {
+        for e in self.loop_entries(lp) {
+            self.kill(e);
+        }
+        let info = &mut self.loops[lp.idx()];
+        (info.area2, info.area_abs, info.area_err) = (0.0, 0.0, 0.0);
+        info.orient.set(0);
+        let ents: Vec<EntryId> = nodes.iter().map(|&n| self.new_entry(n, lp, row)).collect();
+        for k in 0..ents.len() {
+            self.link(mesh, ents[k], ents[(k + 1) % ents.len()]);
+        }
+        // Linking classified each entry before its predecessor was linked: again, whole.
+        for &e in &ents {
+            self.classify(mesh, e);
+        }
+        self.loops[lp.idx()].head = ents[0];
+        self.set_loop_len(lp, ents.len());
+    }
+
     pub fn retire_loop(&mut self, lp: LoopId) {
         for e in self.loop_entries(lp) {
             self.kill(e);

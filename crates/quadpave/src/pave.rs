@@ -64,6 +64,9 @@ const RUNAWAY_FRACTION: f64 = 0.005;
 /// gives up so that the next strategy gets its turn, instead of splitting a loop of
 /// hundreds of tiny edges for seconds.
 const RUNAWAY_ELEMENTS: u32 = 64;
+/// Regions a paving may take back around a stuck loop and pave again
+/// ([`closure::reopen`]) before a closure is left tangled.
+const MAX_REOPENS: u32 = 8;
 /// Rows a stuck loop may be given by [`closure::ring`] before the lenient last resort.
 const MAX_RINGS: u8 = 4;
 /// Times one edge may wait because the size field ahead of it is finer (the fine front
@@ -353,6 +356,7 @@ pub fn pave_with(
     let mut rings: Vec<u8> = Vec::new();
     let mut lenient: Vec<(u32, u32)> = Vec::new();
     let mut tiny = 0u32;
+    let mut reopened = 0u32;
     loop {
         while let Some(e) = q.pop(&front) {
             steps += 1;
@@ -586,6 +590,28 @@ pub fn pave_with(
             }
         }
         if !waiting.is_empty() && waiting.len() == tried {
+            // Before a closure is left tangled: take back the elements around a waiting
+            // loop and pave the larger region again, a bounded number of times, each time
+            // one ring of elements wider (paving the same region again may well end in the
+            // same loop).
+            if reopened < MAX_REOPENS {
+                if let Some(&lp) = waiting
+                    .iter()
+                    .find(|&&lp| closure::reopen(&mut front, &mut mesh, lp, 1 + reopened as usize))
+                {
+                    reopened += 1;
+                    rings[lp.idx()] = 0;
+                    trace.event("reopen", serde_json::json!({"loop": lp.0}));
+                    check_front(opts, &mut front, &mesh, &lenient, || {
+                        format!(
+                            "reopen of loop {} in closure round {rounds} of '{}'",
+                            lp.0, domain.name
+                        )
+                    })?;
+                    requeue_all(&mut front, &mesh, &mut q);
+                    continue;
+                }
+            }
             let before = mesh.quad_slots() as u32;
             let unstuck = waiting.iter().find_map(|&lp| {
                 unstick(&mut front, &mut mesh, lp, minimal, &mut rings, true).map(|op| (lp, op))
@@ -702,6 +728,16 @@ mod tests {
             crate::quality::report(&m.points, &m.quads).invalid_elements,
             0
         );
+    }
+
+    /// Random passage 1729 ended with a 6-loop that is a needle (four nearly straight
+    /// corners, tips of 2° and 3°) which no template closes untangled, even moving nodes 14
+    /// edges away. Its elements around are taken back and the region paved again. In 5944,
+    /// 6106 and 7346 the same region paved again ended in the same loop: each reopening
+    /// takes one ring of elements more.
+    #[test]
+    fn a_needle_loop_is_reopened_and_paved_again_not_closed_tangled() {
+        assert_untangled(&[1729, 5944, 6106, 7346]);
     }
 
     /// Random domains whose stuck loops were closed tangled because a node on another

@@ -32,3 +32,12 @@ fn front_stays_valid_where_loops_touch_at_a_node() {
         pave_checked(&random_domain(seed, &RandomDomainOptions::default()));
     }
 }
+
+/// Random domains where stuck loops were reopened ([`quadpave::closure::reopen`]: the
+/// elements around them taken back and the region paved again), some several times.
+#[test]
+fn front_stays_valid_when_regions_are_reopened() {
+    for seed in [1729, 5841, 5944, 6106, 7346] {
+        pave_checked(&random_domain(seed, &RandomDomainOptions::default()));
+    }
+}
