@@ -1840,6 +1840,19 @@ pub(crate) mod test_meshes {
         }
     }
 
+    /// Move every interior node by up to `amp` in x and in y (two draws per node, in node
+    /// order).
+    pub fn jiggle(mesh: &mut Mesh, rng: &mut Lcg, amp: f64) {
+        let interior: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
+        for n in interior {
+            let p = mesh.pos(n);
+            mesh.set_pos(
+                n,
+                Point::new(p.x + amp * rng.next(), p.y + amp * rng.next()),
+            );
+        }
+    }
+
     pub fn report(mesh: &Mesh) -> crate::quality::QualityReport {
         let qm = mesh.compact();
         crate::quality::report(&qm.points, &qm.quads)
@@ -2239,14 +2252,7 @@ mod tests {
         };
         let (mut mesh, _, _) = grid(8, 8);
         let mut rng = Lcg(5);
-        let interior: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
-        for &n in &interior {
-            let p = mesh.pos(n);
-            mesh.set_pos(
-                n,
-                Point::new(p.x + 0.3 * rng.next(), p.y + 0.3 * rng.next()),
-            );
-        }
+        jiggle(&mut mesh, &mut rng, 0.3);
         let mut w = Work::new(&mesh);
         let mut ring = Ring::new();
         let mut invalid_seen = 0;
@@ -2302,16 +2308,9 @@ mod tests {
     fn the_quad_cache_tells_which_rings_the_guarded_search_leaves_alone() {
         let (mut mesh, _, _) = grid(12, 12);
         let mut rng = Lcg(99);
-        let interior: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
         let (mut alone, mut searched) = (0, 0);
         for amp in [0.02, 0.08, 0.2, 0.6] {
-            for &n in &interior {
-                let p = mesh.pos(n);
-                mesh.set_pos(
-                    n,
-                    Point::new(p.x + amp * rng.next(), p.y + amp * rng.next()),
-                );
-            }
+            jiggle(&mut mesh, &mut rng, amp);
             let mut w = Work::new(&mesh);
             let mut ring = Ring::new();
             for v in 0..w.pos.len() {
@@ -2337,15 +2336,7 @@ mod tests {
     fn perturbed_grid_smooths_back_to_squares() {
         let (mut mesh, domain, _) = grid(10, 10);
         let mut rng = Lcg(7);
-        let interior: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
-        for &n in &interior {
-            let p = mesh.pos(n);
-            // ±0.3: stays valid (no fold) but very skewed.
-            mesh.set_pos(
-                n,
-                Point::new(p.x + 0.3 * rng.next(), p.y + 0.3 * rng.next()),
-            );
-        }
+        jiggle(&mut mesh, &mut rng, 0.3);
         let before = report(&mesh);
         assert_eq!(before.invalid_elements, 0);
         assert!(before.max_qeas > 0.3, "{before}");
@@ -2363,7 +2354,7 @@ mod tests {
             assert_eq!(mesh.pos(NodeId(i as u32)), *p);
         }
         // Nodes are back near their grid positions.
-        for &n in &interior {
+        for n in mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)) {
             let p = mesh.pos(n);
             assert!(
                 (p.x - p.x.round()).abs() < 0.05 && (p.y - p.y.round()).abs() < 0.05,
@@ -2383,14 +2374,7 @@ mod tests {
         ] {
             let (mut mesh, domain, _) = grid(8, 8);
             let mut rng = Lcg(11);
-            let interior: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
-            for &n in &interior {
-                let p = mesh.pos(n);
-                mesh.set_pos(
-                    n,
-                    Point::new(p.x + 0.25 * rng.next(), p.y + 0.25 * rng.next()),
-                );
-            }
+            jiggle(&mut mesh, &mut rng, 0.25);
             let mut opts = SmoothOptions::default();
             opts.laplace = kind;
             smooth(&mut mesh, &opts);
