@@ -1853,6 +1853,17 @@ pub(crate) mod test_meshes {
         }
     }
 
+    /// A score's fields, bit for bit (floats by their bits).
+    pub fn bits(s: &super::Score) -> (u32, u32, u64, u64, u64) {
+        (
+            s.invalid,
+            s.nbad,
+            s.worst.to_bits(),
+            s.sum.to_bits(),
+            s.excess.to_bits(),
+        )
+    }
+
     pub fn report(mesh: &Mesh) -> crate::quality::QualityReport {
         let qm = mesh.compact();
         crate::quality::report(&qm.points, &qm.quads)
@@ -2051,15 +2062,6 @@ mod tests {
     #[test]
     fn ring_score_matches_the_corner_by_corner_reference_bit_for_bit() {
         let mut rng = Lcg(2024);
-        let bits = |s: &Score| {
-            (
-                s.invalid,
-                s.nbad,
-                s.worst.to_bits(),
-                s.sum.to_bits(),
-                s.excess.to_bits(),
-            )
-        };
         let mut invalid_seen = 0;
         for i in 0..20_000 {
             let len = 3 + i % 6;
@@ -2241,15 +2243,6 @@ mod tests {
 
     #[test]
     fn the_corner_cache_scores_every_ring_as_the_ring_itself_does() {
-        let bits = |s: &Score| {
-            (
-                s.invalid,
-                s.nbad,
-                s.worst.to_bits(),
-                s.sum.to_bits(),
-                s.excess.to_bits(),
-            )
-        };
         let (mut mesh, _, _) = grid(8, 8);
         let mut rng = Lcg(5);
         jiggle(&mut mesh, &mut rng, 0.3);
