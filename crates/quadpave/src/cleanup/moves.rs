@@ -392,12 +392,9 @@ mod tests {
     ///   |    |  \   /  \    |
     ///   +----+---n2-----+---+
     /// ```
-    fn pulled_apart_diamond() -> (Mesh, crate::Domain) {
-        let (mut mesh, domain, n1, n2) = super::super::collapse::tests::diamond_mesh();
-        let mut ctx = Ctx::new(&mesh, &CleanupOptions::default());
-        let mut edges: Vec<(NodeId, NodeId)> = mesh
-            .live_quads()
-            .filter(|&q| mesh.quad(q).iter().any(|&x| x == n1 || x == n2))
+    /// The edges of `quads`, each once as (smaller node, larger node), sorted.
+    fn edges_of(mesh: &Mesh, quads: impl Iterator<Item = QuadId>) -> Vec<(NodeId, NodeId)> {
+        let mut edges: Vec<(NodeId, NodeId)> = quads
             .flat_map(|q| {
                 let v = mesh.quad(q);
                 (0..4).map(move |k| (v[k].min(v[(k + 1) % 4]), v[k].max(v[(k + 1) % 4])))
@@ -405,6 +402,17 @@ mod tests {
             .collect();
         edges.sort_unstable();
         edges.dedup();
+        edges
+    }
+
+    fn pulled_apart_diamond() -> (Mesh, crate::Domain) {
+        let (mut mesh, domain, n1, n2) = super::super::collapse::tests::diamond_mesh();
+        let mut ctx = Ctx::new(&mesh, &CleanupOptions::default());
+        let edges = edges_of(
+            &mesh,
+            mesh.live_quads()
+                .filter(|&q| mesh.quad(q).iter().any(|&x| x == n1 || x == n2)),
+        );
         for (u, v) in edges {
             for (g, quads) in swap::options(&mesh, &ctx, u, v) {
                 if g != 0 {
@@ -462,16 +470,7 @@ mod tests {
                 }
             }
         }
-        let mut edges: Vec<(NodeId, NodeId)> = quads
-            .iter()
-            .flat_map(|&q| {
-                let v = mesh.quad(q);
-                (0..4).map(move |k| (v[k].min(v[(k + 1) % 4]), v[k].max(v[(k + 1) % 4])))
-            })
-            .collect();
-        edges.sort_unstable();
-        edges.dedup();
-        for (u, v) in edges {
+        for (u, v) in edges_of(mesh, quads.iter().copied()) {
             for (g, quads) in swap::options(mesh, ctx, u, v) {
                 steps.push((g, Step::Swap(u, v, quads)));
             }
