@@ -2,12 +2,15 @@
 //! failures, invalid meshes, times and the worst quality.
 //!
 //! `cargo run --release -p quadpave --example soak -- [--n 10000] [--start SEED]
-//!  [--timeout SECONDS] [--out DIR] [--quiet] [--keep]`
+//!  [--timeout SECONDS] [--out DIR] [--quiet] [--keep] [--check]`
 //!
 //! Every failing domain is written to `DIR/seed_N.json` (default `target/soak-failures`),
 //! in the `shared/domains` format, so it can be replayed with the CLI or `pave_domains`; the
 //! file of a seed that now meshes is removed, unless `--keep` asks for every domain (to look
 //! at the worst-quality seeds the summary names).
+//! `--check` checks the front's invariants after every paving step
+//! ([`MeshOptions::check_front`]); that needs a debug build (`cargo run` without
+//! `--release`), about ten times slower.
 //! Every mesh returned as `Ok` is re-checked with [`quadpave::mesh::check_mesh`]: an invalid
 //! mesh returned as `Ok` is a bug and makes the exit status non-zero, like any failure.
 use quadpave::geom::interior_angle;
@@ -28,11 +31,13 @@ struct Args {
     quiet: bool,
     /// Write every domain to `out`, not only the failing ones.
     keep: bool,
+    /// Check the front's invariants after every paving step (debug builds).
+    check: bool,
 }
 
 fn usage() -> ! {
     eprintln!(
-        "usage: soak [--n N] [--start SEED] [--timeout SECONDS] [--out DIR] [--quiet] [--keep]"
+        "usage: soak [--n N] [--start SEED] [--timeout SECONDS] [--out DIR] [--quiet] [--keep] [--check]"
     );
     std::process::exit(2)
 }
@@ -48,6 +53,7 @@ fn parse_args() -> Args {
         out: target.join("soak-failures"),
         quiet: false,
         keep: false,
+        check: false,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -62,6 +68,7 @@ fn parse_args() -> Args {
             "--out" => a.out = value().into(),
             "--quiet" => a.quiet = true,
             "--keep" => a.keep = true,
+            "--check" => a.check = true,
             _ => usage(),
         }
     }
@@ -93,12 +100,13 @@ enum Outcome {
 
 /// Mesh on a worker thread, so that a mesher that never polls its time-out is reported as
 /// hung instead of stopping the soak (the stuck thread is left behind).
-fn run_one(d: Domain, timeout: Duration) -> (Outcome, Duration) {
+fn run_one(d: Domain, timeout: Duration, check: bool) -> (Outcome, Duration) {
     let (tx, rx) = mpsc::channel();
     let t = Instant::now();
     let worker = std::thread::spawn(move || {
         let mut opts = MeshOptions::default();
         opts.timeout = Some(timeout);
+        opts.check_front = check;
         let r = quadpave::mesh_with_stats(&d, &opts).map(|(m, st)| {
             let recheck = check_mesh(&m.points, &m.quads, Some(&d));
             ((m, st.attempts), recheck)
@@ -218,7 +226,7 @@ fn main() {
     let mut t = Tally::default();
     for seed in args.start..args.start + args.n {
         let d = random_domain(seed, &opts);
-        let (outcome, time) = run_one(d.clone(), args.timeout);
+        let (outcome, time) = run_one(d.clone(), args.timeout, args.check);
         t.times.push((time, seed));
         let kind = t.kinds.entry(shape_kind(seed, &opts).name()).or_default();
         kind.1 += 1;

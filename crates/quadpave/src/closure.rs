@@ -486,57 +486,97 @@ pub fn ring(front: &mut Front, mesh: &mut Mesh, lp: LoopId) -> bool {
     true
 }
 
+/// At most this many loops are taken into one [`reopen`]ed region ...
+pub const REOPEN_LOOPS: usize = 4;
+/// ... with at most this many front entries in all: a region to pave again, not the domain.
+pub const REOPEN_ENTRIES: usize = 64;
+
 /// Take back the elements around a small stuck loop `lp` that no template closes untangled:
 /// every quad within `depth` rings of its nodes goes, and the loop becomes the front of the
 /// larger region they leave, to be paved again (a needle of nearly straight corners and two
 /// tips of 2° cannot be closed by moving nodes, but the region around it can be paved
-/// afresh). Only for a counter-clockwise loop of up to 6 edges whose quads touch no other
-/// loop, and only when the region left is bounded by one simple loop with no boundary node
-/// inside. Returns false (and changes nothing) otherwise.
+/// afresh). Other loops that share a node with those quads or with `lp` (the far side of a
+/// chord that split a region in two, say) are taken in with theirs, so that the region is
+/// bounded by no front but its own. Only for a counter-clockwise loop of up to 6 edges, at
+/// most [`REOPEN_LOOPS`] loops of [`REOPEN_ENTRIES`] entries in all, and only when the region
+/// left is bounded by one simple loop with no boundary node inside. Returns false (and
+/// changes nothing) otherwise.
 pub fn reopen(front: &mut Front, mesh: &mut Mesh, lp: LoopId, depth: usize) -> bool {
-    let ents = front.loop_entries(lp);
-    if ents.len() > 6 || front.loop_sign(mesh, lp) <= 0 {
+    if front.loop_len(lp) > 6 || front.loop_sign(mesh, lp) <= 0 {
         return false;
     }
-    let on_loop: Vec<NodeId> = ents.iter().map(|&e| front.node(e)).collect();
-    let own = |n: NodeId| on_loop.iter().filter(|&&m| m == n).count();
-    if on_loop
-        .iter()
-        .any(|&n| usize::from(front.entries_at(n)) != own(n))
-    {
-        return false;
-    }
-    // The quads within `depth` rings of the loop's nodes (not spreading past boundary
-    // nodes).
-    let mut seeds = on_loop.clone();
-    let mut taken: Vec<QuadId> = Vec::new();
-    for _ in 0..depth {
-        taken.extend(seeds.iter().flat_map(|&n| mesh.quads_of(n).iter().copied()));
-        taken.sort();
-        taken.dedup();
-        seeds = taken
-            .iter()
-            .flat_map(|&q| mesh.quad(q))
-            .filter(|&n| !mesh.is_fixed(n))
-            .collect();
+    let mut group = vec![lp];
+    let (on_loop, loop_edges, taken) = loop {
+        let mut on_loop: Vec<NodeId> = Vec::new();
+        let mut loop_edges: Vec<(NodeId, NodeId)> = Vec::new();
+        for &l in &group {
+            let nodes: Vec<NodeId> = front
+                .loop_entries(l)
+                .iter()
+                .map(|&e| front.node(e))
+                .collect();
+            loop_edges.extend((0..nodes.len()).map(|k| (nodes[k], nodes[(k + 1) % nodes.len()])));
+            on_loop.extend(nodes);
+        }
+        // The quads within `depth` rings of the loops' nodes (not spreading past boundary
+        // nodes).
+        let mut seeds = on_loop.clone();
         seeds.sort();
         seeds.dedup();
-    }
-    if taken.is_empty()
-        || taken.iter().any(|&q| {
-            mesh.quad(q)
+        let mut taken: Vec<QuadId> = Vec::new();
+        for _ in 0..depth {
+            taken.extend(seeds.iter().flat_map(|&n| mesh.quads_of(n).iter().copied()));
+            taken.sort();
+            taken.dedup();
+            seeds = taken
                 .iter()
-                .any(|&n| own(n) == 0 && front.entries_at(n) > 0)
-        })
-    {
-        return false;
-    }
-    // The region's boundary, with the region on its left: the loop's own edges that no quad
-    // backs (boundary edges still on the front), and the taken quads' edges (quads are
-    // counter-clockwise) backed neither by another taken quad nor by the loop.
-    let loop_edges: Vec<(NodeId, NodeId)> = (0..on_loop.len())
-        .map(|k| (on_loop[k], on_loop[(k + 1) % on_loop.len()]))
-        .collect();
+                .flat_map(|&q| mesh.quad(q))
+                .filter(|&n| !mesh.is_fixed(n))
+                .collect();
+            seeds.sort();
+            seeds.dedup();
+        }
+        if taken.is_empty() {
+            return false;
+        }
+        let mut touched: Vec<NodeId> = taken
+            .iter()
+            .flat_map(|&q| mesh.quad(q))
+            .chain(on_loop.iter().copied())
+            .filter(|&n| front.entries_at(n) > 0)
+            .collect();
+        touched.sort();
+        touched.dedup();
+        let own = |n: NodeId| on_loop.iter().filter(|&&m| m == n).count();
+        if touched
+            .iter()
+            .all(|&n| usize::from(front.entries_at(n)) == own(n))
+        {
+            break (on_loop, loop_edges, taken);
+        }
+        let more: Vec<LoopId> = front
+            .loop_ids()
+            .filter(|l| !group.contains(l))
+            .filter(|&l| {
+                front
+                    .loop_entries(l)
+                    .iter()
+                    .any(|&e| touched.binary_search(&front.node(e)).is_ok())
+            })
+            .collect();
+        if more.is_empty() {
+            return false;
+        }
+        group.extend(more);
+        let entries: usize = group.iter().map(|&l| front.loop_len(l)).sum();
+        if group.len() > REOPEN_LOOPS || entries > REOPEN_ENTRIES {
+            return false;
+        }
+    };
+    // The region's boundary, with the region on its left: the loops' edges that neither a
+    // quad nor another loop backs (boundary edges still on the front; a chord between two
+    // of the loops is inside), and the taken quads' edges (quads are counter-clockwise)
+    // backed neither by another taken quad nor by a loop.
     let quad_edges: Vec<(NodeId, NodeId)> = taken
         .iter()
         .flat_map(|&q| {
@@ -546,7 +586,7 @@ pub fn reopen(front: &mut Front, mesh: &mut Mesh, lp: LoopId, depth: usize) -> b
         .collect();
     let mut rim: Vec<(NodeId, NodeId)> = loop_edges
         .iter()
-        .filter(|&&(a, b)| !quad_edges.contains(&(b, a)))
+        .filter(|&&(a, b)| !quad_edges.contains(&(b, a)) && !loop_edges.contains(&(b, a)))
         .chain(
             quad_edges
                 .iter()
@@ -588,13 +628,17 @@ pub fn reopen(front: &mut Front, mesh: &mut Mesh, lp: LoopId, depth: usize) -> b
     if inside.iter().any(|&n| mesh.is_fixed(n)) {
         return false;
     }
-    // The rim is about `depth` rows behind the loop.
-    let row = ents
+    // The rim is about `depth` rows behind the loops.
+    let row = group
         .iter()
-        .map(|&e| front.row(e))
+        .flat_map(|&l| front.loop_entries(l))
+        .map(|e| front.row(e))
         .min()
         .unwrap_or(0)
         .saturating_sub(depth as u32);
+    for &l in &group[1..] {
+        front.retire_loop(l);
+    }
     for &q in &taken {
         mesh.remove_quad(q);
     }

@@ -645,7 +645,7 @@ pub fn pave_with(
             }
             trace.event(
                 "unstick",
-                serde_json::json!({"loop": lp.0, "op": format!("{op:?}")}),
+                serde_json::json!({"loop": lp.0, "op": format!("{op:?}"), "tangled": tangled}),
             );
         }
         check_front(opts, &mut front, &mesh, &lenient, || {
@@ -738,6 +738,41 @@ mod tests {
     #[test]
     fn a_needle_loop_is_reopened_and_paved_again_not_closed_tangled() {
         assert_untangled(&[1729, 5944, 6106, 7346]);
+    }
+
+    /// Random passage 6649 was left with a stuck 6-loop that no template closes untangled,
+    /// on one side of a chord that had split a stuck region in two; the loop on the other
+    /// side shared its nodes, so the elements around it could not be taken back alone. Both
+    /// loops are reopened as one region now, and no closure is left tangled, not even for a
+    /// moment (the trace records each last-resort closure and whether it was tangled).
+    #[test]
+    fn loops_on_both_sides_of_a_chord_are_reopened_together() {
+        let d = crate::testing::random_domain(6649, &Default::default());
+        let path = std::env::temp_dir().join(format!("quadpave-6649-{}.jsonl", std::process::id()));
+        let opts = MeshOptions {
+            trace: Some(path.clone()),
+            ..Default::default()
+        };
+        let mesh = pave(&d, &opts).unwrap();
+        let log = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        let events: Vec<serde_json::Value> = log
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        let op = |e: &serde_json::Value| e["op"].as_str().unwrap_or("").to_string();
+        assert!(
+            events.iter().any(|e| op(e) == "reopen"),
+            "no region was reopened"
+        );
+        let tangled: Vec<&serde_json::Value> = events
+            .iter()
+            .filter(|e| op(e) == "unstick" && e["data"]["tangled"] == true)
+            .collect();
+        assert!(tangled.is_empty(), "closures left tangled: {tangled:?}");
+        assert!(mesh
+            .live_quads()
+            .all(|q| crate::geom::is_strictly_convex(&mesh.quad_points(q))));
     }
 
     /// Random domains whose stuck loops were closed tangled because a node on another

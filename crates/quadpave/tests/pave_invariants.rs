@@ -34,10 +34,11 @@ fn front_stays_valid_where_loops_touch_at_a_node() {
 }
 
 /// Random domains where stuck loops were reopened ([`quadpave::closure::reopen`]: the
-/// elements around them taken back and the region paved again), some several times.
+/// elements around them taken back and the region paved again), some several times, and
+/// in 6649 together with the loop across a chord.
 #[test]
 fn front_stays_valid_when_regions_are_reopened() {
-    for seed in [1729, 5841, 5944, 6106, 7346] {
+    for seed in [1729, 5841, 5944, 6106, 6649, 7346] {
         pave_checked(&random_domain(seed, &RandomDomainOptions::default()));
     }
 }
