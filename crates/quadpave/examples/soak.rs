@@ -201,6 +201,7 @@ struct Tally {
 fn error_kind(e: &Error) -> &'static str {
     match e {
         Error::Internal(_) => "internal",
+        Error::Invariant(_) => "invariant broken (check_front)",
         Error::Cancelled(_) => "time-out",
         Error::InvalidDomain(_) => "invalid domain (generator bug)",
         Error::InvalidOption(_) => "invalid option",

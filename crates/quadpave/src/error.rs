@@ -32,6 +32,11 @@ pub enum Error {
     /// A failure inside quadpave on a valid input: a bug, please report it with the input.
     #[error("internal error (please report this with the input): {0}")]
     Internal(String),
+    /// An invariant that [`crate::MeshOptions::check_front`] checks after every paving step
+    /// broke (debug builds): a bug. Unlike [`Error::Internal`] it is never retried with
+    /// another paving strategy, which would hide it.
+    #[error("internal error (please report this with the input): invariant broken {0}")]
+    Invariant(String),
     /// The work was cancelled (time-out or interrupt).
     #[error("cancelled: {0}")]
     Cancelled(String),

@@ -220,20 +220,20 @@ fn check_front(
     when: impl Fn() -> String,
 ) -> Result<()> {
     if cfg!(debug_assertions) && opts.check_front {
-        front.sanity_check(mesh).map_err(|m| {
-            Error::Internal(format!("front invariant broken after {}: {m}", when()))
-        })?;
+        front
+            .sanity_check(mesh)
+            .map_err(|m| Error::Invariant(format!("after {}: front: {m}", when())))?;
         // No element so far may be inverted or non-convex (O(n) per step: debug only).
         for q in (0..mesh.quad_slots() as u32).map(crate::mesh::QuadId) {
             if mesh.quad_alive(q)
                 && !lenient.iter().any(|&(a, b)| (a..b).contains(&q.0))
                 && !crate::geom::is_strictly_convex(&mesh.quad(q).map(|n| mesh.pos(n)))
             {
-                return Err(Error::Internal(format!(
-                    "element {} {:?} is not strictly convex after {}",
+                return Err(Error::Invariant(format!(
+                    "after {}: element {} {:?} is not strictly convex",
+                    when(),
                     q.0,
-                    mesh.quad(q),
-                    when()
+                    mesh.quad(q)
                 )));
             }
         }
@@ -319,8 +319,8 @@ pub fn pave_with(
     let mut mesh = Mesh::from_domain(domain);
     let lens: Vec<usize> = domain.loops.iter().map(|l| l.len()).collect();
     let mut front = Front::from_boundary(&mesh, &lens);
-    let mut trace = Trace::open(opts.trace.as_deref())?;
-    trace.front("start", &front, &mesh);
+    let mut trace = Trace::open(opts.trace.as_deref(), strategy != Strategy::ALL[0])?;
+    trace.front(&format!("start ({strategy:?})"), &front, &mesh);
     let params = GenParams::default();
     let mut field = SizeField::from_loops(
         &domain
@@ -390,7 +390,7 @@ pub fn pave_with(
             if front.loop_len(lp) <= 6
                 && closure::close_small(&mut front, &mut mesh, lp, CloseMode::Strict)
             {
-                trace.event("close", serde_json::json!({"loop": lp.0}));
+                trace.event("close", serde_json::json!({"loop": lp.0}), &front, &mesh);
                 continue;
             }
             if deferred.len() < front.entry_slots() {
@@ -437,7 +437,12 @@ pub fn pave_with(
                     .into_iter()
                     .find_map(|m| transition::try_transition(&mut front, &mut mesh, m))
                 {
-                    trace.event("transition", serde_json::json!({"edge": e.0}));
+                    trace.event(
+                        "transition",
+                        serde_json::json!({"edge": e.0}),
+                        &front,
+                        &mesh,
+                    );
                     requeue(&mut front, &mesh, &mut q, &touched);
                     check_front(opts, &mut front, &mesh, &lenient, || {
                         format!("transition at step {steps} of '{}'", domain.name)
@@ -469,8 +474,7 @@ pub fn pave_with(
                 let quad = mesh.quad(crate::mesh::QuadId(mesh.quad_slots() as u32 - 1));
                 trace.event(
                     "element",
-                    serde_json::json!({"edge": e.0, "left": format!("{:?}", cand.left), "right": format!("{:?}", cand.right), "score": cand.score, "quad": quad.map(|n| n.0)}),
-                );
+                    serde_json::json!({"edge": e.0, "left": format!("{:?}", cand.left), "right": format!("{:?}", cand.right), "score": cand.score, "quad": quad.map(|n| n.0)}), &front, &mesh);
             }
             let mut touched = applied.touched;
             // Pre-adjustment: seam small angles around the new element.
@@ -481,7 +485,7 @@ pub fn pave_with(
                 if front.alive(x) && seam::wants_seam(&front, &mesh, x) {
                     let floor = SPLIT_FLOOR * field.at(mesh.pos(front.node(x)));
                     if let Some(more) = seam::try_seam(&mut front, &mut mesh, x, floor) {
-                        trace.event("seam", serde_json::json!({"entry": x.0}));
+                        trace.event("seam", serde_json::json!({"entry": x.0}), &front, &mesh);
                         touched.extend(more);
                     }
                 }
@@ -494,7 +498,7 @@ pub fn pave_with(
             for l in loops {
                 if front.loop_info(l).alive && front.loop_len(l) <= 6 {
                     if closure::close_small(&mut front, &mut mesh, l, CloseMode::Strict) {
-                        trace.event("close", serde_json::json!({"loop": l.0}));
+                        trace.event("close", serde_json::json!({"loop": l.0}), &front, &mesh);
                     }
                 }
             }
@@ -538,7 +542,7 @@ pub fn pave_with(
             }
             if let Some(c) = best {
                 generate::apply(&mut front, &mut mesh, &c);
-                trace.event("bridge", serde_json::json!({"loop": lp.0}));
+                trace.event("bridge", serde_json::json!({"loop": lp.0}), &front, &mesh);
                 bridged = true;
             }
         }
@@ -553,7 +557,7 @@ pub fn pave_with(
                     && seam::wants_seam(&front, &mesh, e)
                 {
                     if seam::try_seam(&mut front, &mut mesh, e, f64::INFINITY).is_some() {
-                        trace.event("seam", serde_json::json!({"entry": e.0}));
+                        trace.event("seam", serde_json::json!({"entry": e.0}), &front, &mesh);
                         bridged = true;
                     }
                 }
@@ -578,6 +582,8 @@ pub fn pave_with(
                     trace.event(
                         "unstick",
                         serde_json::json!({"loop": lp.0, "op": format!("{op:?}")}),
+                        &front,
+                        &mesh,
                     );
                     check_front(opts, &mut front, &mesh, &lenient, || {
                         format!(
@@ -601,7 +607,8 @@ pub fn pave_with(
                 {
                     reopened += 1;
                     rings[lp.idx()] = 0;
-                    trace.event("reopen", serde_json::json!({"loop": lp.0}));
+                    trace.event("reopen", serde_json::json!({"loop": lp.0}), &front, &mesh);
+                    trace.front("reopened", &front, &mesh);
                     check_front(opts, &mut front, &mesh, &lenient, || {
                         format!(
                             "reopen of loop {} in closure round {rounds} of '{}'",
@@ -646,6 +653,8 @@ pub fn pave_with(
             trace.event(
                 "unstick",
                 serde_json::json!({"loop": lp.0, "op": format!("{op:?}"), "tangled": tangled}),
+                &front,
+                &mesh,
             );
         }
         check_front(opts, &mut front, &mesh, &lenient, || {

@@ -22,7 +22,9 @@ const TIMEOUT: Duration = Duration::from_secs(10);
 fn mesh_checked(d: &Domain) -> Result<usize, String> {
     let mut opts = MeshOptions::default();
     opts.timeout = Some(TIMEOUT);
-    // The front's invariants after every paving step, as the issue asks of tests.
+    // The front's invariants after every paving step, as the issue asks of tests. A broken
+    // one is `Error::Invariant`, which the pipeline does not retry with the next strategy:
+    // a break under the first strategy fails here even when the second would mesh.
     opts.check_front = true;
     let m = match catch_unwind(AssertUnwindSafe(|| quadpave::mesh(d, &opts))) {
         Ok(Ok(m)) => m,
