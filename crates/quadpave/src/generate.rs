@@ -1026,6 +1026,55 @@ mod tests {
     use crate::geom::Point;
     use crate::{Domain, MeshOptions};
 
+    /// §3.1.3 on the paving edge from x = (0, 0) to (1, 0), whose new node on the right
+    /// goes to (1, 1). Closing the end node x with its upstream neighbour n makes n → new node
+    /// the next paving edge. With x at 120° and n at 180° that edge gets an end node at n:
+    /// x is closed directly. With n reflex (260°) the edge would be 0-0: x is treated as a
+    /// side node instead. With x at 90° (below 100°) it is closed whatever follows.
+    #[test]
+    fn an_end_node_of_100_to_135_degrees_is_closed_only_if_the_next_edge_gets_an_end_node() {
+        use crate::classify::EndState;
+        use crate::front::{EntryId, Front};
+        use crate::mesh::Mesh;
+        let p = Point::new;
+        let state = |n: Point, nn: Point, d: Point, x_deg: f64| {
+            let pts = vec![
+                d,
+                nn,
+                n,
+                p(0.0, 0.0),
+                p(1.0, 0.0),
+                p(3.0, 0.0),
+                p(3.0, 3.0),
+                p(-3.0, 3.0),
+            ];
+            let dom = Domain::from_loops("corner", vec![pts]);
+            let mesh = Mesh::from_domain(&dom);
+            let front = Front::from_boundary(&mesh, &[8]);
+            let x = (0..8)
+                .map(EntryId)
+                .find(|&e| mesh.pos(front.node(e)) == p(0.0, 0.0))
+                .unwrap();
+            assert_eq!(mesh.pos(front.node(front.prev(x))), n);
+            let alpha = front.angle(&mesh, x).to_degrees();
+            assert!((alpha - x_deg).abs() < 0.01, "x at {alpha}°");
+            super::preferred_state(&front, &mesh, x, true, p(1.0, 1.0))
+        };
+        let n120 = p(-0.5, 0.75f64.sqrt());
+        // n on the straight line from nn to x: 180°.
+        let straight = state(n120, n120 * 2.0, p(-3.0, 2.0 * 0.75f64.sqrt()), 120.0);
+        assert_eq!(straight, EndState::Closed);
+        // nn → n heading 20°, n → x heading −60°: a right turn of 80°, 260° inside.
+        let in20 = p(20f64.to_radians().cos(), 20f64.to_radians().sin());
+        let reflex = state(n120, n120 - in20, p(-3.0, (n120 - in20).y), 120.0);
+        assert_eq!(reflex, EndState::Open);
+        // x at 90°, n again reflex by 80°.
+        let n90 = p(0.0, 1.0);
+        let in_10 = p((-10f64).to_radians().cos(), (-10f64).to_radians().sin());
+        let right_angle = state(n90, n90 - in_10, p(-3.0, (n90 - in_10).y), 90.0);
+        assert_eq!(right_angle, EndState::Closed);
+    }
+
     /// `best_candidate` skips the front checks of a candidate whose QEAS cannot beat the
     /// best so far: the paving must be the same, bit for bit, as with every candidate
     /// evaluated in full.

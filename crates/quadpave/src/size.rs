@@ -544,6 +544,41 @@ mod tests {
         }
     }
 
+    /// Eq. (1) on a rectangle whose bottom side has edges of 0.5, 1, 1, 1, 1, 1 and 2 from
+    /// left to right: the edge from x = 2.5 to 3.5 finds the end-node edges 0.5 long at
+    /// front distance d1 = 1 + 1 + 0.25 upstream and 2 long at d2 = 1 + 1 + 1 downstream,
+    /// and the nearer one weighs more: L = L1·d2/(d1+d2) + L2·d1/(d1+d2), not the other way.
+    #[test]
+    fn eq_1_weighs_the_nearer_end_node_edge_more() {
+        let xs = [0.0, 0.5, 1.5, 2.5, 3.5, 4.5, 5.5, 7.5];
+        let mut pts: Vec<Point> = xs.iter().map(|&x| Point::new(x, 0.0)).collect();
+        pts.extend([Point::new(7.5, 4.0), Point::new(0.0, 4.0)]);
+        let d = crate::Domain::from_loops("rectangle", vec![pts]);
+        let mesh = Mesh::from_domain(&d);
+        let front = Front::from_boundary(&mesh, &[d.loops[0].len()]);
+        let e = (0..front.entry_slots() as u32)
+            .map(EntryId)
+            .find(|&e| mesh.pos(front.node(e)) == Point::new(2.5, 0.0))
+            .unwrap();
+        assert_eq!(
+            nearest_end_edge(&front, &mesh, front.prev(e), true),
+            Some((0.5, 2.25))
+        );
+        assert_eq!(
+            nearest_end_edge(&front, &mesh, front.next(e), false),
+            Some((2.0, 3.0))
+        );
+        let (l1, d1, l2, d2) = (0.5, 2.25, 2.0, 3.0);
+        let want = l1 * d2 / (d1 + d2) + l2 * d1 / (d1 + d2);
+        let got = reference_l(&front, &mesh, e).unwrap();
+        assert!(
+            (got - want).abs() < 1e-12,
+            "L = {got}, eq. (1) gives {want}"
+        );
+        // L0 at x = 2.5 is 1 and L ≈ 1.14 is within 1.5× of it: L0 decides.
+        assert_eq!(combine(Some(got), reference_l0(&front, &mesh, e)), 1.0);
+    }
+
     #[test]
     fn the_ratio_rule() {
         assert_eq!(combine(Some(1.2), 1.0), 1.0);
