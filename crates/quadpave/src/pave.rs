@@ -749,6 +749,59 @@ mod tests {
         assert_untangled(&[1729, 5944, 6106, 7346]);
     }
 
+    /// §3.1.2 on a 10 × 10 square of edges 2 long with a hole 1.5 above its bottom side: a
+    /// bottom edge near a hole of edges 0.5 (1.5 × 0.5 < 2) waits, the top edge (no other
+    /// front within three edge lengths) does not, and neither waits for a hole of edges 1.5
+    /// or 2.
+    #[test]
+    fn an_edge_waits_for_a_nearby_loop_of_elements_over_one_and_a_half_times_finer() {
+        let p = Point::new;
+        let outer: Vec<Point> = (0..20)
+            .map(|k| {
+                let t = 2.0 * (k % 5) as f64;
+                match k / 5 {
+                    0 => p(t, 0.0),
+                    1 => p(10.0, t),
+                    2 => p(10.0 - t, 10.0),
+                    _ => p(0.0, 10.0 - t),
+                }
+            })
+            .collect();
+        let square = |x0: f64, y0: f64, side: f64, per_side: usize| -> Vec<Point> {
+            let h = side / per_side as f64;
+            (0..4 * per_side)
+                .map(|k| {
+                    let t = h * (k % per_side) as f64;
+                    match k / per_side {
+                        0 => p(x0 + t, y0),
+                        1 => p(x0 + side, y0 + t),
+                        2 => p(x0 + side - t, y0 + side),
+                        _ => p(x0, y0 + side - t),
+                    }
+                })
+                .collect()
+        };
+        let waits = |hole: Vec<Point>| {
+            let d = Domain::from_loops("square", vec![outer.clone(), hole]);
+            let mesh = Mesh::from_domain(&d);
+            let lens: Vec<usize> = d.loops.iter().map(|l| l.len()).collect();
+            let mut front = Front::from_boundary(&mesh, &lens);
+            let edge_at = |front: &Front, a: Point| {
+                (0..front.entry_slots() as u32)
+                    .map(EntryId)
+                    .find(|&e| mesh.pos(front.node(e)) == a)
+                    .unwrap()
+            };
+            let (bottom, top) = (edge_at(&front, p(4.0, 0.0)), edge_at(&front, p(6.0, 10.0)));
+            let mut near = Vec::new();
+            [bottom, top].map(|e| paused(&mut front, &mesh, e, true, &mut near))
+        };
+        assert_eq!(waits(square(4.5, 1.5, 1.0, 2)), [true, false]);
+        // Edges of 1.5: finer, but not 1.5× finer.
+        assert_eq!(waits(square(4.0, 1.5, 3.0, 2)), [false, false]);
+        assert_eq!(waits(square(4.0, 1.5, 2.0, 1)), [false, false]);
+    }
+
     /// Random passage 6649 was left with a stuck 6-loop that no template closes untangled,
     /// on one side of a chord that had split a stuck region in two; the loop on the other
     /// side shared its nodes, so the elements around it could not be taken back alone. Both
