@@ -802,6 +802,23 @@ mod tests {
         assert_eq!(waits(square(4.0, 1.5, 2.0, 1)), [false, false]);
     }
 
+    /// The special transition element (Figure 4b) only where sizes differ greatly at short
+    /// distance: dozens in the paper's large-transition domain (Figure 10), none where the
+    /// boundaries' spacings are alike (three circles, a perforated plate).
+    #[test]
+    fn transition_elements_go_only_where_sizes_differ_greatly_nearby() {
+        let count = |name: &str| {
+            crate::testing::paving_trace(&crate::testing::shared_domain(name))
+                .1
+                .iter()
+                .filter(|e| e["op"] == "transition")
+                .count()
+        };
+        assert!(count("transition") >= 20, "{}", count("transition"));
+        assert_eq!(count("three_circles"), 0);
+        assert_eq!(count("perforated"), 0);
+    }
+
     /// Random passage 6649 was left with a stuck 6-loop that no template closes untangled,
     /// on one side of a chord that had split a stuck region in two; the loop on the other
     /// side shared its nodes, so the elements around it could not be taken back alone. Both
@@ -810,18 +827,7 @@ mod tests {
     #[test]
     fn loops_on_both_sides_of_a_chord_are_reopened_together() {
         let d = crate::testing::random_domain(6649, &Default::default());
-        let path = std::env::temp_dir().join(format!("quadpave-6649-{}.jsonl", std::process::id()));
-        let opts = MeshOptions {
-            trace: Some(path.clone()),
-            ..Default::default()
-        };
-        let mesh = pave(&d, &opts).unwrap();
-        let log = std::fs::read_to_string(&path).unwrap();
-        std::fs::remove_file(&path).unwrap();
-        let events: Vec<serde_json::Value> = log
-            .lines()
-            .map(|l| serde_json::from_str(l).unwrap())
-            .collect();
+        let (mesh, events) = crate::testing::paving_trace(&d);
         let op = |e: &serde_json::Value| e["op"].as_str().unwrap_or("").to_string();
         assert!(
             events.iter().any(|e| op(e) == "reopen"),

@@ -182,6 +182,29 @@ pub fn shared_domain(name: &str) -> Domain {
     crate::io::read_domain(path.as_ref()).unwrap_or_else(|e| panic!("shared domain {name}: {e}"))
 }
 
+/// The raw paving of `d` with its debug trace ([`crate::trace`]): the mesh and the trace's
+/// lines, one JSON value each.
+pub fn paving_trace(d: &Domain) -> (crate::mesh::Mesh, Vec<serde_json::Value>) {
+    let path = std::env::temp_dir().join(format!(
+        "quadpave-trace-{}-{}-{:?}.jsonl",
+        d.name,
+        std::process::id(),
+        std::thread::current().id()
+    ));
+    let opts = crate::MeshOptions {
+        trace: Some(path.clone()),
+        ..Default::default()
+    };
+    let mesh = crate::pave::pave(d, &opts).unwrap_or_else(|e| panic!("{}: {e}", d.name));
+    let log = std::fs::read_to_string(&path).unwrap();
+    std::fs::remove_file(&path).unwrap();
+    let lines = log
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    (mesh, lines)
+}
+
 /// The domain as JSON in the `shared/domains` format (`{"name", "description", "loops"}`),
 /// coordinates written so that they read back bit for bit.
 pub fn domain_to_json(d: &Domain, description: &str) -> String {

@@ -114,27 +114,13 @@ fn loops(front: &Front, mesh: &Mesh) -> Vec<serde_json::Value> {
 
 #[cfg(test)]
 mod tests {
-    use crate::testing::shared_domain;
-    use crate::MeshOptions;
+    use crate::testing::{paving_trace, shared_domain};
 
     /// The trace of `pit`: every step carries the whole front (even loops only), and the
     /// elements the steps made add up to the paving's elements, so each step can be drawn.
     #[test]
     fn every_step_carries_the_front_and_the_elements_it_made() {
-        let d = shared_domain("pit");
-        let path =
-            std::env::temp_dir().join(format!("quadpave-trace-{}.jsonl", std::process::id()));
-        let opts = MeshOptions {
-            trace: Some(path.clone()),
-            ..Default::default()
-        };
-        let mesh = crate::pave::pave(&d, &opts).unwrap();
-        let log = std::fs::read_to_string(&path).unwrap();
-        std::fs::remove_file(&path).unwrap();
-        let lines: Vec<serde_json::Value> = log
-            .lines()
-            .map(|l| serde_json::from_str(l).unwrap())
-            .collect();
+        let (mesh, lines) = paving_trace(&shared_domain("pit"));
         let steps: Vec<&serde_json::Value> = lines.iter().filter(|l| l["op"] != "front").collect();
         assert!(steps.len() > 100, "{} steps", steps.len());
         let mut made = 0;
