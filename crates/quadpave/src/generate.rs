@@ -1026,6 +1026,69 @@ mod tests {
     use crate::geom::Point;
     use crate::{Domain, MeshOptions};
 
+    /// Figure 2 on an L-shaped domain of unit edges (a reflex corner at (2, 2)): the end
+    /// node (0, 0) (90°) gets no new node, the element on its edge uses its neighbour; a
+    /// side node (180°) projects one L0 along its bisector; the corner node (270°) projects
+    /// at α/3 from whichever edge is paved, one L0 away, so the corner is turned by three
+    /// elements.
+    #[test]
+    fn figure_2_end_side_and_corner_nodes() {
+        use super::{best_candidate, project, Corner, GenParams};
+        use crate::front::{EntryId, Front};
+        use crate::mesh::Mesh;
+        let p = Point::new;
+        let mut pts = Vec::new();
+        let mut walk = |from: Point, to: Point| {
+            let n = from.dist(to).round() as usize;
+            for k in 0..n {
+                pts.push(from.lerp(to, k as f64 / n as f64));
+            }
+        };
+        let corners = [
+            p(0., 0.),
+            p(4., 0.),
+            p(4., 2.),
+            p(2., 2.),
+            p(2., 4.),
+            p(0., 4.),
+        ];
+        for k in 0..6 {
+            walk(corners[k], corners[(k + 1) % 6]);
+        }
+        let d = Domain::from_loops("L", vec![pts]);
+        let mesh = Mesh::from_domain(&d);
+        let mut front = Front::from_boundary(&mesh, &[16]);
+        let at = |front: &Front, q: Point| {
+            (0..16)
+                .map(EntryId)
+                .find(|&e| mesh.pos(front.node(e)) == q)
+                .unwrap()
+        };
+        let near = |a: Point, b: Point| a.dist(b) < 1e-9;
+        let params = GenParams::default();
+        let proj = |front: &Front, x: Point, left: bool| {
+            let e = at(front, x);
+            let edge = if left { e } else { front.prev(e) };
+            let l = crate::size::reference_l(front, &mesh, edge);
+            project(front, &mesh, l, e, left, &params)
+        };
+        // Side node: along the bisector, one edge length.
+        assert!(near(proj(&front, p(1., 0.), true), p(1., 1.)));
+        assert!(near(proj(&front, p(3., 0.), false), p(3., 1.)));
+        // Corner node: 90° (= 270° / 3) from the paved edge, on either side.
+        assert!(near(proj(&front, p(2., 2.), true), p(1., 2.)));
+        assert!(near(proj(&front, p(2., 2.), false), p(2., 1.)));
+        // End node: the element on its edge takes the neighbour (0, 1), no new node there.
+        let corner = at(&front, p(0., 0.));
+        let c = best_candidate(&mut front, &mesh, corner, &params).unwrap();
+        assert!(matches!(c.left, Corner::Adjacent), "{c:?}");
+        assert!(
+            matches!(c.right, Corner::New(q) if near(q, p(1., 1.))),
+            "{c:?}"
+        );
+        assert!(c.score < 1e-9, "{c:?}");
+    }
+
     /// §3.1.3 on the paving edge from x = (0, 0) to (1, 0), whose new node on the right
     /// goes to (1, 1). Closing the end node x with its upstream neighbour n makes n → new node
     /// the next paving edge. With x at 120° and n at 180° that edge gets an end node at n:
