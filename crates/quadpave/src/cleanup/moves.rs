@@ -199,8 +199,8 @@ fn search(
 /// ties in enumeration order: collapses quad by quad in id order, then swaps edge by edge,
 /// then doublet deletions). Steps that change the deviation by more than `max_gain` are left
 /// out. Once [`BRANCH`] steps are held, a later one can only enter with a strictly lower
-/// change, so the limit tightens as they are found and most edges are dismissed on a bound (a
-/// swap's new diagonal ends lower the deviation by at most 2).
+/// change, so the limit tightens as they are found and most edges are dismissed on a bound
+/// ([`swap_bound`], which is not exact: it can leave out a swap onto a doublet).
 ///
 /// The limit never rises, so whatever is over `max_gain` is dropped as it is found, before the
 /// sorting that fixes the order: most of the time (near the end of a move, where only a step
@@ -290,8 +290,10 @@ fn candidates(
 }
 
 /// The lowest deviation change [`candidates`] expects of a swap of an edge whose ends'
-/// deviations change by `lose_u` and `lose_v` on losing a quad: the new diagonal's ends are
-/// taken to lower it by at most 2.
+/// deviations change by `lose_u` and `lose_v` on losing a quad: each end of the new diagonal
+/// is taken to lower it by at most 1 (a 3-valent node gaining a quad), 2 for both. But a
+/// doublet end lowers it by 3, and a boundary node two or more quads under its ideal count
+/// by 3 or more, so a swap onto such ends may be left out although it is within the limit.
 fn swap_bound(lose_u: i64, lose_v: i64) -> i64 {
     lose_u + lose_v - 2
 }
