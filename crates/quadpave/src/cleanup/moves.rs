@@ -254,11 +254,14 @@ fn candidates(
             }
         }
         for k in 0..4 {
-            let bound = swap_bound(c.lose[k], c.lose[(k + 1) % 4]);
-            if bound <= max_gain {
+            let lose = c.lose[k] + c.lose[(k + 1) % 4];
+            if swap_bound(lose) <= max_gain {
                 let (a, b) = (c.nodes[k], c.nodes[(k + 1) % 4]);
+                // Each new diagonal has one end among this quad's other two corners.
+                let gain = |i: usize| ctx.dev_change(mesh, c.nodes[(k + i) % 4], 1);
+                let far = gain(2).min(gain(3));
                 // (lower id, higher id) as one key: sorts like the pair.
-                edges.push(((a.min(b).0 as u64) << 32 | a.max(b).0 as u64, bound));
+                edges.push(((a.min(b).0 as u64) << 32 | a.max(b).0 as u64, lose, far));
             }
         }
     }
@@ -268,14 +271,22 @@ fn candidates(
         let q = QuadId((key >> 1) as u32);
         best.offer(g, || Step::Collapse(mesh.quad(q), (key & 1) as usize));
     }
-    // The bound goes with the edge: sorting and deduplicating the pairs is by edge.
+    // An edge is listed once per quad of the list that holds it, with the same ends' loss:
+    // sorted, its entries are next to each other, in edge order.
     edges.sort_unstable();
-    edges.dedup();
-    for &(key, bound) in edges.iter() {
-        let (u, v) = (NodeId((key >> 32) as u32), NodeId(key as u32));
-        if bound > best.limit() {
+    let mut i = 0;
+    while i < edges.len() {
+        let (key, lose, far) = edges[i];
+        let same = edges[i..].iter().take_while(|e| e.0 == key).count();
+        // Seen from both of its quads, each with one end of either new diagonal: no swap of
+        // the edge changes the deviation by less than the loss plus both sides' lowest
+        // gains, an exact bound (unlike swap_bound) that spares the hexagon.
+        let exact = (same == 2).then(|| lose + far + edges[i + 1].2);
+        i += same;
+        if swap_bound(lose) > best.limit() || exact.is_some_and(|e| e > best.limit()) {
             continue;
         }
+        let (u, v) = (NodeId((key >> 32) as u32), NodeId(key as u32));
         swap::options_within(mesh, ctx, u, v, best.limit(), &mut |g, quads| {
             best.offer(g, || Step::Swap(u, v, quads));
             best.limit()
@@ -290,12 +301,12 @@ fn candidates(
 }
 
 /// The lowest deviation change [`candidates`] expects of a swap of an edge whose ends'
-/// deviations change by `lose_u` and `lose_v` on losing a quad: each end of the new diagonal
+/// deviations change by `lose` in all on losing a quad each: each end of the new diagonal
 /// is taken to lower it by at most 1 (a 3-valent node gaining a quad), 2 for both. But a
 /// doublet end lowers it by 3, and a boundary node two or more quads under its ideal count
 /// by 3 or more, so a swap onto such ends may be left out although it is within the limit.
-fn swap_bound(lose_u: i64, lose_v: i64) -> i64 {
-    lose_u + lose_v - 2
+fn swap_bound(lose: i64) -> i64 {
+    lose - 2
 }
 
 /// Reused buffers of a search.
@@ -304,8 +315,10 @@ struct Scratch {
     quads: Vec<QuadId>,
     /// The collapses within the limit, as (quad id and diagonal, deviation change).
     collapses: Vec<(u64, i64)>,
-    /// The edges whose swaps may be within the limit, as (edge, [`swap_bound`]).
-    edges: Vec<(u64, i64)>,
+    /// The edges whose swaps may be within the limit ([`swap_bound`]), once per quad of the
+    /// list that holds them, as (edge, change of its ends' deviations on losing a quad, the
+    /// lowest change of the quad's other two corners' on gaining one).
+    edges: Vec<(u64, i64, i64)>,
     nodes: Vec<NodeId>,
     marks: super::Marks,
     quad_marks: super::Marks,
