@@ -251,16 +251,22 @@ impl Mesh {
     /// Nodes joined to `n` by a mesh edge, each once, in no particular order.
     pub fn neighbors(&self, n: NodeId) -> Vec<NodeId> {
         let mut out: Vec<NodeId> = Vec::with_capacity(6);
+        self.extend_neighbors(n, &mut out);
+        out
+    }
+
+    /// Append [`Mesh::neighbors`] of `n` to `out` (in the same order), without a new vector.
+    pub fn extend_neighbors(&self, n: NodeId, out: &mut Vec<NodeId>) {
+        let from = out.len();
         for &q in &self.node_quads[n.idx()] {
             let qn = self.quads[q.idx()];
             let i = qn.iter().position(|&x| x == n).unwrap();
             for m in [qn[(i + 1) % 4], qn[(i + 3) % 4]] {
-                if !out.contains(&m) {
+                if !out[from..].contains(&m) {
                     out.push(m);
                 }
             }
         }
-        out
     }
 
     /// Number of edges at the node (for interior nodes, the number of quads around it).

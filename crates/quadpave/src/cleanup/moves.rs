@@ -123,8 +123,8 @@ fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId, scratch: &mut Scratch) ->
         }
     }
     let mut txn = Txn::begin_over(mesh, region);
-    let mut seeds = Vec::new();
-    if search(mesh, ctx, &mut txn, &[s], steps, 0, &mut seeds, scratch) {
+    let mut seeds = vec![s];
+    if search(mesh, ctx, &mut txn, 0..1, steps, 0, &mut seeds, scratch) {
         txn.commit(mesh, ctx);
         true
     } else {
@@ -138,13 +138,15 @@ fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId, scratch: &mut Scratch) ->
     }
 }
 
-/// Depth-first search of the steps after `acc` deviation change so far, next to `around`.
-/// On success the mesh holds the accepted move (not yet committed).
+/// Depth-first search of the steps after `acc` deviation change so far, next to
+/// `seeds[around]`. `seeds` holds the start, then the nodes each step so far changed (what
+/// the judge smooths around). On success the mesh holds the accepted move (not yet
+/// committed).
 fn search(
     mesh: &mut Mesh,
     ctx: &mut Ctx,
     txn: &mut Txn,
-    around: &[NodeId],
+    around: std::ops::Range<usize>,
     steps_left: usize,
     acc: i64,
     seeds: &mut Vec<NodeId>,
@@ -157,7 +159,7 @@ fn search(
     } else {
         SLACK - acc
     };
-    let best = candidates(mesh, ctx, around, max_gain, scratch);
+    let best = candidates(mesh, ctx, &seeds[around], max_gain, scratch);
     for (g, step) in best.iter() {
         let total = acc + g;
         // A single improving step is the plain operations' job.
@@ -167,13 +169,12 @@ fn search(
         }
         let mark = txn.mark();
         let seeds_mark = seeds.len();
-        let Some(changed) = apply(mesh, txn, step) else {
+        if !apply(mesh, txn, step, seeds) {
             txn.rollback_to(mesh, mark);
             continue;
-        };
-        seeds.extend_from_slice(&changed);
+        }
         if finishing {
-            if txn.smooth_and_judge(mesh, ctx, seeds) {
+            if txn.smooth_and_judge(mesh, ctx, &seeds[1..]) {
                 return true;
             }
             ctx.stats.refused += 1;
@@ -181,7 +182,7 @@ fn search(
             mesh,
             ctx,
             txn,
-            &changed,
+            seeds_mark..seeds.len(),
             steps_left - 1,
             total,
             seeds,
@@ -369,21 +370,31 @@ impl Best {
     }
 }
 
-/// Do one step; returns the nodes whose quads changed.
-fn apply(mesh: &mut Mesh, txn: &mut Txn, step: Step) -> Option<Vec<NodeId>> {
+/// Do one step and append the nodes whose quads changed to `changed`; false if it could
+/// not be done (then `changed` is as it was).
+fn apply(mesh: &mut Mesh, txn: &mut Txn, step: Step, changed: &mut Vec<NodeId>) -> bool {
     match step {
-        Step::Swap(u, v, quads) => swap::apply(mesh, txn, u, v, quads).map(|s| s.to_vec()),
+        Step::Swap(u, v, quads) => swap::apply(mesh, txn, u, v, quads)
+            .map(|s| changed.extend_from_slice(&s))
+            .is_some(),
         Step::Collapse(nodes, k) => {
-            let q = mesh
+            let Some(q) = mesh
                 .edge_quads(nodes[0], nodes[1])
-                .find(|&q| mesh.quad(q) == nodes)?;
-            let [m, b, d] = collapse::apply(mesh, txn, q, k)?;
+                .find(|&q| mesh.quad(q) == nodes)
+            else {
+                return false;
+            };
+            let Some([m, b, d]) = collapse::apply(mesh, txn, q, k) else {
+                return false;
+            };
             // The new doublets at b or d are what the next step removes.
-            let mut out = vec![m, b, d];
-            out.extend(mesh.neighbors(m));
-            Some(out)
+            changed.extend_from_slice(&[m, b, d]);
+            mesh.extend_neighbors(m, changed);
+            true
         }
-        Step::Doublet(n) => doublet::apply(mesh, txn, n).map(|s| s.to_vec()),
+        Step::Doublet(n) => doublet::apply(mesh, txn, n)
+            .map(|s| changed.extend_from_slice(&s))
+            .is_some(),
     }
 }
 
