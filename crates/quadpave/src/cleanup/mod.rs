@@ -379,9 +379,15 @@ impl Ctx {
         let nodes = mesh.quad(q);
         let quads = nodes.map(|n| mesh.quads_of(n).len());
         let fixed = nodes.map(|n| mesh.is_fixed(n));
+        // Ctx::dev's two values, with the ideal count looked up once.
         let lose = [0, 1, 2, 3].map(|i| {
-            let n = nodes[i];
-            self.dev(mesh, n, quads[i].saturating_sub(1)) - self.dev(mesh, n, quads[i])
+            let want = if fixed[i] {
+                self.ideal[nodes[i].idx()] as i64
+            } else {
+                4
+            };
+            let q = quads[i] as i64;
+            ((q - 1).max(0) - want).pow(2) - (q - want).pow(2)
         });
         Corners {
             nodes,
