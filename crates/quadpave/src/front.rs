@@ -937,6 +937,7 @@ impl Front {
             .map(EntryId)
             .filter(|&e| self.alive(e))
             .collect();
+        self.check_no_fold(mesh, &live)?;
         for e in live {
             let (u, v) = self.entries.edge_nodes(e);
             if crate::intersect::segment_hits_front(
@@ -958,6 +959,51 @@ impl Front {
     }
 }
 
+impl Front {
+    /// No front folds over its own elements. Around a front node the front's angles through
+    /// the unmeshed region and its elements' angles add up to 360° (an interior node) or to
+    /// the boundary's angle (a boundary node, less); a front that has folded back over
+    /// elements at the node adds another 360° (the case where the original paving's angles
+    /// go negative). Nodes at a quad that is not strictly convex (a lenient closure's,
+    /// reported by the convexity check) are left out: their angles mean nothing.
+    fn check_no_fold(&self, mesh: &Mesh, live: &[EntryId]) -> Result<(), String> {
+        let mut at: Vec<(NodeId, f64)> = live
+            .iter()
+            .map(|&e| {
+                let x = &self.entries.v[e.idx()];
+                let a = mesh.pos(self.entries.v[x.prev.idx()].node);
+                let c = mesh.pos(self.entries.v[x.next.idx()].node);
+                (x.node, interior_angle(a, mesh.pos(x.node), c))
+            })
+            .collect();
+        at.sort_by_key(|&(n, _)| n);
+        for run in at.chunk_by(|a, b| a.0 == b.0) {
+            let n = run[0].0;
+            let mut total: f64 = run.iter().map(|&(_, a)| a).sum();
+            for &q in mesh.quads_of(n) {
+                let p = mesh.quad_points(q);
+                if !crate::geom::is_strictly_convex(&p) {
+                    total = f64::NAN;
+                    break;
+                }
+                let k = mesh.quad(q).iter().position(|&m| m == n).unwrap_or(0);
+                total += interior_angle(p[(k + 3) % 4], p[k], p[(k + 1) % 4]);
+            }
+            if total > std::f64::consts::TAU + 1e-6 {
+                let p = mesh.pos(n);
+                return Err(format!(
+                    "the front folds over the elements at node {} ({}, {}): angles around it add up to {:.3}°",
+                    n.0,
+                    p.x,
+                    p.y,
+                    total.to_degrees()
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Relative rounding of one floating-point operation (half an ulp), for error bounds.
 pub const ROUNDING: f64 = f64::EPSILON * 0.5;
 
@@ -971,41 +1017,75 @@ pub fn pos(front: &Front, mesh: &Mesh, e: EntryId) -> Point {
 mod tests {
     use super::*;
 
+    /// A front that folds over elements at a node is reported: the unit square's corner
+    /// (0, 0) keeps its 90° front angle while three quads of 100° each at it overlap the
+    /// region (390° around the node). Two such quads (290°) are not a fold.
+    #[test]
+    fn a_front_folded_over_its_elements_is_reported() {
+        let p = Point::new;
+        let square = vec![p(0., 0.), p(1., 0.), p(1., 1.), p(0., 1.)];
+        let fan = |count: usize| {
+            let d = crate::Domain::from_loops("square", vec![square.clone()]);
+            let mut mesh = Mesh::from_domain(&d);
+            let mut front = Front::from_boundary(&mesh, &[4]);
+            let b = front.node(EntryId(0));
+            assert_eq!(mesh.pos(b), p(0., 0.));
+            // Quads at b from 100° to 200°, 200° to 300°, ...: outside the square.
+            let ray = |deg: f64, r: f64| {
+                let t = deg.to_radians();
+                p(r * t.cos(), r * t.sin())
+            };
+            for k in 0..count {
+                let a0 = 100.0 + 100.0 * k as f64;
+                let ns = [ray(a0, 1.0), ray(a0 + 50.0, 1.2), ray(a0 + 100.0, 1.0)]
+                    .map(|x| mesh.add_node(x));
+                mesh.add_quad([b, ns[0], ns[1], ns[2]]);
+            }
+            front.sanity_check(&mesh)
+        };
+        assert_eq!(fan(2), Ok(()));
+        let err = fan(3).unwrap_err();
+        assert!(
+            err.contains("folds over") && err.contains("390.000°"),
+            "{err}"
+        );
+    }
+
     /// A front node that two loops share (a pinch) moves: the edges at it on both loops are
-    /// re-filed in the grid, and both loops' running areas follow.
+    /// re-filed in the grid, and both loops' running areas follow. The loops are two squares
+    /// of edges 0.1 touching at the corner (4, 4); the pinch moves by more than a grid cell,
+    /// and both loops keep their own sectors at it (each turns into a thin spike).
     #[test]
     fn moving_a_pinch_node_refiles_its_edges_on_every_loop() {
-        let square = |lo: f64, hi: f64, per_side: usize, ccw: bool| {
-            let t = |i: usize| lo + (hi - lo) * i as f64 / per_side as f64;
-            let mut pts: Vec<Point> = (0..per_side)
-                .map(|i| Point::new(t(i), lo))
-                .chain((0..per_side).map(|i| Point::new(hi, t(i))))
-                .chain((0..per_side).map(|i| Point::new(t(per_side - i), hi)))
-                .chain((0..per_side).map(|i| Point::new(lo, t(per_side - i))))
-                .collect();
-            if !ccw {
-                pts.reverse();
-            }
-            pts
+        let square = |x0: f64, y0: f64| {
+            let t = |i: usize| 4.0 * i as f64 / 40.0;
+            (0..40)
+                .map(|i| Point::new(x0 + t(i), y0))
+                .chain((0..40).map(|i| Point::new(x0 + 4.0, y0 + t(i))))
+                .chain((0..40).map(|i| Point::new(x0 + 4.0 - t(i), y0 + 4.0)))
+                .chain((0..40).map(|i| Point::new(x0, y0 + 4.0 - t(i))))
+                .collect::<Vec<Point>>()
         };
-        let d = crate::Domain::from_loops(
-            "pinch",
-            vec![square(0.0, 10.0, 10, true), square(4.0, 6.0, 4, false)],
-        );
+        let mut d = crate::Domain::from_loops("pinch", vec![square(0.0, 0.0), square(4.0, 4.0)]);
+        // Two regions side by side, both counter-clockwise (not an outer loop and a hole).
+        d.loops[1].reverse();
         let mut mesh = Mesh::from_domain(&d);
         let lens: Vec<usize> = d.loops.iter().map(|l| l.len()).collect();
         let mut front = Front::from_boundary(&mesh, &lens);
-        let loops: Vec<LoopId> = front.loop_ids().collect();
-        let pinch = mesh.add_node(Point::new(3.0, 3.0));
-        let (outer, hole) = (
-            front.loop_entries(loops[0])[0],
-            front.loop_entries(loops[1])[0],
-        );
-        front.set_node(&mesh, outer, pinch);
-        front.set_node(&mesh, hole, pinch);
+        let corner = Point::new(4.0, 4.0);
+        let at_corner: Vec<EntryId> = (0..front.entry_slots() as u32)
+            .map(EntryId)
+            .filter(|&e| mesh.pos(front.node(e)) == corner)
+            .collect();
+        assert_eq!(at_corner.len(), 2);
+        assert_ne!(front.loop_of(at_corner[0]), front.loop_of(at_corner[1]));
+        let pinch = mesh.add_node(corner);
+        for &e in &at_corner {
+            front.set_node(&mesh, e, pinch);
+        }
         front.sanity_check(&mesh).unwrap();
-        mesh.set_pos(pinch, Point::new(2.0, 1.0));
-        front.refile_around(&mesh, outer);
+        mesh.set_pos(pinch, Point::new(4.25, 3.8));
+        front.refile_around(&mesh, at_corner[0]);
         front.sanity_check(&mesh).unwrap();
     }
 
