@@ -320,6 +320,46 @@ fn mesh_writes_every_output_and_the_report() {
     }
 }
 
+/// Every shared domain (`odd` gets its error, `scale_1e6` is left to the benchmark command:
+/// a minute in a debug build) and every example meshes through the command line: exit 0
+/// means the pipeline's final check passed (all-quad, conforming, no inverted element,
+/// boundary nodes identical, area kept); the report confirms it and counts the boundary.
+#[test]
+fn every_shared_domain_and_example_meshes() {
+    let dir = scratch("every");
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let mut inputs: Vec<PathBuf> = std::fs::read_dir(domains_dir())
+        .unwrap()
+        .chain(std::fs::read_dir(&examples).unwrap())
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json" || e == "toml"))
+        .filter(|p| !["odd", "scale_1e6"].contains(&p.file_stem().unwrap().to_str().unwrap()))
+        .collect();
+    inputs.sort();
+    assert!(inputs.len() >= 17, "{inputs:?}");
+    for f in inputs {
+        let (out, rep) = (dir.join("m.msh"), dir.join("r.json"));
+        let o = run(&[
+            "mesh",
+            s(&f),
+            "-o",
+            s(&out),
+            "--json-report",
+            s(&rep),
+            "--quiet",
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}: {}", f.display(), stderr(&o));
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+        assert_eq!(r["quality"]["invalid_elements"], 0, "{}", f.display());
+        assert!(r["quality"]["elements"].as_u64().unwrap() > 0);
+        if f.extension().is_some_and(|e| e == "json") {
+            let nodes: usize = loop_sizes(&f).iter().sum();
+            assert_eq!(r["quality"]["boundary_nodes"], nodes, "{}", f.display());
+        }
+    }
+}
+
 #[test]
 fn msh22_flag_writes_the_legacy_format() {
     let dir = scratch("msh22");
