@@ -1089,6 +1089,42 @@ mod tests {
         assert!(c.score < 1e-9, "{c:?}");
     }
 
+    /// Figures 8b–8d in a channel 1 high with unit spacing, whose ends have two edges each
+    /// (24 edges in all): the element on a bottom edge reaches the two top nodes above it
+    /// and splits the loop by itself, but that square would leave two odd loops, so the
+    /// element goes to the other position (one top node along) and both loops stay even.
+    #[test]
+    fn a_split_that_would_leave_odd_loops_takes_the_other_position() {
+        use super::{apply, best_candidate, Corner, GenParams};
+        use crate::front::{EntryId, Front};
+        use crate::mesh::Mesh;
+        let p = Point::new;
+        let mut pts: Vec<Point> = (0..10).map(|i| p(i as f64, 0.0)).collect();
+        pts.extend([p(10.0, 0.0), p(10.0, 0.5)]);
+        pts.extend((0..10).map(|i| p(10.0 - i as f64, 1.0)));
+        pts.extend([p(0.0, 1.0), p(0.0, 0.5)]);
+        let d = Domain::from_loops("channel", vec![pts]);
+        let mut mesh = Mesh::from_domain(&d);
+        let mut front = Front::from_boundary(&mesh, &[24]);
+        let e = (0..24)
+            .map(EntryId)
+            .find(|&e| mesh.pos(front.node(e)) == p(4.0, 0.0))
+            .unwrap();
+        let c = best_candidate(&mut front, &mesh, e, &GenParams::default()).unwrap();
+        let far = |k: Corner| match k {
+            Corner::Far(f) => Some(mesh.pos(front.node(f))),
+            _ => None,
+        };
+        let (l, r) = (far(c.left), far(c.right));
+        assert!(l.is_some() || r.is_some(), "no far corner: {c:?}");
+        assert_ne!((l, r), (Some(p(4.0, 1.0)), Some(p(5.0, 1.0))), "{c:?}");
+        apply(&mut front, &mut mesh, &c);
+        let lens: Vec<usize> = front.loop_ids().map(|l| front.loop_len(l)).collect();
+        assert_eq!(lens.len(), 2, "{lens:?}");
+        assert!(lens.iter().all(|n| n % 2 == 0), "{lens:?}");
+        front.sanity_check(&mesh).unwrap();
+    }
+
     /// §3.1.3 on the paving edge from x = (0, 0) to (1, 0), whose new node on the right
     /// goes to (1, 1). Closing the end node x with its upstream neighbour n makes n → new node
     /// the next paving edge. With x at 120° and n at 180° that edge gets an end node at n:
