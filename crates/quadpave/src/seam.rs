@@ -316,6 +316,48 @@ mod tests {
     /// A boundary corner of 100° at `j` with a short boundary edge after it; an element
     /// on the edge before `j` leaves 20° at `j` between its side (three times longer) and
     /// that short edge: the side is split in three, then seamed.
+    /// A 20° tip x with free neighbours a (10 away, along 20°) and b (along 0°): a plain
+    /// seam merges a and b at their midpoint when the edges are alike, a transition seam
+    /// keeps the merged node on the longer edge when b is only 4 away; either way x leaves
+    /// the front and the loop loses two edges.
+    #[test]
+    fn a_small_angle_is_seamed_plainly_or_as_a_transition() {
+        let (s20, c20) = 20f64.to_radians().sin_cos();
+        let seam = |lb: f64| {
+            let a = Point::new(10.0 * c20, 10.0 * s20);
+            let b = Point::new(lb, 0.0);
+            let pts = vec![
+                Point::new(0.0, 0.0),
+                b,
+                Point::new(14.0, 0.0),
+                Point::new(14.0, 8.0),
+                Point::new(8.0, 8.0),
+                a,
+            ];
+            let d = Domain::from_loops("tip", vec![pts]);
+            let mut mesh = Mesh::from_domain(&d);
+            let mut front = Front::from_boundary(&mesh, &[6]);
+            let x = EntryId(0);
+            assert!(wants_seam(&front, &mesh, x));
+            // Free nodes in place of the neighbours (boundary nodes never move).
+            for e in [front.prev(x), front.next(x)] {
+                let free = mesh.add_node(mesh.pos(front.node(e)));
+                front.set_node(&mesh, e, free);
+            }
+            let ea = front.prev(x);
+            try_seam(&mut front, &mut mesh, x, f64::INFINITY).expect("seam");
+            assert!(!front.alive(x));
+            assert_eq!(front.loop_len(front.loop_of(ea)), 4);
+            front.sanity_check(&mesh).unwrap();
+            mesh.pos(front.node(ea))
+        };
+        let mid = Point::new(0.5 * (10.0 * c20 + 10.0), 5.0 * s20);
+        assert!(seam(10.0).dist(mid) < 1e-12, "{:?}", seam(10.0));
+        // 10 / 4 = 2.5 > 1.8: on the long edge, half way (its length clamped to half).
+        let on_long = Point::new(5.0 * c20, 5.0 * s20);
+        assert!(seam(4.0).dist(on_long) < 1e-12, "{:?}", seam(4.0));
+    }
+
     #[test]
     fn a_long_edge_is_split_before_the_seam() {
         let (s80, c80) = 80f64.to_radians().sin_cos();
