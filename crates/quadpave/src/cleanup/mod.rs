@@ -915,6 +915,46 @@ pub(crate) mod tests {
         assert_valid(&mesh, &domain);
     }
 
+    /// Ctx::corners' losses are the deviation changes Ctx::dev_change gives, at interior
+    /// and boundary corners of every ideal count: on a paved domain and on an L of three
+    /// squares (its re-entrant corner wants three quads).
+    #[test]
+    fn corner_losses_are_the_deviation_changes_on_losing_a_quad() {
+        let paved = crate::pave::pave(
+            &crate::testing::shared_domain("pit"),
+            &crate::MeshOptions::default(),
+        )
+        .unwrap();
+        let l = [
+            (0., 0.),
+            (1., 0.),
+            (2., 0.),
+            (2., 1.),
+            (1., 1.),
+            (1., 2.),
+            (0., 2.),
+            (0., 1.),
+        ];
+        let (l_mesh, _) = build(&l, &[], &[[0, 1, 4, 7], [1, 2, 3, 4], [7, 4, 5, 6]]);
+        let mut ideals = [false; 5];
+        for mesh in [paved, l_mesh] {
+            let ctx = Ctx::new(&mesh, &CleanupOptions::default());
+            for q in mesh.live_quads() {
+                let c = ctx.corners(&mesh, q);
+                for k in 0..4 {
+                    let n = c.nodes[k];
+                    assert_eq!(c.lose[k], ctx.dev_change(&mesh, n, -1), "{q:?} {k}");
+                    ideals[if c.fixed[k] {
+                        ctx.ideal[n.idx()] as usize
+                    } else {
+                        0
+                    }] = true;
+                }
+            }
+        }
+        assert_eq!(ideals, [true, true, true, true, false]);
+    }
+
     #[test]
     fn boundary_ideal_counts_follow_the_angles() {
         // L-shaped domain: the re-entrant corner wants 3 quads, convex corners 1, sides 2.
