@@ -160,6 +160,10 @@ pub(crate) fn quad_badness(p: [Point; 4]) -> (f64, bool) {
 /// `p, a, b, c` is counter-clockwise.
 pub(crate) struct Ring {
     len: usize,
+    /// Quads whose far corner is outside Table 1's best bin: each is outside it wherever the
+    /// node goes, so a score counts them in [`Score::nbad`] before it scores any quad (a
+    /// partial score then knows more of the final count, see [`Score::add_counts`]).
+    forced: u32,
     q: [[Point; 3]; MAX_RING],
     /// What does not depend on the node, per quad: computed once per gather, not per trial.
     pre: [Fixed; MAX_RING],
@@ -313,13 +317,15 @@ pub(crate) struct Score {
 }
 
 /// One quad's part of a [`Score`]: the badness of its corners at the node and its two
-/// neighbours, their worst, the quad's worst and its validity.
+/// neighbours, their worst, the quad's worst, its validity and whether its far corner alone
+/// puts it outside the best bin ([`Ring::forced`]).
 #[derive(Copy, Clone)]
 struct QuadPart {
     bads: [f64; 3],
     worst: f64,
     quad_worst: f64,
     ok: bool,
+    forced: bool,
 }
 
 impl QuadPart {
@@ -337,8 +343,16 @@ impl QuadPart {
             worst: w,
             quad_worst: if w > bad_b { w } else { bad_b },
             ok: exact.unwrap_or(w < 1.0),
+            forced: is_forced(bad_b),
         }
     }
+}
+
+/// Whether a quad whose far corner has badness `bad_b` is outside the best bin wherever the
+/// node goes.
+#[inline(always)]
+fn is_forced(bad_b: f64) -> bool {
+    bad_b >= GOOD
 }
 
 impl Score {
@@ -351,8 +365,19 @@ impl Score {
         worst_at: 0,
     };
 
+    /// The score of no quad yet of a ring with `forced` quads outside the best bin whatever
+    /// the node does ([`Ring::forced`]).
+    #[inline(always)]
+    fn start(forced: u32) -> Score {
+        Score {
+            nbad: forced,
+            ..Score::ZERO
+        }
+    }
+
     /// Add ring quad `i`'s counts and worst corner (terms that do not depend on the order
-    /// in which quads are added).
+    /// in which quads are added). A forced quad is already counted in `nbad`: its worst
+    /// corner is at least its far corner's, so it would count whatever its part.
     #[inline(always)]
     fn add_counts(&mut self, q: &QuadPart, i: usize) {
         self.invalid += u32::from(!q.ok);
@@ -360,7 +385,7 @@ impl Score {
             self.worst = q.worst;
             self.worst_at = i as u32;
         }
-        self.nbad += u32::from(!q.ok || q.quad_worst >= GOOD);
+        self.nbad += u32::from(!q.forced && (!q.ok || q.quad_worst >= GOOD));
     }
 
     /// Add a quad's sums (floating-point sums, added in ring order so that their bits do not
@@ -534,6 +559,7 @@ impl Ring {
     pub(crate) fn new() -> Self {
         Ring {
             len: 0,
+            forced: 0,
             q: [[Point::default(); 3]; MAX_RING],
             pre: [Fixed::default(); MAX_RING],
             scored: std::array::from_fn(|_| Cell::new(([0.0; 3], 0))),
@@ -542,6 +568,7 @@ impl Ring {
     #[inline]
     fn clear(&mut self) {
         self.len = 0;
+        self.forced = 0;
     }
     /// Add a quad; false when the ring is full.
     #[inline]
@@ -573,6 +600,7 @@ impl Ring {
             long2: ba2.max(bc2),
             bad_b,
         };
+        self.forced += u32::from(is_forced(bad_b));
         self.len += 1;
         true
     }
@@ -612,12 +640,12 @@ impl Ring {
     /// [`Ring::score_with`], given up (`None`) as soon as `stop` says so of the score of the
     /// quads so far. Quad `first` is scored first (the best position's worst quad, where a
     /// trial most often fails; `None`: ring order only), the others in ring order; the
-    /// counts and the worst corner do
-    /// not depend on the order and the sums are added in ring order, so the score is the
-    /// same whatever `first` is, and every term of a part is at most the full score's (a
-    /// sum in ring order over fewer quads is not larger, as rounding is monotone), which is
-    /// what `stop` may rely on. With `CAPTURE`, an exact score leaves its corners in
-    /// [`Ring::scored`].
+    /// counts and the worst corner do not depend on the order and the sums are added in
+    /// ring order, so the score is the same whatever `first` is, and every term of a part
+    /// is at most the full score's (a sum in ring order over fewer quads is not larger, as
+    /// rounding is monotone; `nbad` starts at the forced quads, which the full count holds
+    /// too), which is what `stop` may rely on. With `CAPTURE`, an exact score leaves its
+    /// corners in [`Ring::scored`].
     #[inline(always)]
     fn score_until<const EXACT: bool, const CAPTURE: bool>(
         &self,
@@ -625,7 +653,7 @@ impl Ring {
         first: Option<u32>,
         stop: impl Fn(&Score) -> bool,
     ) -> Option<Score> {
-        let mut s = Score::ZERO;
+        let mut s = Score::start(self.forced);
         if let Some(f) = first.map(|f| f as usize).filter(|&f| f < self.len) {
             let probe = self.quad_part::<EXACT, CAPTURE>(p, f);
             s.add_counts(&probe, f);
@@ -1071,6 +1099,7 @@ impl Work {
             s.add_counts(&part, j);
             s.add_sums(&part);
         }
+        s.nbad += ring.forced;
         Some(s)
     }
 
