@@ -168,8 +168,9 @@ pub(crate) struct Ring {
     /// What does not depend on the node, per quad: computed once per gather, not per trial.
     pre: [Fixed; MAX_RING],
     /// The moving corners of each quad as the last exact score found them (badness at p, a,
-    /// c and their exact convexity, bits 0–2): when that score was of the position the node
-    /// then moves to, the global smoother keeps them instead of scoring the ring again.
+    /// c and their exact convexity, bits 0, 1 and 3: the quad's corner bits as [`turn`] turns
+    /// them from the node's corner): when that score was of the position the node then moves
+    /// to, the global smoother keeps them instead of scoring the ring again.
     scored: [Cell<([f64; 3], u8)>; MAX_RING],
 }
 
@@ -186,6 +187,17 @@ struct Fixed {
     short2: f64,
     long2: f64,
     bad_b: f64,
+}
+
+/// The corners of a quad that move with its node `k`, as bits of the quad's corners numbered
+/// from the node (0: the node, 1: the next corner, 3: the previous one).
+const MOVING: u8 = 0b1011;
+
+/// Corner bits numbered from corner `k` of a quad (`k < 4`, four bits) in the quad's own
+/// numbering: turned by `k`.
+#[inline(always)]
+fn turn(bits: u8, k: usize) -> u8 {
+    (bits << k | bits >> (4 - k)) & 15
 }
 
 /// Error bound factor of `robust::orient2d`'s floating-point filter (Ozaki et al. 2016): a
@@ -739,9 +751,9 @@ impl Ring {
         let exact = if EXACT && CAPTURE {
             let convex = u8::from(positive_exact(xp, up, c, p, a))
                 | u8::from(positive_exact(xa, ua, p, a, b)) << 1
-                | u8::from(positive_exact(xc, uc, b, c, p)) << 2;
+                | u8::from(positive_exact(xc, uc, b, c, p)) << 3;
             self.scored[i].set((bads, convex));
-            Some(convex == 7)
+            Some(convex == MOVING)
         } else if EXACT {
             Some(
                 positive_exact(xp, up, c, p, a)
@@ -1093,7 +1105,7 @@ impl Work {
                 return None;
             }
             let bads = [bad[k], bad[(k + 1) & 3], bad[(k + 3) & 3]];
-            let moving = 1 << k | 1 << ((k + 1) & 3) | 1 << ((k + 3) & 3);
+            let moving = turn(MOVING, k);
             let exact = EXACT.then_some(convex & moving == moving);
             let part = QuadPart::new(bads, bad[(k + 2) & 3], exact);
             s.add_counts(&part, j);
@@ -1142,11 +1154,8 @@ impl Work {
             let (q, k) = ((e >> 2) as usize, (e & 3) as usize);
             let (bads, convex) = scored.get();
             let (bad, bits) = &mut self.corners[q];
-            let (k1, k3) = ((k + 1) & 3, (k + 3) & 3);
-            (bad[k], bad[k1], bad[k3]) = (bads[0], bads[1], bads[2]);
-            let moving = 1 << k | 1 << k1 | 1 << k3;
-            let new = (convex & 1) << k | (convex >> 1 & 1) << k1 | (convex >> 2 & 1) << k3;
-            *bits = *bits & !moving | new;
+            (bad[k], bad[(k + 1) & 3], bad[(k + 3) & 3]) = (bads[0], bads[1], bads[2]);
+            *bits = *bits & !turn(MOVING, k) | turn(convex, k);
             for &n in &self.quads[q] {
                 self.settled[n as usize] = false;
             }
