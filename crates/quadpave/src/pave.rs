@@ -482,11 +482,19 @@ pub fn pave_with(
             while k < touched.len() && k < 64 {
                 let x = touched[k];
                 k += 1;
-                if front.alive(x) && seam::wants_seam(&front, &mesh, x) {
-                    let floor = SPLIT_FLOOR * field.at(mesh.pos(front.node(x)));
+                if !front.alive(x) {
+                    continue;
+                }
+                let floor = SPLIT_FLOOR * field.at(mesh.pos(front.node(x)));
+                if seam::wants_seam(&front, &mesh, x) {
                     if let Some(more) = seam::try_seam(&mut front, &mut mesh, x, floor) {
                         trace.event("seam", serde_json::json!({"entry": x.0}), &front, &mesh);
                         touched.extend(more);
+                    }
+                } else if let Some(before) = seam::wants_split(&front, &mesh, x, floor) {
+                    if let Some(split) = seam::split_long_edge(&mut front, &mut mesh, x, before) {
+                        trace.event("split", serde_json::json!({"entry": x.0}), &front, &mesh);
+                        touched.extend(split.entries());
                     }
                 }
             }

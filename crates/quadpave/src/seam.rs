@@ -12,7 +12,10 @@
 //! FASTQ's wedge before a pinch), the long edge is split first: the element behind it is
 //! remeshed by the 3-to-1 template ([`crate::transition`]'s four quads), which puts two
 //! nodes on the long edge, and the seam then joins the short edge to a third of the long
-//! one. If that seam is refused the split is undone.
+//! one. If that seam is refused the split is undone. Where the edges at a node differ that
+//! much without a small angle, the driver splits the long edge alone after each element
+//! ([`split_long_edge`]), so that a coarse edge next to a fine one does not become the side
+//! of a stretched element.
 
 use crate::front::{EntryId, Front};
 use crate::geom::{is_strictly_convex, Point};
@@ -93,9 +96,8 @@ pub fn try_seam(
     if front.loop_len(lp) <= 4 {
         return None; // closure's job
     }
-    let (la, lb) = (front.edge_len(mesh, front.prev(x)), front.edge_len(mesh, x));
-    if (la > TRANSPLIT_RATIO * lb || lb > TRANSPLIT_RATIO * la) && la.max(lb) / 3.0 >= split_floor {
-        if let Some(out) = transplit(front, mesh, x, la > lb) {
+    if let Some(before) = wants_split(front, mesh, x, split_floor) {
+        if let Some(out) = transplit(front, mesh, x, before) {
             return Some(out);
         }
     }
@@ -103,9 +105,63 @@ pub fn try_seam(
 }
 
 /// The transplit seam at `x`: split the long front edge at `x` (the one before `x` when
-/// `before`) into three by remeshing the element behind it with the 3-to-1 template, then
-/// seam; undone if the seam is refused.
+/// `before`) into three, then seam; undone if the seam is refused.
 fn transplit(front: &mut Front, mesh: &mut Mesh, x: EntryId, before: bool) -> Option<Vec<EntryId>> {
+    let split = split_long_edge(front, mesh, x, before)?;
+    if let Some(mut out) = seam_at(front, mesh, x) {
+        out.extend(split.entries().into_iter().filter(|&y| front.alive(y)));
+        return Some(out);
+    }
+    split.undo(front, mesh);
+    None
+}
+
+/// A long front edge split in three by [`split_long_edge`], with what it takes to undo it.
+pub struct Split {
+    /// The front entries p → e2 → e1 → q along the old edge p → q.
+    ents: [EntryId; 4],
+    len: usize,
+    quad: QuadId,
+    old: [NodeId; 4],
+    added: [QuadId; 3],
+    nodes: [NodeId; 4],
+}
+
+impl Split {
+    /// The entries along the old edge, to re-queue.
+    pub fn entries(&self) -> Vec<EntryId> {
+        self.ents.to_vec()
+    }
+
+    fn undo(self, front: &mut Front, mesh: &mut Mesh) {
+        // The front first (its edges are filed by position), then the mesh.
+        let [p, e2, e1, q] = self.ents;
+        let lp = front.loop_of(p);
+        front.kill(e1);
+        front.kill(e2);
+        front.link(mesh, p, q);
+        front.set_loop_len(lp, self.len);
+        for qd in self.added.into_iter().rev() {
+            mesh.remove_quad(qd);
+        }
+        mesh.replace_quad(self.quad, self.old);
+        for n in self.nodes.into_iter().rev() {
+            mesh.remove_node(n);
+        }
+        mesh.trim_dead_tail();
+    }
+}
+
+/// Split the long front edge at `x` (the one before `x` when `before`) into three by
+/// remeshing the element behind it with the 3-to-1 template ([`crate::transition`]'s four
+/// quads), which puts two nodes on the edge; `None` (nothing changed) when the edge has no
+/// element behind it or the template's quads would be poor.
+pub fn split_long_edge(
+    front: &mut Front,
+    mesh: &mut Mesh,
+    x: EntryId,
+    before: bool,
+) -> Option<Split> {
     // The long edge runs p → q on the front; its element runs q → p.
     let (p, q) = if before {
         (front.prev(x), x)
@@ -150,24 +206,25 @@ fn transplit(front: &mut Front, mesh: &mut Mesh, x: EntryId, before: bool) -> Op
     front.link(mesh, e2, e1);
     front.link(mesh, e1, q);
     front.set_loop_len(lp, len + 2);
-    if let Some(mut out) = seam_at(front, mesh, x) {
-        out.extend([p, e2, e1, q].into_iter().filter(|&y| front.alive(y)));
-        return Some(out);
-    }
-    // Undo: the front first (its edges are filed by position), then the mesh.
-    front.kill(e1);
-    front.kill(e2);
-    front.link(mesh, p, q);
-    front.set_loop_len(lp, len);
-    for qd in added.into_iter().rev() {
-        mesh.remove_quad(qd);
-    }
-    mesh.replace_quad(quad, old);
-    for n in [b2, b1, a2, a1] {
-        mesh.remove_node(n);
-    }
-    mesh.trim_dead_tail();
-    None
+    Some(Split {
+        ents: [p, e2, e1, q],
+        len,
+        quad,
+        old,
+        added,
+        nodes: [a1, a2, b1, b2],
+    })
+}
+
+/// Whether the two front edges at entry `x` differ in length by more than
+/// [`TRANSPLIT_RATIO`] (§3.3's bad length ratio), a third of the long one staying at least
+/// `floor` long, and which is the long one (`Some(true)`: the one before `x`). With a small
+/// angle it makes the seam a transplit seam; alone, the driver splits the long edge.
+pub fn wants_split(front: &Front, mesh: &Mesh, x: EntryId, floor: f64) -> Option<bool> {
+    let (la, lb) = (front.edge_len(mesh, front.prev(x)), front.edge_len(mesh, x));
+    let long = la.max(lb);
+    ((la > TRANSPLIT_RATIO * lb || lb > TRANSPLIT_RATIO * la) && long / 3.0 >= floor)
+        .then_some(la > lb)
 }
 
 /// The seam itself at `x` (see the module docs).
@@ -358,8 +415,9 @@ mod tests {
         assert!(seam(4.0).dist(on_long) < 1e-12, "{:?}", seam(4.0));
     }
 
-    #[test]
-    fn a_long_edge_is_split_before_the_seam() {
+    /// A domain with one element on its bottom edge, whose side from (4, 0) is 3 long and
+    /// meets the boundary edge of length 1 at a 20° corner (entry 1).
+    fn element_beside_a_short_edge() -> (Front, Mesh, usize) {
         let (s80, c80) = 80f64.to_radians().sin_cos();
         let pts = vec![
             Point::new(0.0, 0.0),
@@ -382,6 +440,36 @@ mod tests {
             score: 0.0,
         };
         apply(&mut front, &mut mesh, &cand);
+        (front, mesh, n)
+    }
+
+    /// §3.3's bad length ratio alone: the 3-long edge before entry 1 (beside a 1-long
+    /// edge) is split in three by the element behind it, and the ratio is gone.
+    #[test]
+    fn a_long_edge_beside_a_short_one_is_split_in_three() {
+        let (mut front, mut mesh, n) = element_beside_a_short_edge();
+        let x = EntryId(1);
+        assert_eq!(wants_split(&front, &mesh, x, 0.5), Some(true));
+        assert_eq!(
+            wants_split(&front, &mesh, x, 1.5),
+            None,
+            "a third under the floor"
+        );
+        let split = split_long_edge(&mut front, &mut mesh, x, true).expect("split");
+        assert_eq!(split.entries().len(), 4);
+        assert_eq!(front.loop_len(front.loop_of(x)), n + 4);
+        assert_eq!(mesh.quad_count(), 4);
+        assert!((front.edge_len(&mesh, front.prev(x)) - 1.0).abs() < 1e-9);
+        assert_eq!(wants_split(&front, &mesh, x, 0.0), None);
+        front.sanity_check(&mesh).unwrap();
+        for q in mesh.live_quads() {
+            assert!(is_strictly_convex(&mesh.quad_points(q)), "{q:?}");
+        }
+    }
+
+    #[test]
+    fn a_long_edge_is_split_before_the_seam() {
+        let (mut front, mut mesh, n) = element_beside_a_short_edge();
         let x = EntryId(1);
         let deg = front.angle(&mesh, x).to_degrees();
         assert!(
