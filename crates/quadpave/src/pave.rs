@@ -492,7 +492,13 @@ pub fn pave_with(
                         touched.extend(more);
                     }
                 } else if let Some(before) = seam::wants_split(&front, &mesh, x, floor) {
-                    if let Some(split) = seam::split_long_edge(&mut front, &mut mesh, x, before) {
+                    if let Some(split) = seam::split_long_edge(
+                        &mut front,
+                        &mut mesh,
+                        x,
+                        before,
+                        seam::SPLIT_MAX_ASPECT,
+                    ) {
                         trace.event("split", serde_json::json!({"entry": x.0}), &front, &mesh);
                         touched.extend(split.entries());
                     }

@@ -31,6 +31,8 @@ pub const SEAM_ANGLE_CROWDED_DEG: f64 = 55.0;
 pub const TRANSITION_RATIO: f64 = 1.8;
 /// Length ratio above which the long edge is split before seaming (FASTQ: 2.5).
 pub const TRANSPLIT_RATIO: f64 = 2.5;
+/// Largest aspect ratio of the quads a split on a length ratio alone may make.
+pub const SPLIT_MAX_ASPECT: f64 = 4.0;
 /// Loops up to this length get their orientation checked before a seam (a longer loop
 /// holds far more area than the two thin triangles the merged node sweeps).
 const SMALL_LOOP: usize = 12;
@@ -107,7 +109,7 @@ pub fn try_seam(
 /// The transplit seam at `x`: split the long front edge at `x` (the one before `x` when
 /// `before`) into three, then seam; undone if the seam is refused.
 fn transplit(front: &mut Front, mesh: &mut Mesh, x: EntryId, before: bool) -> Option<Vec<EntryId>> {
-    let split = split_long_edge(front, mesh, x, before)?;
+    let split = split_long_edge(front, mesh, x, before, f64::INFINITY)?;
     if let Some(mut out) = seam_at(front, mesh, x) {
         out.extend(split.entries().into_iter().filter(|&y| front.alive(y)));
         return Some(out);
@@ -155,12 +157,15 @@ impl Split {
 /// Split the long front edge at `x` (the one before `x` when `before`) into three by
 /// remeshing the element behind it with the 3-to-1 template ([`crate::transition`]'s four
 /// quads), which puts two nodes on the edge; `None` (nothing changed) when the edge has no
-/// element behind it or the template's quads would be poor.
+/// element behind it or the template's quads would be poor: a corner under
+/// `TRANSPLIT_MIN_CORNER_DEG` or an aspect ratio over `max_aspect` (a thin element behind
+/// the edge, along the boundary say, would become thinner slivers).
 pub fn split_long_edge(
     front: &mut Front,
     mesh: &mut Mesh,
     x: EntryId,
     before: bool,
+    max_aspect: f64,
 ) -> Option<Split> {
     // The long edge runs p → q on the front; its element runs q → p.
     let (p, q) = if before {
@@ -188,8 +193,10 @@ pub fn split_long_edge(
     let (m1, m2) = (at(0.4, 0.3), at(0.6, 0.3));
     let quads = template([c[0], w1, w2, c[1]], [m1, m2], [c[3], c[2]]);
     if !quads.iter().all(|q| {
+        let quality = crate::quality::quad_quality(*q);
         is_strictly_convex(q)
-            && crate::quality::quad_quality(*q).min_angle >= TRANSPLIT_MIN_CORNER_DEG
+            && quality.min_angle >= TRANSPLIT_MIN_CORNER_DEG
+            && quality.aspect_ratio <= max_aspect
     }) {
         return None;
     }
@@ -455,7 +462,8 @@ mod tests {
             None,
             "a third under the floor"
         );
-        let split = split_long_edge(&mut front, &mut mesh, x, true).expect("split");
+        let split =
+            split_long_edge(&mut front, &mut mesh, x, true, SPLIT_MAX_ASPECT).expect("split");
         assert_eq!(split.entries().len(), 4);
         assert_eq!(front.loop_len(front.loop_of(x)), n + 4);
         assert_eq!(mesh.quad_count(), 4);
