@@ -450,8 +450,8 @@ mod tests {
         (front, mesh, n)
     }
 
-    /// §3.3's bad length ratio alone: the 3-long edge before entry 1 (beside a 1-long
-    /// edge) is split in three by the element behind it, and the ratio is gone.
+    /// §3.3's bad length ratio: the 3-long edge before entry 1 (beside a 1-long edge) is
+    /// split in three by the element behind it, and the ratio is gone.
     #[test]
     fn a_long_edge_beside_a_short_one_is_split_in_three() {
         let (mut front, mut mesh, n) = element_beside_a_short_edge();
@@ -462,8 +462,14 @@ mod tests {
             None,
             "a third under the floor"
         );
-        let split =
-            split_long_edge(&mut front, &mut mesh, x, true, SPLIT_MAX_ASPECT).expect("split");
+        // The element behind is 4 × 3: its template quads are too thin for a split on the
+        // ratio alone (the transplit seam allows them), and a refusal changes nothing.
+        assert!(split_long_edge(&mut front, &mut mesh, x, true, SPLIT_MAX_ASPECT).is_none());
+        assert_eq!(
+            (front.loop_len(front.loop_of(x)), mesh.quad_count()),
+            (n + 2, 1)
+        );
+        let split = split_long_edge(&mut front, &mut mesh, x, true, f64::INFINITY).expect("split");
         assert_eq!(split.entries().len(), 4);
         assert_eq!(front.loop_len(front.loop_of(x)), n + 4);
         assert_eq!(mesh.quad_count(), 4);
