@@ -98,7 +98,7 @@ pub fn try_seam(
     if front.loop_len(lp) <= 4 {
         return None; // closure's job
     }
-    if let Some(before) = wants_split(front, mesh, x, split_floor) {
+    if let Some(before) = wants_split(front, mesh, x, || split_floor) {
         if let Some(out) = transplit(front, mesh, x, before) {
             return Some(out);
         }
@@ -225,12 +225,18 @@ pub fn split_long_edge(
 
 /// Whether the two front edges at entry `x` differ in length by more than
 /// [`TRANSPLIT_RATIO`] (§3.3's bad length ratio), a third of the long one staying at least
-/// `floor` long, and which is the long one (`Some(true)`: the one before `x`). With a small
-/// angle it makes the seam a transplit seam; alone, the driver splits the long edge.
-pub fn wants_split(front: &Front, mesh: &Mesh, x: EntryId, floor: f64) -> Option<bool> {
+/// `floor()` long (asked only then), and which is the long one (`Some(true)`: the one before
+/// `x`). With a small angle it makes the seam a transplit seam; alone, the driver splits the
+/// long edge.
+pub fn wants_split(
+    front: &Front,
+    mesh: &Mesh,
+    x: EntryId,
+    floor: impl FnOnce() -> f64,
+) -> Option<bool> {
     let (la, lb) = (front.edge_len(mesh, front.prev(x)), front.edge_len(mesh, x));
     let long = la.max(lb);
-    ((la > TRANSPLIT_RATIO * lb || lb > TRANSPLIT_RATIO * la) && long / 3.0 >= floor)
+    ((la > TRANSPLIT_RATIO * lb || lb > TRANSPLIT_RATIO * la) && long / 3.0 >= floor())
         .then_some(la > lb)
 }
 
@@ -456,9 +462,9 @@ mod tests {
     fn a_long_edge_beside_a_short_one_is_split_in_three() {
         let (mut front, mut mesh, n) = element_beside_a_short_edge();
         let x = EntryId(1);
-        assert_eq!(wants_split(&front, &mesh, x, 0.5), Some(true));
+        assert_eq!(wants_split(&front, &mesh, x, || 0.5), Some(true));
         assert_eq!(
-            wants_split(&front, &mesh, x, 1.5),
+            wants_split(&front, &mesh, x, || 1.5),
             None,
             "a third under the floor"
         );
@@ -474,7 +480,7 @@ mod tests {
         assert_eq!(front.loop_len(front.loop_of(x)), n + 4);
         assert_eq!(mesh.quad_count(), 4);
         assert!((front.edge_len(&mesh, front.prev(x)) - 1.0).abs() < 1e-9);
-        assert_eq!(wants_split(&front, &mesh, x, 0.0), None);
+        assert_eq!(wants_split(&front, &mesh, x, || 0.0), None);
         front.sanity_check(&mesh).unwrap();
         for q in mesh.live_quads() {
             assert!(is_strictly_convex(&mesh.quad_points(q)), "{q:?}");
