@@ -918,6 +918,18 @@ pub(crate) mod tests {
     /// Ctx::corners' losses are the deviation changes Ctx::dev_change gives, at interior
     /// and boundary corners of every ideal count: on a paved domain and on an L of three
     /// squares (its re-entrant corner wants three quads).
+    /// An L of three unit squares, counter-clockwise from the origin; (1, 1) is re-entrant.
+    const L_SHAPE: [(f64, f64); 8] = [
+        (0., 0.),
+        (1., 0.),
+        (2., 0.),
+        (2., 1.),
+        (1., 1.),
+        (1., 2.),
+        (0., 2.),
+        (0., 1.),
+    ];
+
     #[test]
     fn corner_losses_are_the_deviation_changes_on_losing_a_quad() {
         let paved = crate::pave::pave(
@@ -925,17 +937,7 @@ pub(crate) mod tests {
             &crate::MeshOptions::default(),
         )
         .unwrap();
-        let l = [
-            (0., 0.),
-            (1., 0.),
-            (2., 0.),
-            (2., 1.),
-            (1., 1.),
-            (1., 2.),
-            (0., 2.),
-            (0., 1.),
-        ];
-        let (l_mesh, _) = build(&l, &[], &[[0, 1, 4, 7], [1, 2, 3, 4], [7, 4, 5, 6]]);
+        let (l_mesh, _) = build(&L_SHAPE, &[], &[[0, 1, 4, 7], [1, 2, 3, 4], [7, 4, 5, 6]]);
         let mut ideals = [false; 5];
         for mesh in [paved, l_mesh] {
             let ctx = Ctx::new(&mesh, &CleanupOptions::default());
@@ -957,20 +959,8 @@ pub(crate) mod tests {
 
     #[test]
     fn boundary_ideal_counts_follow_the_angles() {
-        // L-shaped domain: the re-entrant corner wants 3 quads, convex corners 1, sides 2.
-        let b = [
-            (0., 0.),
-            (2., 0.),
-            (2., 1.),
-            (1., 1.),
-            (1., 2.),
-            (0., 2.),
-            (0., 1.),
-            (1., 0.),
-        ];
-        // Reorder to a proper CCW L: (0,0) (1,0) (2,0) (2,1) (1,1) (1,2) (0,2) (0,1)
-        let b = [b[0], b[7], b[1], b[2], b[3], b[4], b[5], b[6]];
-        let (mesh, _) = build(&b, &[], &[]);
+        // The re-entrant corner wants 3 quads, convex corners 1, sides 2.
+        let (mesh, _) = build(&L_SHAPE, &[], &[]);
         let ctx = Ctx::new(&mesh, &CleanupOptions::default());
         assert_eq!(ctx.ideal, vec![1, 2, 1, 1, 3, 1, 1, 2]);
     }
