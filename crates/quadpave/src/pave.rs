@@ -472,9 +472,14 @@ pub fn pave_with(
             }
             if trace.enabled() {
                 let quad = mesh.quad(crate::mesh::QuadId(mesh.quad_slots() as u32 - 1));
-                trace.event(
-                    "element",
-                    serde_json::json!({"edge": e.0, "left": format!("{:?}", cand.left), "right": format!("{:?}", cand.right), "score": cand.score, "quad": quad.map(|n| n.0)}), &front, &mesh);
+                let payload = serde_json::json!({
+                    "edge": e.0,
+                    "left": format!("{:?}", cand.left),
+                    "right": format!("{:?}", cand.right),
+                    "score": cand.score,
+                    "quad": quad.map(|n| n.0),
+                });
+                trace.event("element", payload, &front, &mesh);
             }
             let mut touched = applied.touched;
             // Pre-adjustment: seam small angles around the new element.
