@@ -491,16 +491,16 @@ pub fn pave_with(
                     continue;
                 }
                 // A split's thirds stay above a fraction of the size field there.
-                let floor =
+                let split_floor =
                     |front: &Front, mesh: &Mesh| SPLIT_FLOOR * field.at(mesh.pos(front.node(x)));
                 if seam::wants_seam(&front, &mesh, x) {
-                    let floor = floor(&front, &mesh);
+                    let floor = split_floor(&front, &mesh);
                     if let Some(more) = seam::try_seam(&mut front, &mut mesh, x, floor) {
                         trace.event("seam", serde_json::json!({"entry": x.0}), &front, &mesh);
                         touched.extend(more);
                     }
                 } else if let Some(before) =
-                    seam::wants_split(&front, &mesh, x, || floor(&front, &mesh))
+                    seam::wants_split(&front, &mesh, x, || split_floor(&front, &mesh))
                 {
                     if let Some(split) = seam::split_long_edge(
                         &mut front,
