@@ -643,7 +643,7 @@ impl Ring {
     /// checked with [`Ring::invalid_at`]).
     #[inline]
     fn score_with<const EXACT: bool>(&self, p: Point) -> Score {
-        match self.score_until::<EXACT, false>(p, None, |_| false) {
+        match self.score_until::<EXACT, false, true>(p, None, |_| false) {
             Some(s) => s,
             None => unreachable!("a score that never stops early is complete"),
         }
@@ -657,9 +657,10 @@ impl Ring {
     /// is at most the full score's (a sum in ring order over fewer quads is not larger, as
     /// rounding is monotone; `nbad` starts at the forced quads, which the full count holds
     /// too), which is what `stop` may rely on. With `CAPTURE`, an exact score leaves its
-    /// corners in [`Ring::scored`].
+    /// corners in [`Ring::scored`]. Without `SUMS`, [`Score::sum`] and [`Score::excess`]
+    /// stay 0 (for callers that read neither).
     #[inline(always)]
-    fn score_until<const EXACT: bool, const CAPTURE: bool>(
+    fn score_until<const EXACT: bool, const CAPTURE: bool, const SUMS: bool>(
         &self,
         p: Point,
         first: Option<u32>,
@@ -680,7 +681,9 @@ impl Ring {
                     s.add_counts(&q, i);
                     q
                 };
-                s.add_sums(&q);
+                if SUMS {
+                    s.add_sums(&q);
+                }
                 if stop(&s) {
                     return None;
                 }
@@ -689,7 +692,9 @@ impl Ring {
             for i in 0..self.len {
                 let q = self.quad_part::<EXACT, CAPTURE>(p, i);
                 s.add_counts(&q, i);
-                s.add_sums(&q);
+                if SUMS {
+                    s.add_sums(&q);
+                }
                 if stop(&s) {
                     return None;
                 }
@@ -708,7 +713,7 @@ impl Ring {
         obj: &impl Objective,
     ) -> Option<Score> {
         let first = obj.probe().then_some(best.worst_at);
-        self.score_until::<EXACT, false>(y, first, |part| obj.hopeless(part, best))
+        self.score_until::<EXACT, false, true>(y, first, |part| obj.hopeless(part, best))
             .filter(|s| obj.better(s, best))
     }
 
@@ -889,7 +894,8 @@ fn laplace_step<const CAPTURE: bool>(
                     || new.worst <= old.worst + EPS
                     || (new.invalid == 0 && new.worst <= free_bad))
         };
-        let new = ring.score_until::<true, CAPTURE>(q, Some(old.worst_at), |part| {
+        // The acceptance reads neither sum.
+        let new = ring.score_until::<true, CAPTURE, false>(q, Some(old.worst_at), |part| {
             part.invalid >= old.invalid && !acceptable(part)
         });
         if new.as_ref().is_some_and(acceptable) {
@@ -1090,9 +1096,14 @@ impl Work {
 
     /// Fill `ring` with the quads around `v` and return the ring's score where `v` is
     /// ([`Ring::score_with`] of the same exactness, from the corner cache: the same values,
-    /// added in the same order); `None` if the ring does not fit.
+    /// added in the same order; without `SUMS` as [`Ring::score_until`] gives it without);
+    /// `None` if the ring does not fit.
     #[inline]
-    fn gather<const EXACT: bool>(&mut self, v: usize, ring: &mut Ring) -> Option<Score> {
+    fn gather<const EXACT: bool, const SUMS: bool>(
+        &mut self,
+        v: usize,
+        ring: &mut Ring,
+    ) -> Option<Score> {
         ring.clear();
         let mut s = Score::ZERO;
         for (j, i) in (self.start[v] as usize..self.start[v + 1] as usize).enumerate() {
@@ -1109,7 +1120,9 @@ impl Work {
             let exact = EXACT.then_some(convex & moving == moving);
             let part = QuadPart::new(bads, bad[(k + 2) & 3], exact);
             s.add_counts(&part, j);
-            s.add_sums(&part);
+            if SUMS {
+                s.add_sums(&part);
+            }
         }
         s.nbad += ring.forced;
         Some(s)
@@ -1165,10 +1178,10 @@ impl Work {
     /// Run `search` (a new position and what else it tells, from the ring and the node's
     /// position and [`Work::gather`]'s score there) on node `v` unless it is settled (see
     /// [`Work::settled`]); a move goes through [`Work::set_pos`], or [`Work::set_pos_scored`]
-    /// when `SCORED` says the search's last exact score was of the position it returns.
-    /// Returns the old position with the search's answer. A phase with another search starts
-    /// with [`Work::unsettle`].
-    fn search_node<const EXACT: bool, const SCORED: bool, T>(
+    /// when `SCORED` says the search's last exact score was of the position it returns;
+    /// `SUMS` says whether the search reads the start score's sums. Returns the old position
+    /// with the search's answer. A phase with another search starts with [`Work::unsettle`].
+    fn search_node<const EXACT: bool, const SCORED: bool, const SUMS: bool, T>(
         &mut self,
         v: usize,
         ring: &mut Ring,
@@ -1177,7 +1190,7 @@ impl Work {
         if self.settled[v] {
             return None;
         }
-        let start = self.gather::<EXACT>(v, ring)?;
+        let start = self.gather::<EXACT, SUMS>(v, ring)?;
         let old = self.pos[v];
         match search(ring, old, start) {
             Some((p, t)) => {
@@ -1290,7 +1303,7 @@ impl Work {
             }
             let nodes = self.nodes_of(&bad, pass > 0, &mut mark);
             for v in nodes {
-                let found = self.search_node::<true, false, _>(v, ring, |ring, p, start| {
+                let found = self.search_node::<true, false, true, _>(v, ring, |ring, p, start| {
                     optimize_node(ring, p, start, LaplaceKind::Plain, 40).map(|q| (q, ()))
                 });
                 stats.optimized_moves += usize::from(found.is_some());
@@ -1418,7 +1431,7 @@ impl Work {
             }
             for _ in 0..opts.untangle_passes.min(4) {
                 for &v in &nodes {
-                    if let Some(start) = self.gather::<true>(v, ring) {
+                    if let Some(start) = self.gather::<true, true>(v, ring) {
                         if let Some(p) =
                             optimize_node(ring, self.pos[v], start, LaplaceKind::Plain, 20)
                         {
@@ -1455,7 +1468,7 @@ impl Work {
                 if !active[v] {
                     continue;
                 }
-                let found = self.search_node::<true, true, _>(v, ring, |ring, p, old| {
+                let found = self.search_node::<true, true, false, _>(v, ring, |ring, p, old| {
                     laplace_step::<true>(ring, p, old, opts, free_bad, guard)
                 });
                 if let Some((_, _, rel)) = found {
@@ -1497,7 +1510,7 @@ impl Work {
             let quads: Vec<usize> = worst.into_iter().map(|(_, q)| q).collect();
             let mut moved = 0;
             for v in self.nodes_of(&quads, false, &mut mark) {
-                let found = self.search_node::<false, false, _>(v, ring, |ring, p, start| {
+                let found = self.search_node::<false, false, true, _>(v, ring, |ring, p, start| {
                     search::<false>(ring, p, start, opts.laplace, 15, 0.08, 0.125, &guard)
                         .map(|q| (q, ()))
                 });
@@ -1530,7 +1543,7 @@ impl Work {
             }
             let mut moved = 0;
             for v in self.nodes_of(&bad, true, &mut mark) {
-                let found = self.search_node::<true, false, _>(v, ring, |ring, p, start| {
+                let found = self.search_node::<true, false, true, _>(v, ring, |ring, p, start| {
                     optimize_node(ring, p, start, opts.laplace, 20).map(|q| (q, ()))
                 });
                 if let Some((old, p, ())) = found {
@@ -1566,7 +1579,7 @@ impl Work {
                 }
                 // The node is near its optimum after the Laplacian sweeps: start with small
                 // steps and stop at a fiftieth of an edge (finer moves rarely change a bin).
-                let found = self.search_node::<false, false, _>(v, ring, |ring, p, start| {
+                let found = self.search_node::<false, false, true, _>(v, ring, |ring, p, start| {
                     search::<false>(ring, p, start, opts.laplace, 12, 0.08, 0.25, &guard)
                         .map(|q| (q, ()))
                 });
@@ -2164,14 +2177,14 @@ mod tests {
             };
             check(
                 &|a, b| MinMax.better(a, b),
-                ring.score_until::<false, false>(q, Some(best.worst_at), |part| {
+                ring.score_until::<false, false, true>(q, Some(best.worst_at), |part| {
                     MinMax.hopeless(part, &best)
                 }),
             );
             for g in guards {
                 check(
                     &|a, b| g.better(a, b),
-                    ring.score_until::<false, false>(q, Some(best.worst_at), |part| {
+                    ring.score_until::<false, false, true>(q, Some(best.worst_at), |part| {
                         g.hopeless(part, &best)
                     }),
                 );
@@ -2298,8 +2311,8 @@ mod tests {
             let p = w.pos[v];
             let q = Point::new(p.x + 0.6 * rng.next(), p.y + 0.6 * rng.next());
             if round % 2 == 0 {
-                assert!(w.gather::<true>(v, &mut ring).is_some());
-                ring.score_until::<true, true>(q, None, |_| false);
+                assert!(w.gather::<true, true>(v, &mut ring).is_some());
+                ring.score_until::<true, true, true>(q, None, |_| false);
                 w.set_pos_scored(v, q, &ring);
             } else {
                 w.set_pos(v, q);
@@ -2308,8 +2321,8 @@ mod tests {
                 if !w.movable[u] {
                     continue;
                 }
-                let float = w.gather::<false>(u, &mut ring).unwrap();
-                let exact = w.gather::<true>(u, &mut ring).unwrap();
+                let float = w.gather::<false, true>(u, &mut ring).unwrap();
+                let exact = w.gather::<true, true>(u, &mut ring).unwrap();
                 assert_eq!(
                     bits(&exact),
                     bits(&ring.score_with::<true>(w.pos[u])),
@@ -2348,7 +2361,7 @@ mod tests {
                 if !w.movable[v] {
                     continue;
                 }
-                assert!(w.gather::<true>(v, &mut ring).is_some());
+                assert!(w.gather::<true, true>(v, &mut ring).is_some());
                 let s = ring.score(w.pos[v]);
                 let left_alone = s.invalid == 0 && s.nbad == 0;
                 assert_eq!(
