@@ -217,11 +217,25 @@ fn corner_parts(u: Point, v: Point, uu: f64, vv: f64) -> (f64, f64, f64) {
 /// the two edges differ in length by at most [`STRETCH_FROM`] (both tests are skipped).
 #[inline(always)]
 fn corner_parts_if<const CHECKED: bool>(u: Point, v: Point, uu: f64, vv: f64) -> (f64, f64, f64) {
+    corner_of::<CHECKED, false>(u.x * v.y, u.y * v.x, u.dot(v), uu, vv)
+}
+
+/// [`corner_parts_if`] from the products `left = u.x · v.y`, `right = u.y · v.x` and the dot
+/// product `d = u · v`; `FLIP` says that `d` is `−(u · v)`. A corner whose `v` is `−w` is
+/// then given by `w` without negating it, bit for bit: `−` is exact and a rounded sum is
+/// odd, so `u × v` is `u.y · w.x − u.x · w.y`, `|left + right|` is unchanged and `u · v` is
+/// `−(u · w)`, whose square is the same (only the reflex branch reads its sign).
+#[inline(always)]
+fn corner_of<const CHECKED: bool, const FLIP: bool>(
+    left: f64,
+    right: f64,
+    d: f64,
+    uu: f64,
+    vv: f64,
+) -> (f64, f64, f64) {
     let l2 = uu * vv;
-    let (left, right) = (u.x * v.y, u.y * v.x);
     let cross = left - right;
     let uncertain = THETA * (left + right).abs();
-    let d = u.dot(v);
     // `0 < l2 < ∞` as one unsigned comparison of the bits: a product of squares is never
     // negative, and -0, ∞ and NaN all fail it.
     let finite = !CHECKED || l2.to_bits().wrapping_sub(1) < f64::INFINITY.to_bits() - 1;
@@ -234,7 +248,7 @@ fn corner_parts_if<const CHECKED: bool>(u: Point, v: Point, uu: f64, vv: f64) ->
             angle
         }
     } else {
-        reflex_badness(l2, d, finite)
+        reflex_badness(l2, if FLIP { -d } else { d }, finite)
     };
     (bad, cross, uncertain)
 }
@@ -408,6 +422,8 @@ impl Score {
             self.sum += bad;
         }
         if q.quad_worst > GOOD {
+            // A branch, not a select: most quads are in the best bin and need no root.
+            std::hint::cold_path();
             self.excess += (q.quad_worst - GOOD).sqrt();
         }
     }
@@ -586,10 +602,9 @@ impl Ring {
     #[inline]
     pub(crate) fn push(&mut self, a: Point, b: Point, c: Point) -> bool {
         // corner_badness(a, b, c), as push_known's edges give it: `c − b` is `−(b − c)`
-        // exactly.
+        // exactly, and negating both edges changes no product.
         let (ba, bc) = (b - a, b - c);
-        let neg = |v: Point| Point::new(-v.x, -v.y);
-        let bad_b = corner_parts(neg(bc), neg(ba), bc.dot(bc), ba.dot(ba)).0;
+        let bad_b = corner_parts(bc, ba, bc.dot(bc), ba.dot(ba)).0;
         self.push_known(a, b, c, bad_b)
     }
 
@@ -722,12 +737,14 @@ impl Ring {
     fn quad_part<const EXACT: bool, const CAPTURE: bool>(&self, p: Point, i: usize) -> QuadPart {
         let ([a, b, c], f) = (self.q[i], &self.pre[i]);
         // The three corners that move with the node, as corner_badness would compute them
-        // (c, p, a), (p, a, b), (b, c, p): the edge vectors p→a and p→c are shared, and `-x`
-        // is exact, so every value is bit for bit the same.
+        // (c, p, a), (p, a, b), (b, c, p): the edge vectors p→a and p→c are shared, and
+        // those at a and c point the other way (see corner_of), so every value is bit for
+        // bit the same.
         let (e1, e2) = (a - p, c - p);
         let (n1, n2) = (e1.dot(e1), e2.dot(e2));
-        let ne1 = Point::new(-e1.x, -e1.y);
-        let ne2 = Point::new(-e2.x, -e2.y);
+        let at_p = (e1.x * e2.y, e1.y * e2.x, e1.dot(e2));
+        let at_a = (f.ba.y * e1.x, f.ba.x * e1.y, f.ba.dot(e1));
+        let at_c = (e2.y * f.bc.x, e2.x * f.bc.y, e2.dot(f.bc));
         // When the four edges' squared lengths are sane and within STRETCH_FROM2 of each
         // other, so are those of every corner (`16 x` is exact): one test instead of three
         // per corner. A NaN length either reaches `short` or `long` (the test fails) or is
@@ -740,15 +757,15 @@ impl Ring {
         let sane = short >= *SANE_LEN2.start() && long <= *SANE_LEN2.end();
         let corners = if sane && long <= STRETCH_FROM2 * short {
             [
-                corner_parts_if::<false>(e1, e2, n1, n2),
-                corner_parts_if::<false>(f.ba, ne1, f.ba2, n1),
-                corner_parts_if::<false>(ne2, f.bc, n2, f.bc2),
+                corner_of::<false, false>(at_p.0, at_p.1, at_p.2, n1, n2),
+                corner_of::<false, true>(at_a.0, at_a.1, at_a.2, f.ba2, n1),
+                corner_of::<false, true>(at_c.0, at_c.1, at_c.2, n2, f.bc2),
             ]
         } else {
             [
-                corner_parts(e1, e2, n1, n2),
-                corner_parts(f.ba, ne1, f.ba2, n1),
-                corner_parts(ne2, f.bc, n2, f.bc2),
+                corner_of::<true, false>(at_p.0, at_p.1, at_p.2, n1, n2),
+                corner_of::<true, true>(at_a.0, at_a.1, at_a.2, f.ba2, n1),
+                corner_of::<true, true>(at_c.0, at_c.1, at_c.2, n2, f.bc2),
             ]
         };
         let [(bp, xp, up), (ba, xa, ua), (bc, xc, uc)] = corners;
