@@ -194,11 +194,26 @@ struct Fixed {
 const MOVING: u8 = 0b1011;
 
 /// Corner bits numbered from corner `k` of a quad (`k < 4`, four bits) in the quad's own
-/// numbering: turned by `k`.
+/// numbering: turned by `k` (a look-up: two variable shifts cost more, once per ring quad).
 #[inline(always)]
 fn turn(bits: u8, k: usize) -> u8 {
-    (bits << k | bits >> (4 - k)) & 15
+    TURNS[k & 3][usize::from(bits & 15)]
 }
+
+/// `TURNS[k][bits]`: the four bits `bits` turned by `k`.
+const TURNS: [[u8; 16]; 4] = {
+    let mut t = [[0; 16]; 4];
+    let mut k = 0;
+    while k < 4 {
+        let mut b = 0;
+        while b < 16 {
+            t[k][b] = ((b << k | b >> (4 - k)) & 15) as u8;
+            b += 1;
+        }
+        k += 1;
+    }
+    t
+};
 
 /// Error bound factor of `robust::orient2d`'s floating-point filter (Ozaki et al. 2016): a
 /// determinant `l − r` of two rounded products whose magnitude is at least `THETA · |l + r|`
@@ -2307,6 +2322,22 @@ mod tests {
         // Most searches move the node: the comparison covers long searches, not only
         // immediate stops.
         assert!(moved > 5_000, "{moved}");
+    }
+
+    #[test]
+    fn turned_bits_number_the_corners_from_the_node() {
+        // Bit i of a ring quad's bits is the quad's corner k + i.
+        for k in 0..4 {
+            for bits in 0..16u8 {
+                for i in 0..4 {
+                    assert_eq!(
+                        turn(bits, k) >> ((k + i) & 3) & 1,
+                        bits >> i & 1,
+                        "k {k} bits {bits:04b}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
