@@ -215,6 +215,7 @@ fn candidates(
 ) -> Best {
     let Scratch {
         quads,
+        corners,
         collapses,
         edges,
         candidate_marks,
@@ -233,7 +234,7 @@ fn candidates(
         }
     }
     collapses.clear();
-    edges.clear();
+    corners.clear();
     for &q in quads.iter() {
         // At four regular interior corners a collapse raises the deviation by 6 and a swap's
         // bound is 0: when only a lowering step is wanted, nothing there can be one.
@@ -254,9 +255,22 @@ fn candidates(
                 }
             }
         }
+        corners.push(c);
+    }
+    collapses.sort_unstable_by_key(|&(key, _)| key);
+    let mut best = Best::new(max_gain);
+    for &(key, g) in collapses.iter() {
+        let q = QuadId((key >> 1) as u32);
+        best.offer(g, || Step::Collapse(mesh.quad(q), (key & 1) as usize));
+    }
+    // The collapses, offered first, have tightened the limit: an edge over it now stays
+    // over it (the limit never rises), so it is not even listed.
+    let limit = best.limit();
+    edges.clear();
+    for c in corners.iter() {
         for k in 0..4 {
             let lose = c.lose[k] + c.lose[(k + 1) % 4];
-            if swap_bound(lose) <= max_gain {
+            if swap_bound(lose) <= limit {
                 let (a, b) = (c.nodes[k], c.nodes[(k + 1) % 4]);
                 // Each new diagonal has one end among this quad's other two corners.
                 let gain = |i: usize| ctx.dev_change(mesh, c.nodes[(k + i) % 4], 1);
@@ -266,15 +280,10 @@ fn candidates(
             }
         }
     }
-    collapses.sort_unstable_by_key(|&(key, _)| key);
-    let mut best = Best::new(max_gain);
-    for &(key, g) in collapses.iter() {
-        let q = QuadId((key >> 1) as u32);
-        best.offer(g, || Step::Collapse(mesh.quad(q), (key & 1) as usize));
-    }
     // An edge is listed once per quad of the list that holds it, with the same ends' loss:
-    // sorted, its entries are next to each other, in edge order.
-    edges.sort_unstable();
+    // sorted, its entries are next to each other, in edge order (in either order, which
+    // the bound below does not depend on).
+    edges.sort_unstable_by_key(|e| e.0);
     let mut i = 0;
     while i < edges.len() {
         let (key, lose, far) = edges[i];
@@ -314,6 +323,8 @@ fn swap_bound(lose: i64) -> i64 {
 #[derive(Default)]
 struct Scratch {
     quads: Vec<QuadId>,
+    /// The [`Ctx::corners`] of the quads in `quads` that may hold a step.
+    corners: Vec<super::Corners>,
     /// The collapses within the limit, as (quad id and diagonal, deviation change).
     collapses: Vec<(u64, i64)>,
     /// The edges whose swaps may be within the limit ([`swap_bound`]), once per quad of the
