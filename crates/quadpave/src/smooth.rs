@@ -1820,7 +1820,7 @@ fn gather_mesh(mesh: &Mesh, n: NodeId, ring: &mut Ring) -> bool {
 
 /// Local smoothing of some nodes (for the paver after it closes a loop, and for the
 /// clean-up after a topological change): `iterations` constrained Laplacian sweeps over the
-/// nodes, then one optimization step for those still next to a poor quad. Works directly on
+/// nodes, then a min–max pattern search for those still next to a poor quad. Works directly on
 /// the mesh adjacency, so its cost is proportional to `nodes.len()`, not to the mesh size.
 /// Fixed and dead nodes are skipped. Returns the number of moves made.
 pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usize {
@@ -1855,9 +1855,15 @@ pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usi
         if !movable(mesh, n) || !gather_mesh(mesh, n, &mut ring) {
             continue;
         }
-        let s = ring.score(mesh.pos(n));
+        let p = mesh.pos(n);
+        let s = ring.score(p);
         if s.invalid > 0 || s.worst > thr {
-            if let Some(p) = optimize_node(&ring, mesh.pos(n), s, opts.laplace, 30) {
+            // As in the global smoother's searches, the trial positions are told valid by the
+            // sign of their floating-point cross products and only the result is checked
+            // exactly: the exact tests were a quarter of this search's cost.
+            let start = ring.score_with::<false>(p);
+            if let Some(p) = search::<false>(&ring, p, start, opts.laplace, 30, 0.25, 1e-2, &MinMax)
+            {
                 mesh.set_pos(n, p);
                 moves += 1;
             }
