@@ -17,9 +17,7 @@
 use crate::classify::{EndState, NodeClass};
 use crate::front::{EntryId, Front};
 use crate::geom::{interior_angle, is_strictly_convex, Point};
-use crate::intersect::{
-    any_edge_near, edges_near, front_node_inside, front_node_near_segment, segment_hits_front,
-};
+use crate::intersect::{any_edge_near, edges_near, front_node_near_segment, quad_hits_front};
 use crate::mesh::{Mesh, NodeId};
 use crate::quality::quad_quality;
 use crate::size;
@@ -431,22 +429,15 @@ fn evaluate(
             return None;
         }
     }
-    // New edges must not touch the front.
-    if !matches!(right, Corner::Adjacent)
-        && segment_hits_front(front, mesh, (c.p_j, Some(nj)), (pr, nr))
-    {
-        return None;
-    }
-    if !far_pair && segment_hits_front(front, mesh, (pr, nr), (pl, nl)) {
-        return None;
-    }
-    if !matches!(left, Corner::Adjacent)
-        && segment_hits_front(front, mesh, (pl, nl), (c.p_i, Some(ni)))
-    {
-        return None;
-    }
+    // New edges must not touch the front, nor front nodes lie in the element.
     let corners = [Some(ni), Some(nj), nr, nl];
-    if front_node_inside(front, mesh, &quad, &corners) {
+    let new_sides = [
+        false,
+        !matches!(right, Corner::Adjacent),
+        !far_pair,
+        !matches!(left, Corner::Adjacent),
+    ];
+    if quad_hits_front(front, mesh, &quad, &corners, new_sides) {
         return None;
     }
     // An edge to a far node that grazes other front nodes would cut off a sliver loop no

@@ -128,23 +128,37 @@ impl EdgeGrid {
     }
 }
 
-/// Whether the new segment `a-b` (between mesh nodes `na`, `nb`; `None` for a node not yet
-/// created) touches any front edge, other than edges that merely share an end node with it.
-pub fn segment_hits_front(
-    front: &mut Front,
-    mesh: &Mesh,
-    (pa, na): (Point, Option<NodeId>),
-    (pb, nb): (Point, Option<NodeId>),
-) -> bool {
-    let lo = Point::new(pa.x.min(pb.x), pa.y.min(pb.y));
-    let hi = Point::new(pa.x.max(pb.x), pa.y.max(pb.y));
-    let n = front.entry_slots();
-    let (grid, entries) = front.grid_and_view();
-    grid.any_in_box(lo, hi, n, |e| {
-        let (u, v) = entries.edge_nodes(e);
-        let (pu, pv) = (mesh.pos(u), mesh.pos(v));
-        let at_a = |x: NodeId| Some(x) == na;
-        let at_b = |x: NodeId| Some(x) == nb;
+/// A new segment `a-b` between mesh nodes `na`, `nb` (`None` for a node not yet created),
+/// with its bounding box.
+#[derive(Copy, Clone)]
+struct Segment {
+    a: Point,
+    na: Option<NodeId>,
+    b: Point,
+    nb: Option<NodeId>,
+    lo: Point,
+    hi: Point,
+}
+
+impl Segment {
+    fn new((a, na): (Point, Option<NodeId>), (b, nb): (Point, Option<NodeId>)) -> Self {
+        Segment {
+            a,
+            na,
+            b,
+            nb,
+            lo: Point::new(a.x.min(b.x), a.y.min(b.y)),
+            hi: Point::new(a.x.max(b.x), a.y.max(b.y)),
+        }
+    }
+
+    /// Whether the segment touches the front edge `u-v` (at `pu`, `pv`), other than an
+    /// edge that merely shares an end node with it.
+    #[inline]
+    fn touches(&self, u: NodeId, v: NodeId, pu: Point, pv: Point) -> bool {
+        let (lo, hi) = (self.lo, self.hi);
+        let at_a = |x: NodeId| Some(x) == self.na;
+        let at_b = |x: NodeId| Some(x) == self.nb;
         let shared_a = at_a(u) || at_a(v);
         let shared_b = at_b(u) || at_b(v);
         if shared_a && shared_b {
@@ -152,7 +166,11 @@ pub fn segment_hits_front(
         }
         if shared_a || shared_b {
             // Two segments from one common end meet elsewhere only if they overlap.
-            let (s, far) = if shared_a { (pa, pb) } else { (pb, pa) };
+            let (s, far) = if shared_a {
+                (self.a, self.b)
+            } else {
+                (self.b, self.a)
+            };
             let other = if (shared_a && at_a(u)) || (shared_b && at_b(u)) {
                 pv
             } else {
@@ -167,9 +185,34 @@ pub fn segment_hits_front(
             // Disjoint bounding boxes (exact comparisons): closed segments cannot meet.
             false
         } else {
-            segments_intersect(pa, pb, pu, pv)
+            segments_intersect(self.a, self.b, pu, pv)
         }
+    }
+}
+
+/// Whether the new segment `a-b` (between mesh nodes `na`, `nb`; `None` for a node not yet
+/// created) touches any front edge, other than edges that merely share an end node with it.
+pub fn segment_hits_front(
+    front: &mut Front,
+    mesh: &Mesh,
+    a: (Point, Option<NodeId>),
+    b: (Point, Option<NodeId>),
+) -> bool {
+    let seg = Segment::new(a, b);
+    let n = front.entry_slots();
+    let (grid, entries) = front.grid_and_view();
+    grid.any_in_box(seg.lo, seg.hi, n, |e| {
+        let (u, v) = entries.edge_nodes(e);
+        seg.touches(u, v, mesh.pos(u), mesh.pos(v))
     })
+}
+
+/// Whether the front node `x` at `p` lies strictly inside, or on the boundary of, the convex
+/// CCW polygon `poly` without being one of its `corners`.
+#[inline]
+fn node_inside(x: NodeId, p: Point, poly: &[Point], corners: &[Option<NodeId>]) -> bool {
+    !corners.contains(&Some(x))
+        && (0..poly.len()).all(|i| orient(poly[i], poly[(i + 1) % poly.len()], p) >= 0.0)
 }
 
 /// Whether any front node lies strictly inside, or on the boundary of, the convex CCW
@@ -194,15 +237,45 @@ pub fn front_node_inside(
         // of its own entry (filed in the cell it lies in); others need both ends.
         let ends = if convex { &[u][..] } else { &[u, v][..] };
         ends.iter().any(|&x| {
-            if corners.contains(&Some(x)) {
-                return false;
-            }
             let p = mesh.pos(x);
             if convex && (p.x < bb.min.x || p.x > bb.max.x || p.y < bb.min.y || p.y > bb.max.y) {
                 return false;
             }
-            (0..poly.len()).all(|i| orient(poly[i], poly[(i + 1) % poly.len()], p) >= 0.0)
+            node_inside(x, p, poly, corners)
         })
+    })
+}
+
+/// Whether a new element touches the front: one of the edges `k → k + 1` of the strictly
+/// convex CCW `quad` (corner nodes `corners`) for which `new[k]` holds touches a front edge
+/// as in [`segment_hits_front`], or a front node lies in it as in [`front_node_inside`]. The
+/// answer is theirs, from one grid query over the quad's box instead of one per test: each
+/// of their query boxes lies in it, and each test is exact wherever the edge lies.
+pub fn quad_hits_front(
+    front: &mut Front,
+    mesh: &Mesh,
+    quad: &[Point; 4],
+    corners: &[Option<NodeId>; 4],
+    new: [bool; 4],
+) -> bool {
+    debug_assert!(crate::geom::is_strictly_convex(quad));
+    let segs = [0, 1, 2, 3].map(|k| {
+        let k1 = (k + 1) % 4;
+        new[k].then(|| Segment::new((quad[k], corners[k]), (quad[k1], corners[k1])))
+    });
+    let bb = BBox::of(quad.iter().copied());
+    let n = front.entry_slots();
+    let (grid, entries) = front.grid_and_view();
+    grid.any_in_box(bb.min, bb.max, n, |e| {
+        let (u, v) = entries.edge_nodes(e);
+        let (pu, pv) = (mesh.pos(u), mesh.pos(v));
+        segs.iter().flatten().any(|s| s.touches(u, v, pu, pv))
+            // As in `front_node_inside` for a convex polygon: the first node, in the box.
+            || (pu.x >= bb.min.x
+                && pu.x <= bb.max.x
+                && pu.y >= bb.min.y
+                && pu.y <= bb.max.y
+                && node_inside(u, pu, quad, corners))
     })
 }
 
