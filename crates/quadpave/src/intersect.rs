@@ -466,7 +466,7 @@ mod tests {
             seed ^= seed << 17;
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
-        let mut counts = [0usize; 4];
+        let mut counts = [0usize; 6];
         for k in 0..3000 {
             // Endpoints: a front node or a random point; lengths from tiny to across.
             let node = NodeId((rnd() * n as f64) as u32 % n as u32);
@@ -514,6 +514,26 @@ mod tests {
                 assert_eq!(got, want, "quad {k}");
             }
             counts[2 + usize::from(got)] += 1;
+            if let Ok(quad) = <[Point; 4]>::try_from(&quad[..]) {
+                if crate::geom::is_strictly_convex(&quad) {
+                    // The one query of a new element answers as its separate tests do.
+                    let new = [k % 2 == 0, k % 3 != 0, true, k % 4 < 2];
+                    let corners = [Some(node), None, None, None];
+                    let separate = (0..4).any(|i| {
+                        let j = (i + 1) % 4;
+                        new[i]
+                            && segment_hits_front(
+                                &mut front,
+                                &mesh,
+                                (quad[i], corners[i]),
+                                (quad[j], corners[j]),
+                            )
+                    }) || front_node_inside(&mut front, &mesh, &quad, &corners);
+                    let got = quad_hits_front(&mut front, &mesh, &quad, &corners, new);
+                    assert_eq!(got, separate, "element {k}");
+                    counts[4 + usize::from(got)] += 1;
+                }
+            }
         }
         assert!(counts.iter().all(|&c| c > 100), "{counts:?}");
     }
