@@ -10,7 +10,6 @@
 //! cannot advance any more are split by chords until they close: the number of steps is
 //! bounded, and a bound that is ever hit is reported, never looped on.
 
-use std::collections::BTreeMap;
 use std::time::Instant;
 
 use crate::classify::EdgeState;
@@ -79,14 +78,17 @@ use crate::{Domain, Error, MeshOptions, Result};
 
 /// Priority queue of front edges with lazy invalidation by entry stamps: lowest level
 /// (row plus delay) first, then lowest edge-state rank, then the most recently pushed. The
-/// keys in use at once are few (a few rows times four ranks), so each key gets a stack of
-/// its edges, and the stacks are ordered by key: a push or pop touches the end of one
-/// stack (a binary heap of all queued edges spent a fifth of `scale_1e6`'s paving in
-/// cache misses, for the same order).
+/// levels in use are few and small (rows plus short delays), so each level has a stack of
+/// its edges per rank, indexed directly: a push or pop touches the end of one stack (a
+/// binary heap of all queued edges spent a fifth of `scale_1e6`'s paving in cache misses,
+/// and an ordered map of the stacks 5 % of three_circles' paving in its searches).
 #[derive(Default)]
 struct Queue {
-    stacks: BTreeMap<(u32, u8), Vec<(EntryId, u32)>>,
-    /// Emptied stacks, kept for their capacity.
+    /// `levels[l][rank]`: the edges queued at level `l` with that edge-state rank.
+    levels: Vec<[Vec<(EntryId, u32)>; 3]>,
+    /// Every stack below this level is empty.
+    lowest: usize,
+    /// The stacks of levels left behind, kept for their capacity.
     spare: Vec<Vec<(EntryId, u32)>>,
 }
 
@@ -95,23 +97,34 @@ impl Queue {
         if !front.alive(e) {
             return;
         }
-        let level = front.row(e).max(front.row(front.next(e))) + delay;
+        let level = (front.row(e).max(front.row(front.next(e))) + delay) as usize;
         let rank = EdgeState::of(front, mesh, e).rank();
-        let spare = &mut self.spare;
-        self.stacks
-            .entry((level, rank))
-            .or_insert_with(|| spare.pop().unwrap_or_default())
-            .push((e, front.stamp(e)));
+        if self.levels.len() <= level {
+            self.levels.resize_with(level + 1, Default::default);
+        }
+        let stack = &mut self.levels[level][rank as usize];
+        if stack.capacity() == 0 {
+            *stack = self.spare.pop().unwrap_or_default();
+        }
+        stack.push((e, front.stamp(e)));
+        self.lowest = self.lowest.min(level);
     }
 
     fn pop(&mut self, front: &Front) -> Option<EntryId> {
-        while let Some(mut first) = self.stacks.first_entry() {
-            while let Some((e, stamp)) = first.get_mut().pop() {
-                if front.alive(e) && front.stamp(e) == stamp {
-                    return Some(e);
+        while let Some(stacks) = self.levels.get_mut(self.lowest) {
+            for stack in stacks.iter_mut() {
+                while let Some((e, stamp)) = stack.pop() {
+                    if front.alive(e) && front.stamp(e) == stamp {
+                        return Some(e);
+                    }
                 }
             }
-            self.spare.push(first.remove());
+            for stack in stacks.iter_mut() {
+                if stack.capacity() > 0 {
+                    self.spare.push(std::mem::take(stack));
+                }
+            }
+            self.lowest += 1;
         }
         None
     }
@@ -693,6 +706,61 @@ pub fn pave_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The queue pops the lowest (level, rank) first, the latest pushed first within one,
+    /// and skips edges touched or killed since: checked against a plain list, with pushes
+    /// and pops interleaved, delays that leave levels behind and come back to them.
+    #[test]
+    fn the_queue_pops_lowest_level_then_rank_then_latest() {
+        // An 11 × 1 rectangle, 24 nodes: its edges have every rank (1-1 at the short sides,
+        // 1-0 and 0-1 beside them, 0-0 along the long ones).
+        let pts: Vec<Point> = (0..12)
+            .map(|x| Point::new(x as f64, 0.0))
+            .chain((0..12).rev().map(|x| Point::new(x as f64, 1.0)))
+            .collect();
+        let d = Domain::from_loops("strip", vec![pts]);
+        let mesh = Mesh::from_domain(&d);
+        let mut front = Front::from_boundary(&mesh, &[24]);
+        let mut q = Queue::default();
+        // The plain list: (level, rank, push order, entry, stamp).
+        let mut list: Vec<(u32, u8, usize, EntryId, u32)> = Vec::new();
+        let mut ranks = [0usize; 3];
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = |n: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % n
+        };
+        for k in 0..4000 {
+            // Phases of mostly pushes and mostly pops: the queue drains, then refills.
+            let pushing = if (k / 100) % 2 == 0 {
+                rnd(4) > 0
+            } else {
+                rnd(4) == 0
+            };
+            if pushing {
+                let e = EntryId(rnd(24) as u32);
+                let delay = rnd(5) as u32 * rnd(2) as u32;
+                let rank = EdgeState::of(&front, &mesh, e).rank();
+                ranks[rank as usize] += 1;
+                q.push(&front, &mesh, e, delay);
+                list.push((delay, rank, k, e, front.stamp(e)));
+            } else if rnd(4) == 0 {
+                front.touch(EntryId(rnd(24) as u32));
+            } else {
+                list.retain(|&(_, _, _, e, s)| front.stamp(e) == s);
+                let want = list
+                    .iter()
+                    .enumerate()
+                    .min_by_key(|(_, &(l, r, order, _, _))| (l, r, usize::MAX - order))
+                    .map(|(i, _)| i);
+                let want = want.map(|i| list.remove(i).3);
+                assert_eq!(q.pop(&front), want, "pop at step {k}");
+            }
+        }
+        assert!(ranks.iter().all(|&n| n > 50), "{ranks:?}");
+    }
 
     /// The raw paving of `d` and its quads that are not strictly convex.
     fn tangled_quads(d: &Domain) -> Vec<[crate::mesh::NodeId; 4]> {
