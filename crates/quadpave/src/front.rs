@@ -49,6 +49,8 @@ struct Entry {
     /// priorities can be recognised as stale.
     stamp: u32,
     cells: CellRange,
+    /// This edge's length as filed ([`Front::edge_len`]).
+    len: f64,
     /// This edge's term of its loop's doubled signed area as filed (`p × q`), and the sum
     /// of the magnitudes of its two products (for the rounding bound).
     cross: f64,
@@ -190,6 +192,7 @@ impl Front {
                     row: 0,
                     stamp: 0,
                     cells: CellRange::default(),
+                    len: 0.0,
                     cross: 0.0,
                     cross_abs: 0.0,
                 });
@@ -312,11 +315,22 @@ impl Front {
         angle
     }
 
-    /// Length of edge `e`.
+    /// Length of edge `e`, kept by the edits that file it instead of worked out again (the
+    /// walks of [`crate::size::reference_l`] sum up to 80 per element). Checked against the
+    /// computation in debug builds.
     #[inline]
     pub fn edge_len(&self, mesh: &Mesh, e: EntryId) -> f64 {
-        let (u, v) = self.entries.edge_nodes(e);
-        mesh.pos(u).dist(mesh.pos(v))
+        let len = self.entries.v[e.idx()].len;
+        debug_assert_eq!(
+            len.to_bits(),
+            {
+                let (u, v) = self.entries.edge_nodes(e);
+                mesh.pos(u).dist(mesh.pos(v)).to_bits()
+            },
+            "stale length of edge {}",
+            e.0
+        );
+        len
     }
 
     /// Entries of loop `l` in order, starting at its head.
@@ -340,6 +354,7 @@ impl Front {
         let (cross, cross_abs) = (p.cross(q), (p.x * q.y).abs() + (p.y * q.x).abs());
         let x = &mut self.entries.v[e.idx()];
         x.cells = r;
+        x.len = p.dist(q);
         x.cross = cross;
         x.cross_abs = cross_abs;
         let info = &mut self.loops[x.lp.idx()];
@@ -452,6 +467,7 @@ impl Front {
             row,
             stamp: 0,
             cells: CellRange::default(),
+            len: 0.0,
             cross: 0.0,
             cross_abs: 0.0,
         });

@@ -63,8 +63,7 @@ fn nearest_end_edge(
         e = step(e);
         found = end(if upstream { e } else { front.next(e) });
     }
-    let pos = |x: EntryId| mesh.pos(front.node(x));
-    let len_of = |x: EntryId| pos(x).dist(pos(front.next(x)));
+    let len_of = |x: EntryId| front.edge_len(mesh, x);
     let mut dist = 0.0;
     let mut x = start;
     for _ in 0..k {
