@@ -409,14 +409,25 @@ impl Front {
 
     /// Make `b` follow `a` (both alive); re-files `a`'s edge.
     pub fn link(&mut self, mesh: &Mesh, a: EntryId, b: EntryId) {
-        self.unfile_edge(a);
-        self.entries.v[a.idx()].next = b;
-        self.entries.v[b.idx()].prev = a;
-        self.file_edge(mesh, a);
-        self.touch(a);
-        self.touch(b);
-        self.classify(mesh, a);
-        self.classify(mesh, b);
+        self.link_chain(mesh, &[a, b]);
+    }
+
+    /// Make each entry of `chain` follow the one before it, re-filing their edges in that
+    /// order, and classify its entries when all are linked (an entry's class depends on
+    /// both its links: classified at each link, the inner entries were done twice).
+    pub fn link_chain(&mut self, mesh: &Mesh, chain: &[EntryId]) {
+        for w in chain.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            self.unfile_edge(a);
+            self.entries.v[a.idx()].next = b;
+            self.entries.v[b.idx()].prev = a;
+            self.file_edge(mesh, a);
+            self.touch(a);
+            self.touch(b);
+        }
+        for &e in chain {
+            self.classify(mesh, e);
+        }
     }
 
     /// Work out whether `e` is an end node now (see [`Front::is_end`]).
@@ -844,13 +855,8 @@ impl Front {
         (info.area2, info.area_abs, info.area_err) = (0.0, 0.0, 0.0);
         info.orient.set(0);
         let ents: Vec<EntryId> = nodes.iter().map(|&n| self.new_entry(n, lp, row)).collect();
-        for k in 0..ents.len() {
-            self.link(mesh, ents[k], ents[(k + 1) % ents.len()]);
-        }
-        // Linking classified each entry before its predecessor was linked: again, whole.
-        for &e in &ents {
-            self.classify(mesh, e);
-        }
+        let ring: Vec<EntryId> = ents.iter().chain(ents.first()).copied().collect();
+        self.link_chain(mesh, &ring);
         self.loops[lp.idx()].head = ents[0];
         self.set_loop_len(lp, ents.len());
     }

@@ -983,9 +983,7 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
             } else {
                 ej
             });
-            for w in seq.windows(2) {
-                front.link(mesh, w[0], w[1]);
-            }
+            front.link_chain(mesh, &seq);
             let mut len = old_len + seq.len() - 2;
             if matches!(l, Corner::Adjacent) {
                 front.kill(ei);

@@ -222,9 +222,7 @@ pub fn try_transition(front: &mut Front, mesh: &mut Mesh, mid: EntryId) -> Optio
             len -= 1;
         }
     }
-    for w in seq.windows(2) {
-        front.link(mesh, w[0], w[1]);
-    }
+    front.link_chain(mesh, &seq);
     front.set_loop_len(lp, len);
     front.set_head(lp, seq[0]);
     {
