@@ -307,7 +307,8 @@ impl Front {
         let key = AngleMemo::key(a, b, c);
         let memo = &self.angles[e.idx()];
         let m = memo.get();
-        if m.key == key {
+        // Bit for bit (the array's `==` was a memcmp call).
+        if m.key.iter().zip(&key).fold(0, |d, (a, b)| d | (a ^ b)) == 0 {
             return m.angle;
         }
         let angle = interior_angle(a, b, c);
