@@ -799,6 +799,9 @@ fn ladder_place(p: &[Point], t: usize) -> Option<(f64, Point, Point)> {
             7 => y,
             k => p[k],
         };
+        // Whether a placement whose worst QEAS is (so far) `w` is still wanted: the worst
+        // only grows, so the first quad that fails it settles the placement.
+        let wanted = |w: f64| w <= limit && best.map_or(true, |b| w < b.0);
         let mut worst: f64 = 0.0;
         for q in ladder_quads(t) {
             let qp = q.map(pos);
@@ -807,8 +810,11 @@ fn ladder_place(p: &[Point], t: usize) -> Option<(f64, Point, Point)> {
                 break;
             }
             worst = worst.max(quad_quality(qp).qeas);
+            if !wanted(worst) {
+                break;
+            }
         }
-        if worst <= limit && best.map_or(true, |b| worst < b.0) {
+        if wanted(worst) {
             best = Some((worst, x, y));
         }
     }
