@@ -43,15 +43,6 @@ pub struct Candidate {
     pub score: f64,
 }
 
-/// What applying an element changed.
-#[derive(Debug, Default)]
-pub struct Applied {
-    /// Entries whose angle or edge changed (to re-classify and re-queue).
-    pub touched: Vec<EntryId>,
-    /// Loops that may have been split off and need their own bookkeeping.
-    pub new_nodes: Vec<NodeId>,
-}
-
 /// Hard lower bound on element angles (degrees); anything worse is refused outright.
 const MIN_ANGLE_DEG: f64 = 8.0;
 
@@ -824,8 +815,9 @@ pub fn best_candidate(
 }
 
 /// Apply a candidate: create its nodes and quad and update the front (splitting or merging
-/// loops as needed). Returns the entries whose neighbourhood changed.
-pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
+/// loops as needed). Puts in `touched` (a buffer the caller reuses) the live entries whose
+/// angle or edge changed, to re-queue.
+pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate, touched: &mut Vec<EntryId>) {
     let ei = cand.e;
     let ej = front.next(ei);
     let pi = front.prev(ei);
@@ -833,24 +825,14 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
     let lp = front.loop_of(ei);
     let row = front.row(ei).max(front.row(ej)) + 1;
     let old_len = front.loop_len(lp);
-    let mut out = Applied {
-        touched: Vec::new(),
-        new_nodes: Vec::with_capacity(2),
-    };
-
-    let new_node = |mesh: &mut Mesh, p: Point, out: &mut Applied| {
-        let n = mesh.add_node(p);
-        out.new_nodes.push(n);
-        n
-    };
     let node_l = match cand.left {
         Corner::Adjacent => front.node(pi),
-        Corner::New(p) => new_node(mesh, p, &mut out),
+        Corner::New(p) => mesh.add_node(p),
         Corner::Far(f) => front.node(f),
     };
     let node_r = match cand.right {
         Corner::Adjacent => front.node(nj),
-        Corner::New(p) => new_node(mesh, p, &mut out),
+        Corner::New(p) => mesh.add_node(p),
         Corner::Far(f) => front.node(f),
     };
     mesh.add_quad([front.node(ei), front.node(ej), node_r, node_l]);
@@ -869,8 +851,7 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
         info.size_count += 1;
     }
 
-    // Room for every entry an element can touch (and for seams' additions after).
-    let mut touched = Vec::with_capacity(16);
+    touched.clear();
     touched.extend([pi, ei, ej, nj]);
     match (cand.left, cand.right) {
         (Corner::Far(fl), Corner::Far(fr)) => {
@@ -962,28 +943,33 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
         }
         (l, r) => {
             // The plain cases: 1-1, 1-0, 0-1, 0-0.
-            let mut seq = Vec::with_capacity(4);
-            seq.push(if matches!(l, Corner::Adjacent) {
+            let (mut seq, mut n) = ([ei; 4], 0);
+            let mut push = |x: EntryId| {
+                seq[n] = x;
+                n += 1;
+            };
+            push(if matches!(l, Corner::Adjacent) {
                 pi
             } else {
                 ei
             });
             if !matches!(l, Corner::Adjacent) {
                 let le = front.new_entry(node_l, lp, row);
-                seq.push(le);
+                push(le);
                 touched.push(le);
             }
             if !matches!(r, Corner::Adjacent) {
                 let re = front.new_entry(node_r, lp, row);
-                seq.push(re);
+                push(re);
                 touched.push(re);
             }
-            seq.push(if matches!(r, Corner::Adjacent) {
+            push(if matches!(r, Corner::Adjacent) {
                 nj
             } else {
                 ej
             });
-            front.link_chain(mesh, &seq);
+            let seq = &seq[..n];
+            front.link_chain(mesh, seq);
             let mut len = old_len + seq.len() - 2;
             if matches!(l, Corner::Adjacent) {
                 front.kill(ei);
@@ -1000,14 +986,12 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate) -> Applied {
     }
     touched.retain(|&x| front.alive(x));
     // Keep every loop's head on a live entry.
-    for &x in &touched {
+    for &x in touched.iter() {
         let l = front.loop_of(x);
         if !front.alive(front.loop_info(l).head) {
             front.set_head(l, x);
         }
     }
-    out.touched = touched;
-    out
 }
 
 #[cfg(test)]
@@ -1107,7 +1091,7 @@ mod tests {
         let (l, r) = (far(c.left), far(c.right));
         assert!(l.is_some() || r.is_some(), "no far corner: {c:?}");
         assert_ne!((l, r), (Some(p(4.0, 1.0)), Some(p(5.0, 1.0))), "{c:?}");
-        apply(&mut front, &mut mesh, &c);
+        apply(&mut front, &mut mesh, &c, &mut Vec::new());
         let lens: Vec<usize> = front.loop_ids().map(|l| front.loop_len(l)).collect();
         assert_eq!(lens.len(), 2, "{lens:?}");
         assert!(lens.iter().all(|n| n % 2 == 0), "{lens:?}");

@@ -365,6 +365,8 @@ pub fn pave_with(
     let mut steps: u64 = 0;
     let mut deferred: Vec<u8> = Vec::new();
     let mut near = Vec::new();
+    // Buffers of each element's step: the entries it touched and their loops.
+    let (mut touched, mut loops) = (Vec::new(), Vec::<LoopId>::new());
     let mut rounds = 0u32;
     let mut rings: Vec<u8> = Vec::new();
     let mut lenient: Vec<(u32, u32)> = Vec::new();
@@ -466,7 +468,7 @@ pub fn pave_with(
             let Some(cand) = generate::best_candidate(&mut front, &mesh, e, &params) else {
                 continue; // stuck for now: re-queued when its neighbourhood changes
             };
-            let applied = generate::apply(&mut front, &mut mesh, &cand);
+            generate::apply(&mut front, &mut mesh, &cand, &mut touched);
             if strategy.has_next() {
                 let p = mesh.quad_points(crate::mesh::QuadId(mesh.quad_slots() as u32 - 1));
                 let shortest = (0..4)
@@ -494,7 +496,6 @@ pub fn pave_with(
                 });
                 trace.event("element", payload, &front, &mesh);
             }
-            let mut touched = applied.touched;
             // Pre-adjustment: seam small angles around the new element.
             let mut k = 0;
             while k < touched.len() && k < 64 {
@@ -529,10 +530,11 @@ pub fn pave_with(
             }
             touched.retain(|&x| front.alive(x));
             // Close small loops the element left.
-            let mut loops: Vec<LoopId> = touched.iter().map(|&x| front.loop_of(x)).collect();
+            loops.clear();
+            loops.extend(touched.iter().map(|&x| front.loop_of(x)));
             loops.sort();
             loops.dedup();
-            for l in loops {
+            for &l in &loops {
                 if front.loop_info(l).alive && front.loop_len(l) <= 6 {
                     if closure::close_small(&mut front, &mut mesh, l, CloseMode::Strict) {
                         trace.event("close", serde_json::json!({"loop": l.0}), &front, &mesh);
@@ -578,7 +580,7 @@ pub fn pave_with(
                 }
             }
             if let Some(c) = best {
-                generate::apply(&mut front, &mut mesh, &c);
+                generate::apply(&mut front, &mut mesh, &c, &mut Vec::new());
                 trace.event("bridge", serde_json::json!({"loop": lp.0}), &front, &mesh);
                 bridged = true;
             }

@@ -452,7 +452,7 @@ mod tests {
             right: Corner::New(Point::new(4.0 - 3.0 * c80, 3.0 * s80)),
             score: 0.0,
         };
-        apply(&mut front, &mut mesh, &cand);
+        apply(&mut front, &mut mesh, &cand, &mut Vec::new());
         (front, mesh, n)
     }
 
