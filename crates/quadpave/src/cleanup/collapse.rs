@@ -40,18 +40,12 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
 /// Change of the valence deviation if quad `q` is collapsed along its diagonal `k`–`k+2`;
 /// `None` if that would leave a doublet or an empty boundary corner.
 fn gain(mesh: &Mesh, ctx: &Ctx, q: QuadId, k: usize) -> Option<i64> {
-    gain_with(mesh, ctx, &ctx.corners(mesh, q), k, false)
+    gain_with(&ctx.corners(mesh, q), k, false)
 }
 
 /// [`gain`] of the quad with corners `c`, optionally allowing the collapse to leave doublets
 /// at the other diagonal's ends (a multi-step move removes them next).
-pub(crate) fn gain_with(
-    mesh: &Mesh,
-    ctx: &Ctx,
-    c: &Corners,
-    k: usize,
-    doublets: bool,
-) -> Option<i64> {
+pub(crate) fn gain_with(c: &Corners, k: usize, doublets: bool) -> Option<i64> {
     let (a, b, cc, d) = (k, (k + 1) % 4, (k + 2) % 4, (k + 3) % 4);
     if c.fixed[a] || c.fixed[cc] {
         return None;
@@ -71,13 +65,11 @@ pub(crate) fn gain_with(
     if !keeps(b) || !keeps(d) {
         return None;
     }
+    // The merged node keeps the other quads of both; all three are interior nodes, which
+    // want four.
+    let dev = |quads: usize| (quads as i64 - 4).pow(2);
     let (qa, qc) = (c.quads[a], c.quads[cc]);
-    // The merged node keeps the other quads of both.
-    let merged = qa + qc - 2;
-    let (na, nc) = (c.nodes[a], c.nodes[cc]);
-    let before = ctx.dev(mesh, na, qa) + ctx.dev(mesh, nc, qc);
-    let after = ctx.dev(mesh, na, merged);
-    Some(after - before + c.lose[b] + c.lose[d])
+    Some(dev(qa + qc - 2) - dev(qa) - dev(qc) + c.lose[b] + c.lose[d])
 }
 
 /// Whether merging `a` and `c` keeps the mesh a manifold: their only common neighbours are

@@ -373,27 +373,31 @@ impl Ctx {
         (quads as i64 - want).pow(2)
     }
 
-    /// The corners of quad `q` with their quad counts and deviation changes on losing one.
+    /// The corners of quad `q` with their quad counts and deviation changes on losing and
+    /// on gaining one.
     #[inline]
     pub(crate) fn corners(&self, mesh: &Mesh, q: QuadId) -> Corners {
         let nodes = mesh.quad(q);
         let quads = nodes.map(|n| mesh.quads_of(n).len());
         let fixed = nodes.map(|n| mesh.is_fixed(n));
-        // Ctx::dev's two values, with the ideal count looked up once.
-        let lose = [0, 1, 2, 3].map(|i| {
+        // Ctx::dev_change's values, with the ideal count looked up once: `(q ± 1 − w)² −
+        // (q − w)²` is `1 ± 2 (q − w)`, and a node without quads cannot lose one.
+        let excess = [0, 1, 2, 3].map(|i| {
             let want = if fixed[i] {
                 self.ideal[nodes[i].idx()] as i64
             } else {
                 4
             };
-            let q = quads[i] as i64;
-            ((q - 1).max(0) - want).pow(2) - (q - want).pow(2)
+            quads[i] as i64 - want
         });
+        let lose = [0, 1, 2, 3].map(|i| if quads[i] == 0 { 0 } else { 1 - 2 * excess[i] });
+        let gain = excess.map(|e| 1 + 2 * e);
         Corners {
             nodes,
             quads,
             fixed,
             lose,
+            gain,
         }
     }
 
@@ -414,13 +418,14 @@ impl Ctx {
 
 /// What the steps on one quad are judged by, read once for all of them: its corners, their
 /// quad counts, which are boundary nodes, and the change of their deviations on losing a
-/// quad ([`Ctx::dev_change`] by −1).
+/// quad and on gaining one ([`Ctx::dev_change`] by −1 and by 1).
 #[derive(Copy, Clone, Debug)]
 pub(crate) struct Corners {
     pub(crate) nodes: [NodeId; 4],
     pub(crate) quads: [usize; 4],
     pub(crate) fixed: [bool; 4],
     pub(crate) lose: [i64; 4],
+    pub(crate) gain: [i64; 4],
 }
 
 /// The quads around an interior node in counter-clockwise order, each as
@@ -931,7 +936,7 @@ pub(crate) mod tests {
     ];
 
     #[test]
-    fn corner_losses_are_the_deviation_changes_on_losing_a_quad() {
+    fn corner_losses_and_gains_are_the_deviation_changes_on_losing_and_gaining_a_quad() {
         let paved = crate::pave::pave(
             &crate::testing::shared_domain("pit"),
             &crate::MeshOptions::default(),
@@ -946,6 +951,7 @@ pub(crate) mod tests {
                 for k in 0..4 {
                     let n = c.nodes[k];
                     assert_eq!(c.lose[k], ctx.dev_change(&mesh, n, -1), "{q:?} {k}");
+                    assert_eq!(c.gain[k], ctx.dev_change(&mesh, n, 1), "{q:?} {k}");
                     ideals[if c.fixed[k] {
                         ctx.ideal[n.idx()] as usize
                     } else {

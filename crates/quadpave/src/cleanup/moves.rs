@@ -248,7 +248,7 @@ fn candidates(
         }
         let c = ctx.corners(mesh, q);
         for k in 0..2 {
-            if let Some(g) = collapse::gain_with(mesh, ctx, &c, k, true) {
+            if let Some(g) = collapse::gain_with(&c, k, true) {
                 if g <= max_gain {
                     // (quad, diagonal) as one key: sorts like the pair.
                     collapses.push(((q.0 as u64) << 1 | k as u64, g));
@@ -273,8 +273,7 @@ fn candidates(
             if swap_bound(lose) <= limit {
                 let (a, b) = (c.nodes[k], c.nodes[(k + 1) % 4]);
                 // Each new diagonal has one end among this quad's other two corners.
-                let gain = |i: usize| ctx.dev_change(mesh, c.nodes[(k + i) % 4], 1);
-                let far = gain(2).min(gain(3));
+                let far = c.gain[(k + 2) % 4].min(c.gain[(k + 3) % 4]);
                 // (lower id, higher id) as one key: sorts like the pair.
                 edges.push(((a.min(b).0 as u64) << 32 | a.max(b).0 as u64, lose, far));
             }
@@ -502,7 +501,7 @@ mod tests {
         let mut steps = Vec::new();
         for &q in &quads {
             for k in 0..2 {
-                if let Some(g) = collapse::gain_with(mesh, ctx, &ctx.corners(mesh, q), k, true) {
+                if let Some(g) = collapse::gain_with(&ctx.corners(mesh, q), k, true) {
                     steps.push((g, Step::Collapse(mesh.quad(q), k)));
                 }
             }
