@@ -378,27 +378,26 @@ impl Ctx {
     #[inline]
     pub(crate) fn corners(&self, mesh: &Mesh, q: QuadId) -> Corners {
         let nodes = mesh.quad(q);
-        let quads = nodes.map(|n| mesh.quads_of(n).len());
-        let fixed = nodes.map(|n| mesh.is_fixed(n));
-        // Ctx::dev_change's values, with the ideal count looked up once: `(q ± 1 − w)² −
-        // (q − w)²` is `1 ± 2 (q − w)`, and a node without quads cannot lose one.
-        let excess = [0, 1, 2, 3].map(|i| {
-            let want = if fixed[i] {
-                self.ideal[nodes[i].idx()] as i64
-            } else {
-                4
-            };
-            quads[i] as i64 - want
-        });
-        let lose = [0, 1, 2, 3].map(|i| if quads[i] == 0 { 0 } else { 1 - 2 * excess[i] });
-        let gain = excess.map(|e| 1 + 2 * e);
-        Corners {
+        let mut c = Corners {
             nodes,
-            quads,
-            fixed,
-            lose,
-            gain,
+            quads: [0; 4],
+            fixed: [false; 4],
+            lose: [0; 4],
+            gain: [0; 4],
+        };
+        for (i, &n) in nodes.iter().enumerate() {
+            let quads = mesh.quads_of(n).len();
+            let fixed = mesh.is_fixed(n);
+            // Ctx::dev_change's values, with the ideal count looked up once: `(q ± 1 − w)² −
+            // (q − w)²` is `1 ± 2 (q − w)`, and a node without quads cannot lose one.
+            let want = if fixed { self.ideal[n.idx()] as i64 } else { 4 };
+            let excess = quads as i64 - want;
+            c.quads[i] = quads;
+            c.fixed[i] = fixed;
+            c.lose[i] = if quads == 0 { 0 } else { 1 - 2 * excess };
+            c.gain[i] = 1 + 2 * excess;
         }
+        c
     }
 
     /// Change of node `n`'s deviation when its quad count changes by `delta`.
@@ -530,12 +529,15 @@ pub(crate) fn quad_is_valid(p: [Point; 4]) -> bool {
 /// The quads within one edge of the seed nodes.
 pub(crate) fn region_quads(mesh: &Mesh, seeds: &[NodeId]) -> Vec<QuadId> {
     let mut out = Vec::new();
+    let mut around = Vec::new();
     for &s in seeds {
         if !mesh.node_alive(s) {
             continue;
         }
         out.extend_from_slice(mesh.quads_of(s));
-        for t in mesh.neighbors(s) {
+        around.clear();
+        mesh.extend_neighbors(s, &mut around);
+        for &t in &around {
             out.extend_from_slice(mesh.quads_of(t));
         }
     }
