@@ -437,10 +437,6 @@ impl Score {
             self.sum += bad;
         }
         if q.quad_worst > GOOD {
-            // A branch rather than the select the compiler would make, which takes the
-            // root of every quad: fewer instructions even where most quads are outside the
-            // bin (two in three of the guarded search's, on three_circles).
-            std::hint::cold_path();
             self.excess += (q.quad_worst - GOOD).sqrt();
         }
     }
