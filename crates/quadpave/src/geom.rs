@@ -275,6 +275,11 @@ impl BBox {
         self.max.x = self.max.x.max(p.x);
         self.max.y = self.max.y.max(p.y);
     }
+    /// Whether `p` lies in the box, its boundary included (exact comparisons).
+    #[inline]
+    pub fn contains(&self, p: Point) -> bool {
+        p.x >= self.min.x && p.x <= self.max.x && p.y >= self.min.y && p.y <= self.max.y
+    }
     pub fn width(&self) -> f64 {
         self.max.x - self.min.x
     }

@@ -238,7 +238,7 @@ pub fn front_node_inside(
         let ends = if convex { &[u][..] } else { &[u, v][..] };
         ends.iter().any(|&x| {
             let p = mesh.pos(x);
-            if convex && (p.x < bb.min.x || p.x > bb.max.x || p.y < bb.min.y || p.y > bb.max.y) {
+            if convex && !bb.contains(p) {
                 return false;
             }
             node_inside(x, p, poly, corners)
@@ -271,11 +271,7 @@ pub fn quad_hits_front(
         let (pu, pv) = (mesh.pos(u), mesh.pos(v));
         segs.iter().flatten().any(|s| s.touches(u, v, pu, pv))
             // As in `front_node_inside` for a convex polygon: the first node, in the box.
-            || (pu.x >= bb.min.x
-                && pu.x <= bb.max.x
-                && pu.y >= bb.min.y
-                && pu.y <= bb.max.y
-                && node_inside(u, pu, quad, corners))
+            || (bb.contains(pu) && node_inside(u, pu, quad, corners))
     })
 }
 
