@@ -825,7 +825,7 @@ def test_ctrl_c_interrupts_meshing():
 import os, signal, sys, threading, time
 import quadpave as qp
 d = qp.Domain.from_file({str(big)!r})
-threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+threading.Timer(0.1, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
 t = time.perf_counter()
 try:
     qp.mesh(d)
@@ -859,7 +859,7 @@ def test_cancel_token_stops_meshing_from_another_thread():
 
     th = threading.Thread(target=work)
     th.start()
-    time.sleep(0.3)
+    time.sleep(0.1)
     token.cancel()
     th.join(60)
     assert token.cancelled and not th.is_alive()
