@@ -13,6 +13,7 @@
 
 use super::{collapse, quad_live, Ctx, Op, Txn};
 use crate::mesh::{Mesh, NodeId, QuadId};
+use std::cell::RefCell;
 
 /// A quad is tiny when its shorter diagonal is below the mean edge length of the quads
 /// around it divided by this. A square among equal squares has a ratio of √2; a 3-3 diamond
@@ -21,9 +22,11 @@ const TINY_RATIO: f64 = 4.0;
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
     let mut done = 0;
+    // The scan reads every quad's edges from each of its corners' quads.
+    let measured = Measured::new(mesh);
     let cands = ctx.work(mesh, Op::Tiny, true, |mesh, q| {
         let q = QuadId(q);
-        mesh.quad_alive(q) && tiny(mesh, q)
+        mesh.quad_alive(q) && tiny_with(mesh, q, |o| measured.edges(mesh, o))
     });
     for q in cands {
         if !quad_live(mesh, q) {
@@ -41,6 +44,35 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
 
 /// Whether quad `q` is tiny.
 fn tiny(mesh: &Mesh, q: QuadId) -> bool {
+    tiny_with(mesh, q, |o| edge_lengths(mesh, o))
+}
+
+/// The lengths of quad `o`'s edges, from its first corner on.
+fn edge_lengths(mesh: &Mesh, o: QuadId) -> [f64; 4] {
+    let p = mesh.quad_points(o);
+    std::array::from_fn(|i| (p[(i + 1) % 4] - p[i]).norm())
+}
+
+/// The [`edge_lengths`] of a mesh's quads, each measured once, for a scan that does not
+/// change the mesh.
+struct Measured(RefCell<Vec<[f64; 4]>>);
+
+impl Measured {
+    fn new(mesh: &Mesh) -> Self {
+        // NaN: not measured yet.
+        Measured(RefCell::new(vec![[f64::NAN; 4]; mesh.quad_slots()]))
+    }
+    fn edges(&self, mesh: &Mesh, o: QuadId) -> [f64; 4] {
+        let mut m = self.0.borrow_mut();
+        if m[o.idx()][0].is_nan() {
+            m[o.idx()] = edge_lengths(mesh, o);
+        }
+        m[o.idx()]
+    }
+}
+
+/// [`tiny`], with the edge lengths of a quad from `edges` (which must be [`edge_lengths`]).
+fn tiny_with(mesh: &Mesh, q: QuadId, edges: impl Fn(QuadId) -> [f64; 4]) -> bool {
     let p = mesh.quad_points(q);
     let short2 = [p[2] - p[0], p[3] - p[1]]
         .map(|d| d.dot(d))
@@ -52,9 +84,8 @@ fn tiny(mesh: &Mesh, q: QuadId) -> bool {
             if o == q {
                 continue;
             }
-            let op = mesh.quad_points(o);
-            for i in 0..4 {
-                sum += (op[(i + 1) % 4] - op[i]).norm();
+            for l in edges(o) {
+                sum += l;
             }
             count += 4;
         }
@@ -144,6 +175,28 @@ mod tests {
             })
             .fold(f64::INFINITY, f64::min);
         (r.max_aspect_ratio, shortest)
+    }
+
+    #[test]
+    fn the_scan_with_measured_edges_finds_what_tiny_finds() {
+        let paved = crate::pave::pave(
+            &crate::testing::shared_domain("pit"),
+            &crate::MeshOptions::default(),
+        )
+        .unwrap();
+        for (mesh, tiny_ones) in [(fan_patch().0, 1), (paved, 0)] {
+            let measured = Measured::new(&mesh);
+            let mut found = 0;
+            for q in mesh.live_quads() {
+                let scanned = tiny_with(&mesh, q, |o| measured.edges(&mesh, o));
+                assert_eq!(scanned, tiny(&mesh, q), "{q:?}");
+                found += usize::from(scanned);
+            }
+            assert_eq!(found, tiny_ones);
+            for o in mesh.live_quads() {
+                assert_eq!(measured.edges(&mesh, o), edge_lengths(&mesh, o));
+            }
+        }
     }
 
     fn tiny_count(mesh: &Mesh) -> usize {
