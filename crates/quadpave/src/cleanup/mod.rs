@@ -660,18 +660,21 @@ impl Txn {
     /// Smooth the movable nodes within one edge of `seeds` (the seeds first, so that their
     /// neighbours adapt to them), logging the moves.
     fn smooth_around(&mut self, mesh: &mut Mesh, ctx: &Ctx, seeds: &[NodeId]) {
-        let mut nodes: Vec<NodeId> = Vec::new();
+        let mut around: Vec<NodeId> = Vec::new();
         for &s in seeds {
             if mesh.node_alive(s) && !mesh.quads_of(s).is_empty() {
-                nodes.push(s);
-                nodes.extend(mesh.neighbors(s));
+                around.push(s);
+                mesh.extend_neighbors(s, &mut around);
             }
         }
-        nodes.sort_unstable();
-        nodes.dedup();
-        nodes.retain(|&n| !mesh.is_fixed(n));
-        // The changed nodes first, so that their neighbours adapt to them.
-        nodes.sort_by_key(|n| !seeds.contains(n));
+        around.sort_unstable();
+        around.dedup();
+        around.retain(|&n| !mesh.is_fixed(n));
+        // The changed nodes first, so that their neighbours adapt to them (each part in id
+        // order).
+        let (mut nodes, rest): (Vec<NodeId>, Vec<NodeId>) =
+            around.into_iter().partition(|n| seeds.contains(n));
+        nodes.extend_from_slice(&rest);
         for &n in &nodes {
             self.log.push(Edit::Moved(n, mesh.pos(n)));
         }
