@@ -18,7 +18,9 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
     // No new diagonal end lowers the deviation by more than this: an edge whose ends'
     // losses are not outweighed by two such gains has no swap worth looking at (most edges
     // between two regular nodes, unless a doublet or a boundary node far under its ideal
-    // count is somewhere). Swaps change it, so it is taken again after each.
+    // count is somewhere). A swap lowers only the gains of its edge's ends, which lose a
+    // quad: the floor is lowered to theirs after each. It may then lie below the lowest
+    // gain, which only lets edges without a lowering swap be looked at.
     let mut floor = lowest_gain(mesh, ctx);
     for q in cands {
         if !quad_live(mesh, q) {
@@ -43,7 +45,10 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
             {
                 done += 1;
                 swapped = true;
-                floor = lowest_gain(mesh, ctx);
+                floor = floor
+                    .min(ctx.dev_change(mesh, u, 1))
+                    .min(ctx.dev_change(mesh, w, 1));
+                debug_assert!(floor <= lowest_gain(mesh, ctx));
                 break;
             }
         }
