@@ -55,6 +55,7 @@ pub(crate) fn try_at(mesh: &mut Mesh, ctx: &mut Ctx, n: NodeId) -> bool {
 
 /// The doublet at `n` as its two quads and the nodes `a, b, c, d` of the merged quad
 /// (`a` and `c` are `n`'s edge neighbours, which lose a quad).
+#[inline] // most nodes asked are no doublet: the move search asks at every node it changed
 fn pattern(mesh: &Mesh, n: NodeId) -> Option<(QuadId, QuadId, [NodeId; 4])> {
     if !mesh.node_alive(n) || mesh.is_fixed(n) || mesh.quads_of(n).len() != 2 {
         return None;
@@ -66,6 +67,7 @@ fn pattern(mesh: &Mesh, n: NodeId) -> Option<(QuadId, QuadId, [NodeId; 4])> {
 }
 
 /// Change of the valence deviation if the doublet at `n` is removed (`None` if `n` is none).
+#[inline]
 pub(crate) fn gain(mesh: &Mesh, ctx: &Ctx, n: NodeId) -> Option<i64> {
     let (_, _, [a, _, c, _]) = pattern(mesh, n)?;
     Some(ctx.dev_change(mesh, a, -1) + ctx.dev_change(mesh, c, -1) - ctx.dev(mesh, n, 2))
