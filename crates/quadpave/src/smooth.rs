@@ -1852,12 +1852,13 @@ pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usi
             continue;
         }
         let p = mesh.pos(n);
-        let s = ring.score(p);
-        if s.invalid > 0 || s.worst > thr {
-            // As in the global smoother's searches, the trial positions are told valid by the
-            // sign of their floating-point cross products and only the result is checked
-            // exactly: the exact tests were a quarter of this search's cost.
-            let start = ring.score_with::<false>(p);
+        // As in the global smoother's searches, the trial positions are told valid by the
+        // sign of their floating-point cross products and only the result is checked
+        // exactly: the exact tests were a quarter of this search's cost. The worst corner
+        // does not depend on how validity is told, so the exact count of invalid quads is
+        // needed only below the threshold.
+        let start = ring.score_with::<false>(p);
+        if start.worst > thr || ring.invalid_at(p) > 0 {
             if let Some(p) = search::<false>(&ring, p, start, opts.laplace, 30, 0.25, 1e-2, &MinMax)
             {
                 mesh.set_pos(n, p);
