@@ -528,9 +528,13 @@ pub(crate) fn quad_is_valid(p: [Point; 4]) -> bool {
 
 /// The quads within one edge of the seed nodes.
 pub(crate) fn region_quads(mesh: &Mesh, seeds: &[NodeId]) -> Vec<QuadId> {
+    // Each seed once (a move's seeds repeat nodes that several of its steps changed).
+    let mut unique = seeds.to_vec();
+    unique.sort_unstable();
+    unique.dedup();
     let mut out = Vec::new();
     let mut around = Vec::new();
-    for &s in seeds {
+    for &s in &unique {
         if !mesh.node_alive(s) {
             continue;
         }
