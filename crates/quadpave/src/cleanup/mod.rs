@@ -805,6 +805,15 @@ pub(crate) mod tests {
         (mesh, domain)
     }
 
+    /// The paver's mesh of shared domain `name`, before clean-up.
+    pub fn paved(name: &str) -> Mesh {
+        crate::pave::pave(
+            &crate::testing::shared_domain(name),
+            &crate::MeshOptions::default(),
+        )
+        .unwrap()
+    }
+
     pub fn assert_valid(mesh: &Mesh, domain: &Domain) {
         let qm = mesh.compact();
         if let Err(e) = check_mesh(&qm.points, &qm.quads, Some(domain)) {
@@ -946,11 +955,7 @@ pub(crate) mod tests {
 
     #[test]
     fn corner_losses_and_gains_are_the_deviation_changes_on_losing_and_gaining_a_quad() {
-        let paved = crate::pave::pave(
-            &crate::testing::shared_domain("pit"),
-            &crate::MeshOptions::default(),
-        )
-        .unwrap();
+        let paved = paved("pit");
         let (l_mesh, _) = build(&L_SHAPE, &[], &[[0, 1, 4, 7], [1, 2, 3, 4], [7, 4, 5, 6]]);
         let mut ideals = [false; 5];
         for mesh in [paved, l_mesh] {

@@ -525,8 +525,7 @@ mod tests {
     #[test]
     fn candidates_are_the_best_steps_around_in_enumeration_order() {
         // The paver's 3-5 pairs offer collapses and swaps of equal changes.
-        let domain = crate::testing::shared_domain("pit");
-        let mesh = crate::pave::pave(&domain, &crate::MeshOptions::default()).unwrap();
+        let mesh = super::super::tests::paved("pit");
         let ctx = Ctx::new(&mesh, &CleanupOptions::default());
         let mut scratch = Scratch::default();
         // Newest first, so that the quads are not met in id order.

@@ -240,8 +240,7 @@ mod tests {
     fn the_lowest_gain_never_dismisses_an_edge_with_a_swap_that_lowers_the_deviation() {
         // The paver's mesh of a real domain, with doublets made by collapses (their nodes gain
         // the most from a new diagonal end).
-        let domain = crate::testing::shared_domain("pit");
-        let mut mesh = crate::pave::pave(&domain, &crate::MeshOptions::default()).unwrap();
+        let mut mesh = super::super::tests::paved("pit");
         let ctx = Ctx::new(&mesh, &super::super::CleanupOptions::default());
         let mut txn = Txn::begin(&mesh, &[]);
         let interior = |mesh: &Mesh, n: NodeId, quads: usize| {

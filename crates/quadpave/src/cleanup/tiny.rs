@@ -158,7 +158,7 @@ fn try_quad(mesh: &mut Mesh, ctx: &mut Ctx, q: QuadId) -> bool {
 #[cfg(test)]
 mod tests {
     use super::super::cleanup;
-    use super::super::tests::{assert_valid, build};
+    use super::super::tests::{assert_valid, build, paved};
     use super::*;
     use crate::quality::report;
     use crate::smooth::{smooth, SmoothOptions};
@@ -179,12 +179,7 @@ mod tests {
 
     #[test]
     fn the_scan_with_measured_edges_finds_what_tiny_finds() {
-        let paved = crate::pave::pave(
-            &crate::testing::shared_domain("pit"),
-            &crate::MeshOptions::default(),
-        )
-        .unwrap();
-        for (mesh, tiny_ones) in [(fan_patch().0, 1), (paved, 0)] {
+        for (mesh, tiny_ones) in [(fan_patch().0, 1), (paved("pit"), 0)] {
             let measured = Measured::new(&mesh);
             let mut found = 0;
             for q in mesh.live_quads() {
