@@ -136,10 +136,13 @@ impl SizeField {
     /// The field of the boundary loops `loops` (each a closed polygon).
     pub fn from_loops(loops: &[Vec<Point>]) -> Self {
         let (mut f, cap) = Self::stamped(loops);
-        f.spread();
+        // Capped before the spread, not after: the same field (a path's sum from a capped
+        // cell stays at or above the cap, every step adds), but the cells far from the
+        // boundary hold the cap from the start and the sweeps pass them by.
         for v in &mut f.h {
             *v = v.min(cap);
         }
+        f.spread();
         f
     }
 
@@ -211,14 +214,22 @@ impl SizeField {
     /// A sweep skips a row when neither it nor the row its stencil reads (above going
     /// forward, below going back) changed since the row was last swept that way: the
     /// sweep would leave it as it is. Later sweeps then touch only the few rows still
-    /// settling (in the shadows of holes), not the whole grid again.
+    /// settling (in the shadows of holes), not the whole grid again. Rows holding only the
+    /// grid's largest value count as unchanged from the start: two such rows leave each
+    /// other as they are.
     fn spread(&mut self) {
         let (nx, ny) = (self.nx, self.ny);
         let [side, diag] = self.steps();
         let h = &mut self.h;
+        let top = h
+            .iter()
+            .fold(f64::NEG_INFINITY, |t, &v| if v > t { v } else { t });
         // Clock ticks per row swept; when each row last changed and was last swept each way.
         let mut clock = 1u64;
-        let mut changed = vec![1u64; ny];
+        let mut changed: Vec<u64> = h
+            .chunks_exact(nx)
+            .map(|row| row.iter().any(|&v| v < top) as u64)
+            .collect();
         let (mut fwd, mut bwd) = (vec![0u64; ny], vec![0u64; ny]);
         loop {
             let mut any = false;
@@ -317,35 +328,40 @@ impl SizeField {
 /// and, from its stencil, the cell before it in the row (`back`: after it) plus `side` and
 /// the three cells of row `other` (the row swept just before) around it plus `side` or
 /// `diag`. Returns whether any cell changed.
+///
+/// The minimum is taken in two passes, the other row's terms first, then along the row
+/// (the minimum of the same terms, so the same values), and by comparison: `f64::min`'s NaN
+/// handling cost a third of the sweep, and the field holds no NaN.
 fn sweep_row(row: &mut [f64], other: Option<&[f64]>, side: f64, diag: f64, back: bool) -> bool {
     let nx = row.len();
     let mut changed = false;
-    let mut relax = |row: &mut [f64], x: usize, prev: Option<usize>| {
-        let mut v = row[x];
-        if let Some(p) = prev {
-            v = v.min(row[p] + side);
-        }
-        if let Some(o) = other {
-            v = v.min(o[x] + side);
-            if x > 0 {
-                v = v.min(o[x - 1] + diag);
-            }
-            if x + 1 < nx {
-                v = v.min(o[x + 1] + diag);
-            }
-        }
-        if v < row[x] {
-            row[x] = v;
+    let mut lower = |cell: &mut f64, v: f64| {
+        if v < *cell {
+            *cell = v;
             changed = true;
         }
     };
+    if let Some(o) = other {
+        for x in 0..nx {
+            let mut v = o[x] + side;
+            if x > 0 && o[x - 1] + diag < v {
+                v = o[x - 1] + diag;
+            }
+            if x + 1 < nx && o[x + 1] + diag < v {
+                v = o[x + 1] + diag;
+            }
+            lower(&mut row[x], v);
+        }
+    }
     if back {
-        for x in (0..nx).rev() {
-            relax(row, x, (x + 1 < nx).then_some(x + 1));
+        for x in (1..nx).rev() {
+            let v = row[x] + side;
+            lower(&mut row[x - 1], v);
         }
     } else {
-        for x in 0..nx {
-            relax(row, x, x.checked_sub(1));
+        for x in 1..nx {
+            let v = row[x - 1] + side;
+            lower(&mut row[x], v);
         }
     }
     changed
@@ -416,7 +432,7 @@ mod tests {
         domains.extend((0..12).map(|seed| crate::testing::random_domain(seed, &opts)));
         for d in &domains {
             let loops: Vec<Vec<Point>> = d.loops.iter().map(|l| l.points.clone()).collect();
-            let (mut sweeps, _) = SizeField::stamped(&loops);
+            let (mut sweeps, cap) = SizeField::stamped(&loops);
             let mut dijkstra = sweeps.clone();
             sweeps.spread();
             spread_by_dijkstra(&mut dijkstra);
@@ -424,6 +440,15 @@ mod tests {
             assert!(
                 bits(&sweeps) == bits(&dijkstra),
                 "{}: fields differ",
+                d.name
+            );
+            // The field, capped before its sweeps, is Dijkstra's capped after.
+            for v in &mut dijkstra.h {
+                *v = v.min(cap);
+            }
+            assert!(
+                bits(&SizeField::from_loops(&loops)) == bits(&dijkstra),
+                "{}: capped fields differ",
                 d.name
             );
         }
