@@ -138,6 +138,14 @@ impl AngleMemo {
 /// [`Front::parent`] of a node that was not projected.
 const NO_PARENT: NodeId = NodeId(u32::MAX);
 
+/// The cell range of an edge not in the grid (empty).
+const NOT_FILED: CellRange = CellRange {
+    x0: 1,
+    y0: 1,
+    x1: 0,
+    y1: 0,
+};
+
 /// The paving front.
 
 pub struct Front {
@@ -152,6 +160,10 @@ pub struct Front {
     odd: std::collections::BTreeSet<LoopId>,
     /// Per entry, the last angle computed there ([`AngleMemo`]).
     angles: Vec<std::cell::Cell<AngleMemo>>,
+    /// The least average element size any loop has had ([`Front::finest_avg_size`]).
+    finest_avg: f64,
+    /// The shortest edge ever filed ([`Front::shortest_edge_bound`]).
+    shortest: f64,
 }
 
 impl Front {
@@ -175,6 +187,8 @@ impl Front {
             parent: Vec::new(),
             odd: Default::default(),
             angles: vec![std::cell::Cell::new(AngleMemo::EMPTY); n],
+            finest_avg: f64::INFINITY,
+            shortest: f64::INFINITY,
         };
         let mut base = 0u32;
         for &m in loop_lens {
@@ -214,6 +228,7 @@ impl Front {
             if m % 2 == 1 {
                 front.odd.insert(lp);
             }
+            front.note_avg_size(lp);
             base += m as u32;
         }
         for i in 0..n as u32 {
@@ -281,8 +296,30 @@ impl Front {
     pub fn loop_info(&self, l: LoopId) -> &LoopInfo {
         &self.loops[l.idx()]
     }
-    pub fn loop_info_mut(&mut self, l: LoopId) -> &mut LoopInfo {
-        &mut self.loops[l.idx()]
+    /// Record an element edge of length `w` made by loop `l` (§3.1.2's size record).
+    pub fn add_size(&mut self, l: LoopId, w: f64) {
+        let info = &mut self.loops[l.idx()];
+        info.size_sum += w;
+        info.size_count += 1;
+        self.note_avg_size(l);
+    }
+
+    fn note_avg_size(&mut self, l: LoopId) {
+        let avg = self.loops[l.idx()].avg_size();
+        if avg < self.finest_avg {
+            self.finest_avg = avg;
+        }
+    }
+
+    /// A lower bound of every live loop's [`LoopInfo::avg_size`]: the least any loop has
+    /// had (every change of a loop's size record passes here).
+    pub fn finest_avg_size(&self) -> f64 {
+        self.finest_avg
+    }
+
+    /// A lower bound of the length of every front edge: the shortest ever filed.
+    pub fn shortest_edge_bound(&self) -> f64 {
+        self.shortest
     }
     pub fn loop_len(&self, l: LoopId) -> usize {
         self.loops[l.idx()].len
@@ -358,6 +395,9 @@ impl Front {
         x.len = p.dist(q);
         x.cross = cross;
         x.cross_abs = cross_abs;
+        if x.len < self.shortest {
+            self.shortest = x.len;
+        }
         let info = &mut self.loops[x.lp.idx()];
         info.area2 += cross;
         info.area_abs += cross_abs;
@@ -365,9 +405,12 @@ impl Front {
         self.grid.insert(e, r);
     }
 
+    /// Take edge `e` out of the grid and the loop's area record (an edge not filed, of a new
+    /// or dead entry, has an empty cell range).
     fn unfile_edge(&mut self, e: EntryId) {
         let x = &mut self.entries.v[e.idx()];
         let r = x.cells;
+        x.cells = NOT_FILED;
         let info = &mut self.loops[x.lp.idx()];
         info.area2 -= x.cross;
         info.area_abs -= x.cross_abs;
@@ -478,18 +521,12 @@ impl Front {
             end: false,
             row,
             stamp: 0,
-            cells: CellRange::default(),
+            // A self-loop edge of zero length is filed nowhere until linked.
+            cells: NOT_FILED,
             len: 0.0,
             cross: 0.0,
             cross_abs: 0.0,
         });
-        // A self-loop edge of zero length is filed nowhere until linked.
-        self.entries.v[id.idx()].cells = CellRange {
-            x0: 1,
-            y0: 1,
-            x1: 0,
-            y1: 0,
-        };
         id
     }
 
@@ -500,12 +537,6 @@ impl Front {
         self.per_node[node.idx()] -= 1;
         let x = &mut self.entries.v[e.idx()];
         x.alive = false;
-        x.cells = CellRange {
-            x0: 1,
-            y0: 1,
-            x1: 0,
-            y1: 0,
-        };
         x.stamp = x.stamp.wrapping_add(1);
     }
 
@@ -615,6 +646,7 @@ impl Front {
             area_err: 0.0,
         });
         self.loops[lp.idx()].orient.set(0);
+        self.note_avg_size(nl);
         let got = self.claim_loop(small, nl);
         debug_assert_eq!(got, small_len, "split sizes miscounted");
         self.loops[lp.idx()].head = big;
@@ -657,6 +689,7 @@ impl Front {
         b.area_abs += s.area_abs;
         b.area_err += s.area_err + ROUNDING * b.area2.abs();
         self.set_loop_len(big, new_total);
+        self.note_avg_size(big);
         let sm = &mut self.loops[small.idx()];
         sm.alive = false;
         (sm.area2, sm.area_abs, sm.area_err) = (0.0, 0.0, 0.0);
@@ -920,6 +953,27 @@ impl Front {
             return Err(format!(
                 "an odd number of loops have odd length: {:?}",
                 self.odd
+            ));
+        }
+        // The bounds of the shortcut in `crate::pave`'s pause test hold.
+        if let Some(x) = self
+            .entries
+            .v
+            .iter()
+            .find(|x| x.alive && x.len < self.shortest)
+        {
+            return Err(format!(
+                "an edge of length {} is shorter than the shortest filed",
+                x.len
+            ));
+        }
+        if let Some(l) = self
+            .loop_ids()
+            .find(|&l| self.loops[l.idx()].avg_size() < self.finest_avg)
+        {
+            return Err(format!(
+                "loop {} has an average size under the finest recorded",
+                l.0
             ));
         }
         // Every face (a counter-clockwise loop and the clockwise loops inside it) is even.

@@ -844,12 +844,7 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate, touched: &mut
     }
 
     // Size record of §3.1.2: the new element's edge lengths go to this loop.
-    {
-        let w = mesh.pos(node_l).dist(mesh.pos(node_r));
-        let info = front.loop_info_mut(lp);
-        info.size_sum += w;
-        info.size_count += 1;
-    }
+    front.add_size(lp, mesh.pos(node_l).dist(mesh.pos(node_r)));
 
     touched.clear();
     touched.extend([pi, ei, ej, nj]);

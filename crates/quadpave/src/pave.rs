@@ -175,6 +175,13 @@ fn paused(
     let lp = front.loop_of(e);
     let mine = front.loop_info(lp).avg_size();
     let len = front.edge_len(mesh, e);
+    // Nothing can be 1.5× finer when no loop's average is, and (for the same loop) no front
+    // edge is, anywhere: the query is left out (most steps of a loop as fine as any).
+    if RATIO_LIMIT * front.finest_avg_size() >= mine
+        && (!same_loop || RATIO_LIMIT * front.shortest_edge_bound() >= len)
+    {
+        return false;
+    }
     let mid = mesh
         .pos(front.node(e))
         .lerp(mesh.pos(front.node(front.next(e))), 0.5);

@@ -225,11 +225,7 @@ pub fn try_transition(front: &mut Front, mesh: &mut Mesh, mid: EntryId) -> Optio
     front.link_chain(mesh, &seq);
     front.set_loop_len(lp, len);
     front.set_head(lp, seq[0]);
-    {
-        let info = front.loop_info_mut(lp);
-        info.size_sum += t0.dist(t1);
-        info.size_count += 1;
-    }
+    front.add_size(lp, t0.dist(t1));
     let (first, last) = (seq[0], seq[seq.len() - 1]);
     let mut touched = vec![front.prev(first)];
     touched.extend(&seq);
