@@ -334,6 +334,20 @@ fn ccw(a: Point, b: Point) -> f64 {
     }
 }
 
+/// Whether the angle from direction `a` counter-clockwise to `b` is under 135° and the one
+/// from `c` to `d` over it, each by a clear margin (the signs of sin ± cos, as in
+/// [`NodeClass::at`]): then `ccw(a, b)` is below the angle from `c` to `d` as [`ccw`] or
+/// [`interior_angle`] computes it, both arctangents being within rounding of their angles.
+/// Decides most sector tests without an arctangent (a row's corner is near 90°, the front's
+/// angle there near 180°).
+#[inline]
+fn clearly_below(a: Point, b: Point, c: Point, d: Point) -> bool {
+    let (s1, c1) = (a.cross(b), a.dot(b));
+    let (s2, c2) = (c.cross(d), c.dot(d));
+    // Under 135°: sin > 0 and cos + sin > 0. Over: sin ≤ 0 (180° to 360°) or cos + sin < 0.
+    s1 > 0.0 && c1 + s1 > 1e-9 * (s1 + c1.abs()) && (s2 <= 0.0 || c2 + s2 < -1e-9 * (s2 + c2.abs()))
+}
+
 /// Whether the quad corner at a far entry `f` (sector from direction `first` CCW to `second`)
 /// fits in `f`'s front sector.
 fn fits_sector(front: &Front, mesh: &Mesh, f: EntryId, first: Point, second: Point) -> bool {
@@ -396,15 +410,22 @@ fn evaluate(
         }
     }
     // Sectors at i and j: the element must not reach past the front's neighbours.
+    // (The front's angle at i runs from i → j to i → prev(i), at j from j → next(j) to
+    // j → i.)
     if !matches!(left, Corner::Adjacent) {
-        let corner_i = ccw(c.p_j - c.p_i, pl - c.p_i);
-        if corner_i >= front.angle(mesh, c.ei) {
+        let (along, corner) = (c.p_j - c.p_i, pl - c.p_i);
+        let prev = mesh.pos(front.node(c.pi)) - c.p_i;
+        if !clearly_below(along, corner, along, prev)
+            && ccw(along, corner) >= front.angle(mesh, c.ei)
+        {
             return None;
         }
     }
     if !matches!(right, Corner::Adjacent) {
-        let corner_j = ccw(pr - c.p_j, c.p_i - c.p_j);
-        if corner_j >= front.angle(mesh, c.ej) {
+        let (corner, back) = (pr - c.p_j, c.p_i - c.p_j);
+        let next = mesh.pos(front.node(c.nj)) - c.p_j;
+        if !clearly_below(corner, back, next, back) && ccw(corner, back) >= front.angle(mesh, c.ej)
+        {
             return None;
         }
     }
@@ -993,6 +1014,46 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate, touched: &mut
 mod tests {
     use crate::geom::Point;
     use crate::{Domain, MeshOptions};
+
+    /// `clearly_below` claims an order only where the arctangents give it (against `ccw` and
+    /// the front's `interior_angle`), also with both angles within 1e-12 of 135°, and it
+    /// claims it for most pairs that are not near the threshold.
+    #[test]
+    fn clearly_below_agrees_with_the_arctangents() {
+        let mut rng = crate::testing::Rng::new(135);
+        let o = Point::new(0.0, 0.0);
+        let (mut claimed, mut below) = (0, 0);
+        for k in 0..200_000 {
+            let near = k % 4 == 0;
+            let angle = |rng: &mut crate::testing::Rng| {
+                if near {
+                    135f64.to_radians() + rng.range(-0.5e-12, 0.5e-12)
+                } else {
+                    rng.range(0.0, std::f64::consts::TAU)
+                }
+            };
+            let (t1, t2) = (angle(&mut rng), angle(&mut rng));
+            let mut pair = |t: f64| {
+                let base = rng.range(0.0, std::f64::consts::TAU);
+                let (r1, r2) = (rng.range(0.1, 1.1), rng.range(0.1, 1.1));
+                (
+                    Point::new(base.cos(), base.sin()) * r1,
+                    Point::new((base + t).cos(), (base + t).sin()) * r2,
+                )
+            };
+            let ((a, b), (c, d)) = (pair(t1), pair(t2));
+            let exact = super::ccw(a, b) < crate::geom::interior_angle(d, o, c);
+            if super::clearly_below(a, b, c, d) {
+                claimed += 1;
+                assert!(exact, "{a:?} {b:?} {c:?} {d:?}");
+            } else if !near && t1 < 2.3 && t2 > 2.4 {
+                // Clear of 135° both: must have been claimed.
+                below += 1;
+            }
+        }
+        // About 3/8 × 5/8 of the far pairs are claimed, every one clear of 135°.
+        assert!(claimed > 30_000 && below == 0, "{claimed} {below}");
+    }
 
     /// Figure 2 on an L-shaped domain of unit edges (a reflex corner at (2, 2)): the end
     /// node (0, 0) (90°) gets no new node, the element on its edge uses its neighbour; a
