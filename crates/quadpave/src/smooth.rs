@@ -157,16 +157,28 @@ pub(crate) fn quad_badness(p: [Point; 4]) -> (f64, bool) {
 }
 
 /// The quads around a free node `p`, each as its other three corners `[a, b, c]` so that
-/// `p, a, b, c` is counter-clockwise.
+/// `p, a, b, c` is counter-clockwise, with what does not depend on the node (computed once
+/// per gather, not per trial): the edges `b − a` and `b − c`, their squared lengths (and the
+/// shorter and the longer of the two), and the badness of the corner at `b`, which the node
+/// cannot change but which decides, with the others, whether the quad is in Table 1's best
+/// bin. One array per value, so that the values of two neighbouring quads are neighbours
+/// and a trial scores two quads at once ([`Ring::pair`]).
 pub(crate) struct Ring {
     len: usize,
     /// Quads whose far corner is outside Table 1's best bin: each is outside it wherever the
     /// node goes, so a score counts them in [`Score::nbad`] before it scores any quad (a
     /// partial score then knows more of the final count, see [`Score::add_counts`]).
     forced: u32,
-    q: [[Point; 3]; MAX_RING],
-    /// What does not depend on the node, per quad: computed once per gather, not per trial.
-    pre: [Fixed; MAX_RING],
+    a: Xy,
+    b: Xy,
+    c: Xy,
+    ba: Xy,
+    bc: Xy,
+    ba2: Col,
+    bc2: Col,
+    short2: Col,
+    long2: Col,
+    bad_b: Col,
     /// The moving corners of each quad as the last exact score found them (badness at p, a,
     /// c and their exact convexity, bits 0, 1 and 3: the quad's corner bits as [`turn`] turns
     /// them from the node's corner): when that score was of the position the node then moves
@@ -174,20 +186,47 @@ pub(crate) struct Ring {
     scored: [Cell<([f64; 3], u8)>; MAX_RING],
 }
 
-/// The node-independent part of a ring quad `p, a, b, c`: the edges `b − a` and `b − c` with
-/// their squared lengths (and the shorter and the longer of the two), and the badness of the
-/// corner at `b`, which the node cannot change but which decides, with the others, whether
-/// the quad is in Table 1's best bin.
-#[derive(Copy, Clone, Default)]
-struct Fixed {
-    ba: Point,
-    bc: Point,
-    ba2: f64,
-    bc2: f64,
-    short2: f64,
-    long2: f64,
-    bad_b: f64,
+/// One value per ring quad.
+type Col = [f64; MAX_RING];
+
+/// One point per ring quad, as two [`Col`]s.
+#[derive(Copy, Clone)]
+struct Xy {
+    x: Col,
+    y: Col,
 }
+
+impl Xy {
+    const ZERO: Xy = Xy {
+        x: [0.0; MAX_RING],
+        y: [0.0; MAX_RING],
+    };
+    #[inline(always)]
+    fn at(&self, i: usize) -> Point {
+        Point::new(self.x[i], self.y[i])
+    }
+    #[inline(always)]
+    fn set(&mut self, i: usize, p: Point) {
+        (self.x[i], self.y[i]) = (p.x, p.y);
+    }
+    /// Quads `i` and `i + 1` (with `ONE`, quad `i` twice).
+    #[inline(always)]
+    fn lanes<const ONE: bool>(&self, i: usize) -> (F2, F2) {
+        (load::<ONE>(&self.x, i), load::<ONE>(&self.y, i))
+    }
+}
+
+/// Entries `i` and `i + 1` of `col` (with `ONE`, entry `i` twice).
+#[inline(always)]
+fn load<const ONE: bool>(col: &Col, i: usize) -> F2 {
+    if ONE {
+        F2::splat(col[i])
+    } else {
+        F2::load(&col[i..i + 2])
+    }
+}
+
+use lanes::F2;
 
 /// The corners of a quad that move with its node `k`, as bits of the quad's corners numbered
 /// from the node (0: the node, 1: the next corner, 3: the previous one).
@@ -358,15 +397,17 @@ pub(crate) struct Score {
 }
 
 /// One quad's part of a [`Score`]: the badness of its corners at the node and its two
-/// neighbours, their worst, the quad's worst, its validity and whether its far corner alone
-/// puts it outside the best bin ([`Ring::forced`]).
+/// neighbours, their worst, the quad's worst, and its counts.
 #[derive(Copy, Clone)]
 struct QuadPart {
     bads: [f64; 3],
     worst: f64,
     quad_worst: f64,
-    ok: bool,
-    forced: bool,
+    /// 1 if the quad is not valid.
+    invalid: u32,
+    /// 1 if the quad is outside the best bin but its far corner alone does not put it there
+    /// ([`Ring::forced`], counted before any quad is scored).
+    outside: u32,
 }
 
 impl QuadPart {
@@ -379,12 +420,14 @@ impl QuadPart {
         // Plain comparisons rather than f64::max: a badness is never NaN.
         let w = if ba > bp { ba } else { bp };
         let w = if bc > w { bc } else { w };
+        let quad_worst = if w > bad_b { w } else { bad_b };
+        let ok = exact.unwrap_or(w < 1.0);
         QuadPart {
             bads,
             worst: w,
-            quad_worst: if w > bad_b { w } else { bad_b },
-            ok: exact.unwrap_or(w < 1.0),
-            forced: is_forced(bad_b),
+            quad_worst,
+            invalid: u32::from(!ok),
+            outside: u32::from(!is_forced(bad_b) && (!ok || quad_worst >= GOOD)),
         }
     }
 }
@@ -421,12 +464,12 @@ impl Score {
     /// corner is at least its far corner's, so it would count whatever its part.
     #[inline(always)]
     fn add_counts(&mut self, q: &QuadPart, i: usize) {
-        self.invalid += u32::from(!q.ok);
+        self.invalid += q.invalid;
         if q.worst > self.worst {
             self.worst = q.worst;
             self.worst_at = i as u32;
         }
-        self.nbad += u32::from(!q.forced && (!q.ok || q.quad_worst >= GOOD));
+        self.nbad += q.outside;
     }
 
     /// Add a quad's sums (floating-point sums, added in ring order so that their bits do not
@@ -601,8 +644,16 @@ impl Ring {
         Ring {
             len: 0,
             forced: 0,
-            q: [[Point::default(); 3]; MAX_RING],
-            pre: [Fixed::default(); MAX_RING],
+            a: Xy::ZERO,
+            b: Xy::ZERO,
+            c: Xy::ZERO,
+            ba: Xy::ZERO,
+            bc: Xy::ZERO,
+            ba2: [0.0; MAX_RING],
+            bc2: [0.0; MAX_RING],
+            short2: [0.0; MAX_RING],
+            long2: [0.0; MAX_RING],
+            bad_b: [0.0; MAX_RING],
             scored: std::array::from_fn(|_| Cell::new(([0.0; 3], 0))),
         }
     }
@@ -627,26 +678,32 @@ impl Ring {
         if self.len == MAX_RING {
             return false;
         }
-        self.q[self.len] = [a, b, c];
+        let i = self.len;
         let (ba, bc) = (b - a, b - c);
         let (ba2, bc2) = (ba.dot(ba), bc.dot(bc));
-        self.pre[self.len] = Fixed {
-            ba,
-            bc,
-            ba2,
-            bc2,
-            // f64::min and max keep the other value when one is NaN (see Ring::quad_part).
-            short2: ba2.min(bc2),
-            long2: ba2.max(bc2),
-            bad_b,
-        };
+        self.a.set(i, a);
+        self.b.set(i, b);
+        self.c.set(i, c);
+        self.ba.set(i, ba);
+        self.bc.set(i, bc);
+        self.ba2[i] = ba2;
+        self.bc2[i] = bc2;
+        // f64::min and max keep the other value when one is NaN (see Ring::pair).
+        self.short2[i] = ba2.min(bc2);
+        self.long2[i] = ba2.max(bc2);
+        self.bad_b[i] = bad_b;
         self.forced += u32::from(is_forced(bad_b));
         self.len += 1;
         true
     }
+    /// Ring quad `i` as its corners `[a, b, c]`.
     #[inline]
-    fn quads(&self) -> &[[Point; 3]] {
-        &self.q[..self.len]
+    fn quad(&self, i: usize) -> [Point; 3] {
+        [self.a.at(i), self.b.at(i), self.c.at(i)]
+    }
+    #[inline]
+    fn quads(&self) -> impl Iterator<Item = [Point; 3]> + '_ {
+        (0..self.len).map(|i| self.quad(i))
     }
 
     /// Score of the ring with the node at `p` (only corners that depend on `p`); validity
@@ -659,8 +716,7 @@ impl Ring {
     /// Number of quads of the ring that are invalid with the node at `p` (exact).
     fn invalid_at(&self, p: Point) -> u32 {
         self.quads()
-            .iter()
-            .filter(|&&[a, b, c]| {
+            .filter(|&[a, b, c]| {
                 !(orient(c, p, a) > 0.0 && orient(p, a, b) > 0.0 && orient(b, c, p) > 0.0)
             })
             .count() as u32
@@ -677,16 +733,17 @@ impl Ring {
         }
     }
 
-    /// [`Ring::score_with`], given up (`None`) as soon as `stop` says so of the score of the
-    /// quads so far. Quad `first` is scored first (the best position's worst quad, where a
-    /// trial most often fails; `None`: ring order only), the others in ring order; the
-    /// counts and the worst corner do not depend on the order and the sums are added in
-    /// ring order, so the score is the same whatever `first` is, and every term of a part
-    /// is at most the full score's (a sum in ring order over fewer quads is not larger, as
-    /// rounding is monotone; `nbad` starts at the forced quads, which the full count holds
-    /// too), which is what `stop` may rely on. With `CAPTURE`, an exact score leaves its
-    /// corners in [`Ring::scored`]. Without `SUMS`, [`Score::sum`] and [`Score::excess`]
-    /// stay 0 (for callers that read neither).
+    /// [`Ring::score_with`], given up (`None`) when `stop` says so of the score of the quads
+    /// so far, which it is asked after quad `first` (the best position's worst quad, where a
+    /// trial most often fails; `None`: ring order only) and after each pair of quads in ring
+    /// order ([`Ring::pair`]). The counts and the worst corner do not depend on the order
+    /// and the sums are added in ring order, so the score is the same whatever `first` is,
+    /// and every term of a part is at most the full score's (a sum in ring order over fewer
+    /// quads is not larger, as rounding is monotone; `nbad` starts at the forced quads,
+    /// which the full count holds too), which is what `stop` may rely on: a part it gives
+    /// up on cannot end otherwise, so where it is asked changes no result. With `CAPTURE`,
+    /// an exact score leaves its corners in [`Ring::scored`]. Without `SUMS`,
+    /// [`Score::sum`] and [`Score::excess`] stay 0 (for callers that read neither).
     #[inline(always)]
     fn score_until<const EXACT: bool, const CAPTURE: bool, const SUMS: bool>(
         &self,
@@ -695,38 +752,37 @@ impl Ring {
         stop: impl Fn(&Score) -> bool,
     ) -> Option<Score> {
         let mut s = Score::start(self.forced);
-        if let Some(f) = first.map(|f| f as usize).filter(|&f| f < self.len) {
-            let probe = self.quad_part::<EXACT, CAPTURE>(p, f);
-            s.add_counts(&probe, f);
+        let n = self.len;
+        let first = first.map(|f| f as usize).filter(|&f| f < n);
+        // The pair that holds quad `first`, scored first and kept for its turn.
+        let mut held = None;
+        if let Some(f) = first {
+            let i = f & !1;
+            let pair = self.parts::<EXACT, CAPTURE>(p, i);
+            s.add_counts(&pair[f - i], f);
             if stop(&s) {
                 return None;
             }
-            for i in 0..self.len {
-                let q = if i == f {
-                    probe
-                } else {
-                    let q = self.quad_part::<EXACT, CAPTURE>(p, i);
-                    s.add_counts(&q, i);
-                    q
-                };
-                if SUMS {
-                    s.add_sums(&q);
+            held = Some((i, pair));
+        }
+        let mut i = 0;
+        while i < n {
+            let pair = match held {
+                Some((h, pair)) if h == i => pair,
+                _ => self.parts::<EXACT, CAPTURE>(p, i),
+            };
+            for (k, q) in pair.iter().enumerate().take(n - i) {
+                if first != Some(i + k) {
+                    s.add_counts(q, i + k);
                 }
-                if stop(&s) {
-                    return None;
+                if SUMS {
+                    s.add_sums(q);
                 }
             }
-        } else {
-            for i in 0..self.len {
-                let q = self.quad_part::<EXACT, CAPTURE>(p, i);
-                s.add_counts(&q, i);
-                if SUMS {
-                    s.add_sums(&q);
-                }
-                if stop(&s) {
-                    return None;
-                }
+            if stop(&s) {
+                return None;
             }
+            i += 2;
         }
         Some(s)
     }
@@ -745,60 +801,133 @@ impl Ring {
             .filter(|s| obj.better(s, best))
     }
 
-    /// Ring quad `i`'s part of the score with the node at `p`.
+    /// Ring quads `i` and `i + 1`'s parts of the score with the node at `p` (the second is
+    /// `i`'s again when `i` is the last quad).
     #[inline(always)]
+    fn parts<const EXACT: bool, const CAPTURE: bool>(&self, p: Point, i: usize) -> [QuadPart; 2] {
+        if i + 1 < self.len {
+            self.pair::<EXACT, CAPTURE, false>(p, i)
+        } else {
+            self.pair::<EXACT, CAPTURE, true>(p, i)
+        }
+    }
+
+    /// [`Ring::parts`] of quads `i` and `i + 1`, or (`ONE`) of quad `i` alone, computed two
+    /// at a time ([`F2`]) for the common case: when the four edges' squared lengths are sane
+    /// and within [`STRETCH_FROM2`] of each other, so are those of every corner (`16 x` is
+    /// exact), and when every moving corner's cross product is positive (for `EXACT`, beyond
+    /// doubt), each corner's badness is `d² / l2` ([`corner_of`]'s unchecked convex branch).
+    /// A NaN length either reaches `short` or `long` (the test fails) or is dropped with
+    /// every other length kept, and its corners are not finite. A quad that fails the test
+    /// is scored alone ([`Ring::quad_part`]).
+    #[inline(always)]
+    fn pair<const EXACT: bool, const CAPTURE: bool, const ONE: bool>(
+        &self,
+        p: Point,
+        i: usize,
+    ) -> [QuadPart; 2] {
+        let col = |c: &Col| load::<ONE>(c, i);
+        let (ax, ay) = self.a.lanes::<ONE>(i);
+        let (cx, cy) = self.c.lanes::<ONE>(i);
+        let (bax, bay) = self.ba.lanes::<ONE>(i);
+        let (bcx, bcy) = self.bc.lanes::<ONE>(i);
+        let (ba2, bc2, bad_b) = (col(&self.ba2), col(&self.bc2), col(&self.bad_b));
+        // The products of Ring::quad_part, operand for operand.
+        let (px, py) = (F2::splat(p.x), F2::splat(p.y));
+        let (e1x, e1y, e2x, e2y) = (ax - px, ay - py, cx - px, cy - py);
+        let (n1, n2) = (e1x * e1x + e1y * e1y, e2x * e2x + e2y * e2y);
+        // (left, right, d) of the corners at p, a and c.
+        let at_p = (e1x * e2y, e1y * e2x, e1x * e2x + e1y * e2y);
+        let at_a = (bay * e1x, bax * e1y, bax * e1x + bay * e1y);
+        let at_c = (e2y * bcx, e2x * bcy, e2x * bcx + e2y * bcy);
+        // `long` is `if n1 < n2 { n2 } else { n1 }`, i.e. `n2.max(n1)` as F2 takes it.
+        let short = col(&self.short2).min(n1.min(n2));
+        let long = col(&self.long2).max(n2.max(n1));
+        let zero = F2::splat(0.0);
+        let certain = |(l, r, _): (F2, F2, F2)| {
+            let (x, uncertain) = (l - r, F2::splat(THETA) * (l + r).abs());
+            let positive = zero.lt(x);
+            if EXACT {
+                positive.and(uncertain.le(x).or(uncertain.le(x.neg())))
+            } else {
+                positive
+            }
+        };
+        let common = F2::splat(*SANE_LEN2.start())
+            .le(short)
+            .and(long.le(F2::splat(*SANE_LEN2.end())))
+            .and(long.le(F2::splat(STRETCH_FROM2) * short))
+            .and(certain(at_p))
+            .and(certain(at_a))
+            .and(certain(at_c))
+            .bits();
+        let bp = at_p.2 * at_p.2 / (n1 * n2);
+        let ba = at_a.2 * at_a.2 / (ba2 * n1);
+        let bc = at_c.2 * at_c.2 / (n2 * bc2);
+        // QuadPart::new's maxima and counts.
+        let worst = bc.max(ba.max(bp));
+        let quad_worst = worst.max(bad_b);
+        let good = F2::splat(GOOD);
+        let ok = if EXACT {
+            3
+        } else {
+            worst.lt(F2::splat(1.0)).bits()
+        };
+        let forced = good.le(bad_b).bits();
+        let outside = !forced & (!ok | good.le(quad_worst).bits());
+        let (bp, ba, bc) = (bp.lanes(), ba.lanes(), bc.lanes());
+        let (worst, quad_worst) = (worst.lanes(), quad_worst.lanes());
+        let part = |k: usize| {
+            if common >> k & 1 == 0 {
+                return self.quad_part::<EXACT, CAPTURE>(p, i + k);
+            }
+            let bads = [bp[k], ba[k], bc[k]];
+            if CAPTURE {
+                self.scored[i + k].set((bads, MOVING));
+            }
+            QuadPart {
+                bads,
+                worst: worst[k],
+                quad_worst: quad_worst[k],
+                invalid: u32::from(ok >> k & 1 == 0),
+                outside: u32::from(outside >> k & 1),
+            }
+        };
+        let first = part(0);
+        [first, if ONE { first } else { part(1) }]
+    }
+
+    /// Ring quad `i`'s part of the score with the node at `p`, computed alone (a quad off
+    /// [`Ring::pair`]'s common case).
+    #[cold]
+    #[inline(never)]
     fn quad_part<const EXACT: bool, const CAPTURE: bool>(&self, p: Point, i: usize) -> QuadPart {
-        let ([a, b, c], f) = (self.q[i], &self.pre[i]);
-        // The three corners that move with the node, as corner_badness would compute them
-        // (c, p, a), (p, a, b), (b, c, p): the edge vectors p→a and p→c are shared, and
-        // those at a and c point the other way (see corner_of), so every value is bit for
-        // bit the same.
+        let [a, b, c] = self.quad(i);
+        let (ba, bc) = (self.ba.at(i), self.bc.at(i));
         let (e1, e2) = (a - p, c - p);
         let (n1, n2) = (e1.dot(e1), e2.dot(e2));
         let at_p = (e1.x * e2.y, e1.y * e2.x, e1.dot(e2));
-        let at_a = (f.ba.y * e1.x, f.ba.x * e1.y, f.ba.dot(e1));
-        let at_c = (e2.y * f.bc.x, e2.x * f.bc.y, e2.dot(f.bc));
-        // When the four edges' squared lengths are sane and within STRETCH_FROM2 of each
-        // other, so are those of every corner (`16 x` is exact): one test instead of three
-        // per corner. A NaN length either reaches `short` or `long` (the test fails) or is
-        // dropped with every other length kept, and its corners are not finite, so never
-        // stretched.
-        let short = if n1 < n2 { n1 } else { n2 };
-        let long = if n1 < n2 { n2 } else { n1 };
-        let short = if f.short2 < short { f.short2 } else { short };
-        let long = if f.long2 > long { f.long2 } else { long };
-        let sane = short >= *SANE_LEN2.start() && long <= *SANE_LEN2.end();
-        let corners = if sane && long <= STRETCH_FROM2 * short {
-            [
-                corner_of::<false, false>(at_p.0, at_p.1, at_p.2, n1, n2),
-                corner_of::<false, true>(at_a.0, at_a.1, at_a.2, f.ba2, n1),
-                corner_of::<false, true>(at_c.0, at_c.1, at_c.2, n2, f.bc2),
-            ]
-        } else {
-            [
-                corner_of::<true, false>(at_p.0, at_p.1, at_p.2, n1, n2),
-                corner_of::<true, true>(at_a.0, at_a.1, at_a.2, f.ba2, n1),
-                corner_of::<true, true>(at_c.0, at_c.1, at_c.2, n2, f.bc2),
-            ]
-        };
-        let [(bp, xp, up), (ba, xa, ua), (bc, xc, uc)] = corners;
+        let at_a = (ba.y * e1.x, ba.x * e1.y, ba.dot(e1));
+        let at_c = (e2.y * bc.x, e2.x * bc.y, e2.dot(bc));
+        // Within the common case the checked branches give what the unchecked ones do.
+        let [(bp, xp, up), (ba, xa, ua), (bc, xc, uc)] = [
+            corner_of::<true, false>(at_p.0, at_p.1, at_p.2, n1, n2),
+            corner_of::<true, true>(at_a.0, at_a.1, at_a.2, self.ba2[i], n1),
+            corner_of::<true, true>(at_c.0, at_c.1, at_c.2, n2, self.bc2[i]),
+        ];
         let bads = [bp, ba, bc];
-        let exact = if EXACT && CAPTURE {
+        let exact = if EXACT {
             let convex = u8::from(positive_exact(xp, up, c, p, a))
                 | u8::from(positive_exact(xa, ua, p, a, b)) << 1
                 | u8::from(positive_exact(xc, uc, b, c, p)) << 3;
-            self.scored[i].set((bads, convex));
+            if CAPTURE {
+                self.scored[i].set((bads, convex));
+            }
             Some(convex == MOVING)
-        } else if EXACT {
-            Some(
-                positive_exact(xp, up, c, p, a)
-                    && positive_exact(xa, ua, p, a, b)
-                    && positive_exact(xc, uc, b, c, p),
-            )
         } else {
             None
         };
-        QuadPart::new(bads, f.bad_b, exact)
+        QuadPart::new(bads, self.bad_b[i], exact)
     }
 
     /// Mean length of the edges at the node.
@@ -807,7 +936,6 @@ impl Ring {
         let n = self.len.max(1) as f64;
         // sqrt of the dot product: hypot's care for overflow is not needed here and costs.
         self.quads()
-            .iter()
             .map(|q| {
                 let d = q[0] - p;
                 d.dot(d).sqrt()
@@ -857,13 +985,12 @@ impl Ring {
     fn angle_target(&self, p: Point) -> Point {
         let mut acc = Point::new(0.0, 0.0);
         let mut count = 0.0;
-        for (j, q) in self.quads().iter().enumerate() {
+        for (j, q) in self.quads().enumerate() {
             let a = q[0];
             let next = q[1];
             // The ring vertex before `a`: the far corner of the quad whose last corner is `a`.
             let Some(prev) = self
                 .quads()
-                .iter()
                 .enumerate()
                 .find(|&(i, r)| i != j && r[2] == a)
                 .map(|(_, r)| r[1])
@@ -991,7 +1118,7 @@ fn search<const EXACT: bool>(
     // that the search, which takes each improving direction in turn, gives the same result
     // for a copy of the mesh turned by 90°: the mesh topology does not depend on the
     // orientation of the domain.
-    let first = ring.quads().first().map_or(p, |q| q[0]);
+    let first = ring.quads().next().map_or(p, |q| q[0]);
     let (fx, fy) = (first.x - p.x, first.y - p.y);
     let len = fx.hypot(fy);
     if !(len > 0.0) {
@@ -1869,6 +1996,200 @@ pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usi
     moves
 }
 
+/// Two floats computed as one ([`Ring::pair`]): each operation is the same IEEE operation
+/// on each lane (no fused multiply-add), so a lane holds exactly what the scalar code
+/// computes. SSE2 on x86_64, whose every target has it; plain pairs elsewhere.
+#[cfg(target_arch = "x86_64")]
+mod lanes {
+    // SAFETY (every `unsafe` below): the intrinsics are SSE2, which every x86_64 target
+    // has; the one load reads two floats of a slice of two.
+    use std::arch::x86_64::*;
+
+    #[derive(Copy, Clone)]
+    pub(super) struct F2(__m128d);
+
+    /// A lane mask: all ones where a comparison holds.
+    #[derive(Copy, Clone)]
+    pub(super) struct M2(__m128d);
+
+    impl F2 {
+        #[inline(always)]
+        pub fn splat(x: f64) -> F2 {
+            F2(unsafe { _mm_set1_pd(x) })
+        }
+        #[inline(always)]
+        pub fn load(two: &[f64]) -> F2 {
+            assert!(two.len() == 2);
+            F2(unsafe { _mm_loadu_pd(two.as_ptr()) })
+        }
+        #[inline(always)]
+        pub fn lanes(self) -> [f64; 2] {
+            let mut out = [0.0; 2];
+            unsafe { _mm_storeu_pd(out.as_mut_ptr(), self.0) };
+            out
+        }
+        /// Per lane `if self < o { self } else { o }`.
+        #[inline(always)]
+        pub fn min(self, o: F2) -> F2 {
+            F2(unsafe { _mm_min_pd(self.0, o.0) })
+        }
+        /// Per lane `if self > o { self } else { o }`.
+        #[inline(always)]
+        pub fn max(self, o: F2) -> F2 {
+            F2(unsafe { _mm_max_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub fn abs(self) -> F2 {
+            F2(unsafe { _mm_andnot_pd(_mm_set1_pd(-0.0), self.0) })
+        }
+        #[inline(always)]
+        pub fn neg(self) -> F2 {
+            F2(unsafe { _mm_xor_pd(_mm_set1_pd(-0.0), self.0) })
+        }
+        #[inline(always)]
+        pub fn lt(self, o: F2) -> M2 {
+            M2(unsafe { _mm_cmplt_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub fn le(self, o: F2) -> M2 {
+            M2(unsafe { _mm_cmple_pd(self.0, o.0) })
+        }
+    }
+
+    impl M2 {
+        #[inline(always)]
+        pub fn and(self, o: M2) -> M2 {
+            M2(unsafe { _mm_and_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub fn or(self, o: M2) -> M2 {
+            M2(unsafe { _mm_or_pd(self.0, o.0) })
+        }
+        /// Bit k: lane k holds.
+        #[inline(always)]
+        pub fn bits(self) -> u8 {
+            unsafe { _mm_movemask_pd(self.0) as u8 }
+        }
+    }
+
+    macro_rules! op {
+        ($trait:ident, $f:ident, $intr:ident) => {
+            impl std::ops::$trait for F2 {
+                type Output = F2;
+                #[inline(always)]
+                fn $f(self, o: F2) -> F2 {
+                    F2(unsafe { $intr(self.0, o.0) })
+                }
+            }
+        };
+    }
+    op!(Add, add, _mm_add_pd);
+    op!(Sub, sub, _mm_sub_pd);
+    op!(Mul, mul, _mm_mul_pd);
+    op!(Div, div, _mm_div_pd);
+}
+
+/// The same lanes as plain pairs of floats, for other targets.
+#[cfg(not(target_arch = "x86_64"))]
+mod lanes {
+    #[derive(Copy, Clone)]
+    pub(super) struct F2([f64; 2]);
+
+    #[derive(Copy, Clone)]
+    pub(super) struct M2([bool; 2]);
+
+    impl F2 {
+        #[inline(always)]
+        fn zip(self, o: F2, f: impl Fn(f64, f64) -> f64) -> F2 {
+            F2([f(self.0[0], o.0[0]), f(self.0[1], o.0[1])])
+        }
+        #[inline(always)]
+        fn test(self, o: F2, f: impl Fn(f64, f64) -> bool) -> M2 {
+            M2([f(self.0[0], o.0[0]), f(self.0[1], o.0[1])])
+        }
+        #[inline(always)]
+        pub fn splat(x: f64) -> F2 {
+            F2([x, x])
+        }
+        #[inline(always)]
+        pub fn load(two: &[f64]) -> F2 {
+            F2([two[0], two[1]])
+        }
+        #[inline(always)]
+        pub fn lanes(self) -> [f64; 2] {
+            self.0
+        }
+        #[inline(always)]
+        pub fn min(self, o: F2) -> F2 {
+            self.zip(o, |a, b| if a < b { a } else { b })
+        }
+        #[inline(always)]
+        pub fn max(self, o: F2) -> F2 {
+            self.zip(o, |a, b| if a > b { a } else { b })
+        }
+        #[inline(always)]
+        pub fn abs(self) -> F2 {
+            F2(self.0.map(f64::abs))
+        }
+        #[inline(always)]
+        pub fn neg(self) -> F2 {
+            F2(self.0.map(|a| -a))
+        }
+        #[inline(always)]
+        pub fn lt(self, o: F2) -> M2 {
+            self.test(o, |a, b| a < b)
+        }
+        #[inline(always)]
+        pub fn le(self, o: F2) -> M2 {
+            self.test(o, |a, b| a <= b)
+        }
+    }
+
+    impl M2 {
+        #[inline(always)]
+        pub fn and(self, o: M2) -> M2 {
+            M2([self.0[0] && o.0[0], self.0[1] && o.0[1]])
+        }
+        #[inline(always)]
+        pub fn or(self, o: M2) -> M2 {
+            M2([self.0[0] || o.0[0], self.0[1] || o.0[1]])
+        }
+        #[inline(always)]
+        pub fn bits(self) -> u8 {
+            u8::from(self.0[0]) | u8::from(self.0[1]) << 1
+        }
+    }
+
+    impl std::ops::Add for F2 {
+        type Output = F2;
+        #[inline(always)]
+        fn add(self, o: F2) -> F2 {
+            self.zip(o, |a, b| a + b)
+        }
+    }
+    impl std::ops::Sub for F2 {
+        type Output = F2;
+        #[inline(always)]
+        fn sub(self, o: F2) -> F2 {
+            self.zip(o, |a, b| a - b)
+        }
+    }
+    impl std::ops::Mul for F2 {
+        type Output = F2;
+        #[inline(always)]
+        fn mul(self, o: F2) -> F2 {
+            self.zip(o, |a, b| a * b)
+        }
+    }
+    impl std::ops::Div for F2 {
+        type Output = F2;
+        #[inline(always)]
+        fn div(self, o: F2) -> F2 {
+            self.zip(o, |a, b| a / b)
+        }
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod test_meshes {
     //! Small hand-built meshes shared by the smoothing and clean-up tests.
@@ -2094,7 +2415,7 @@ mod tests {
             excess: 0.0,
             worst_at: 0, // not compared: only which quad a trial scores first
         };
-        for &[a, b, c] in ring.quads() {
+        for [a, b, c] in ring.quads() {
             let bads = [
                 reference_badness(c, p, a),
                 reference_badness(p, a, b),
@@ -2162,7 +2483,7 @@ mod tests {
                 (ring, p)
             } else {
                 let mut scaled = Ring::new();
-                for &[a, b, c] in ring.quads() {
+                for [a, b, c] in ring.quads() {
                     scaled.push(a * scale, b * scale, c * scale);
                 }
                 (scaled, p * scale)
@@ -2180,6 +2501,70 @@ mod tests {
         }
         // The sample covers folded rings, not only valid ones.
         assert!(invalid_seen > 1000, "{invalid_seen}");
+    }
+
+    /// A quad part's values, bit for bit.
+    fn part_bits(q: &QuadPart) -> ([u64; 5], u32, u32) {
+        let [bp, ba, bc] = q.bads.map(f64::to_bits);
+        let (w, qw) = (q.worst.to_bits(), q.quad_worst.to_bits());
+        ([bp, ba, bc, w, qw], q.invalid, q.outside)
+    }
+
+    #[test]
+    fn quads_scored_in_pairs_are_scored_as_alone() {
+        let mut rng = Lcg(31);
+        let mut common = [0usize; 2];
+        for i in 0..20_000 {
+            let (mut ring, mut p) =
+                random_ring(&mut rng, 2 + i % 7, [0.05, 0.3, 1.0][i % 3], false);
+            if i % 5 == 0 {
+                // A node almost on the line through its first neighbours, where the
+                // floating-point sign of a corner is in doubt and the exact test decides.
+                let [a, _, c] = ring.quad(0);
+                let t = 0.5 + 0.4 * rng.next();
+                p = a + (c - a) * t + (c - a).perp() * (1e-17 * rng.next());
+            }
+            if i % 7 == 0 {
+                // Stretched and degenerate quads: a neighbour far away or on the node.
+                let [a, b, c] = ring.quad(1);
+                ring.len = 1;
+                ring.forced = u32::from(is_forced(ring.bad_b[0]));
+                let far = if i % 2 == 0 { a * 30.0 } else { p };
+                ring.push(far, b, c);
+            }
+            for k in 0..ring.len {
+                let check = |pair: [QuadPart; 2], exact: &str| {
+                    for (lane, q) in pair.iter().enumerate().take(ring.len - k) {
+                        let alone = if exact == "exact" {
+                            ring.quad_part::<true, false>(p, k + lane)
+                        } else {
+                            ring.quad_part::<false, false>(p, k + lane)
+                        };
+                        assert_eq!(part_bits(q), part_bits(&alone), "ring {i} quad {k} {exact}");
+                    }
+                };
+                check(ring.parts::<true, false>(p, k), "exact");
+                check(ring.parts::<false, false>(p, k), "float");
+                // The captured corners are those of the quad scored alone.
+                ring.parts::<true, true>(p, k);
+                let paired: Vec<_> = (k..ring.len.min(k + 2))
+                    .map(|j| ring.scored[j].get())
+                    .collect();
+                for (j, got) in (k..).zip(paired) {
+                    ring.quad_part::<true, true>(p, j);
+                    let want = ring.scored[j].get();
+                    assert_eq!(
+                        (got.0.map(f64::to_bits), got.1),
+                        (want.0.map(f64::to_bits), want.1),
+                        "ring {i} quad {j}"
+                    );
+                }
+            }
+            let s = ring.score_with::<true>(p);
+            common[usize::from(s.invalid == 0)] += 1;
+        }
+        // Both folded and valid rings occur.
+        assert!(common[0] > 1000 && common[1] > 1000, "{common:?}");
     }
 
     #[test]
@@ -2251,7 +2636,7 @@ mod tests {
             }
         }
         let h0 = first_step * ring.mean_edge(p);
-        let first = ring.quads()[0][0];
+        let first = ring.quad(0)[0];
         let (fx, fy) = (first.x - p.x, first.y - p.y);
         let len = fx.hypot(fy);
         let (ux, uy) = (fx / len, fy / len);
