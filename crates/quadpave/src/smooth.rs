@@ -753,26 +753,27 @@ impl Ring {
     ) -> Option<Score> {
         let mut s = Score::start(self.forced);
         let n = self.len;
-        let first = first.map(|f| f as usize).filter(|&f| f < n);
-        // The pair that holds quad `first`, scored first and kept for its turn.
-        let mut held = None;
-        if let Some(f) = first {
-            let i = f & !1;
-            let pair = self.parts::<EXACT, CAPTURE>(p, i);
-            s.add_counts(&pair[f - i], f);
+        // The pair that holds quad `first`, scored first (its counts) and kept for its turn.
+        let held = first.map(|f| f as usize & !1).filter(|&h| h < n);
+        let mut first_pair = None;
+        if let Some(h) = held {
+            let pair = self.parts::<EXACT, CAPTURE>(p, h);
+            for (k, q) in pair.iter().enumerate().take(n - h) {
+                s.add_counts(q, h + k);
+            }
             if stop(&s) {
                 return None;
             }
-            held = Some((i, pair));
+            first_pair = Some(pair);
         }
         let mut i = 0;
         while i < n {
-            let pair = match held {
-                Some((h, pair)) if h == i => pair,
+            let pair = match first_pair {
+                Some(pair) if held == Some(i) => pair,
                 _ => self.parts::<EXACT, CAPTURE>(p, i),
             };
             for (k, q) in pair.iter().enumerate().take(n - i) {
-                if first != Some(i + k) {
+                if held != Some(i) {
                     s.add_counts(q, i + k);
                 }
                 if SUMS {
