@@ -227,6 +227,10 @@ fn load<const ONE: bool>(col: &Col, i: usize) -> F2 {
 }
 
 use lanes::F2;
+#[cfg(not(target_arch = "x86_64"))]
+use plain_lanes as lanes;
+#[cfg(target_arch = "x86_64")]
+use sse2_lanes as lanes;
 
 /// The corners of a quad that move with its node `k`, as bits of the quad's corners numbered
 /// from the node (0: the node, 1: the next corner, 3: the previous one).
@@ -2001,7 +2005,7 @@ pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usi
 /// on each lane (no fused multiply-add), so a lane holds exactly what the scalar code
 /// computes. SSE2 on x86_64, whose every target has it; plain pairs elsewhere.
 #[cfg(target_arch = "x86_64")]
-mod lanes {
+mod sse2_lanes {
     // SAFETY (every `unsafe` below): the intrinsics are SSE2, which every x86_64 target
     // has; the one load reads two floats of a slice of two.
     use std::arch::x86_64::*;
@@ -2090,9 +2094,10 @@ mod lanes {
     op!(Div, div, _mm_div_pd);
 }
 
-/// The same lanes as plain pairs of floats, for other targets.
-#[cfg(not(target_arch = "x86_64"))]
-mod lanes {
+/// The same lanes as plain pairs of floats, for other targets (compiled into the tests on
+/// x86_64 too, which check it against the SSE2 lanes).
+#[cfg(any(test, not(target_arch = "x86_64")))]
+mod plain_lanes {
     #[derive(Copy, Clone)]
     pub(super) struct F2([f64; 2]);
 
@@ -2509,6 +2514,85 @@ mod tests {
         let [bp, ba, bc] = q.bads.map(f64::to_bits);
         let (w, qw) = (q.worst.to_bits(), q.quad_worst.to_bits());
         ([bp, ba, bc, w, qw], q.invalid, q.outside)
+    }
+
+    /// The plain lanes other targets use give, bit for bit, what the SSE2 lanes give (and
+    /// those what the scalar code gives: `quads_scored_in_pairs_are_scored_as_alone`), on
+    /// the values where IEEE operations differ most: signed zeros, NaN, infinities,
+    /// subnormals.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_plain_lanes_compute_what_the_sse2_lanes_compute() {
+        use super::{plain_lanes as plain, sse2_lanes as sse2};
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.5,
+            3.0e-310,
+            -2.0e-320,
+            1.0e308,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            0.1,
+            -7.25,
+        ];
+        let bits = |l: [f64; 2]| l.map(f64::to_bits);
+        for &a0 in &values {
+            for &b0 in &values {
+                // Lane 1 holds another pair, so that the lanes are told apart.
+                let (a1, b1) = (b0, -a0);
+                let (pa, pb) = (plain::F2::load(&[a0, a1]), plain::F2::load(&[b0, b1]));
+                let (sa, sb) = (sse2::F2::load(&[a0, a1]), sse2::F2::load(&[b0, b1]));
+                let case = format!("a = ({a0:e}, {a1:e}), b = ({b0:e}, {b1:e})");
+                let pairs = [
+                    ("+", (pa + pb).lanes(), (sa + sb).lanes()),
+                    ("-", (pa - pb).lanes(), (sa - sb).lanes()),
+                    ("*", (pa * pb).lanes(), (sa * sb).lanes()),
+                    ("/", (pa / pb).lanes(), (sa / sb).lanes()),
+                    ("min", pa.min(pb).lanes(), sa.min(sb).lanes()),
+                    ("max", pa.max(pb).lanes(), sa.max(sb).lanes()),
+                    ("abs", pa.abs().lanes(), sa.abs().lanes()),
+                    ("neg", pa.neg().lanes(), sa.neg().lanes()),
+                    (
+                        "splat",
+                        plain::F2::splat(a0).lanes(),
+                        sse2::F2::splat(a0).lanes(),
+                    ),
+                ];
+                for (op, p, s) in pairs {
+                    // NaN payloads are not compared: no result is read from a NaN's bits.
+                    let same = p
+                        .iter()
+                        .zip(&s)
+                        .all(|(x, y)| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()));
+                    assert!(
+                        same,
+                        "{op}: plain {:?}, SSE2 {:?} for {case}",
+                        bits(p),
+                        bits(s)
+                    );
+                }
+                let masks = [
+                    ("<", pa.lt(pb).bits(), sa.lt(sb).bits()),
+                    ("<=", pa.le(pb).bits(), sa.le(sb).bits()),
+                    (
+                        "and",
+                        pa.lt(pb).and(pa.le(pb)).bits(),
+                        sa.lt(sb).and(sa.le(sb)).bits(),
+                    ),
+                    (
+                        "or",
+                        pa.lt(pb).or(pb.le(pa)).bits(),
+                        sa.lt(sb).or(sb.le(sa)).bits(),
+                    ),
+                ];
+                for (op, p, s) in masks {
+                    assert_eq!(p, s, "{op} for {case}");
+                }
+            }
+        }
     }
 
     #[test]
