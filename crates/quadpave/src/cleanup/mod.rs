@@ -259,6 +259,7 @@ impl Ctx {
             out.retain(|&x| seen.insert(x as usize));
             let nodes = &mut self.quad_marks;
             nodes.clear();
+            let mut near = Vec::new();
             for &n in &self.near_change_log[list.consumed..] {
                 // A logged node may have been dropped since (see `Mesh::trim_dead_tail`).
                 if !node_live(mesh, n.0) || !nodes.insert(n.idx()) {
@@ -267,11 +268,11 @@ impl Ctx {
                 if quads {
                     for &q in mesh.quads_of(n) {
                         if seen.insert(q.idx()) {
-                            out.push(q.0);
+                            near.push(q.0);
                         }
                     }
                 } else if seen.insert(n.idx()) {
-                    out.push(n.0);
+                    near.push(n.0);
                 }
             }
             // Ids past the end were dropped (see `Mesh::trim_dead_tail`).
@@ -280,9 +281,11 @@ impl Ctx {
             } else {
                 mesh.node_slots()
             };
-            out.retain(|&x| (x as usize) < slots && wanted(mesh, x));
-            out.sort_unstable();
-            out
+            let keep = |&x: &u32| (x as usize) < slots && wanted(mesh, x);
+            out.retain(keep);
+            near.retain(keep);
+            near.sort_unstable();
+            merge_sorted(out, near)
         };
         list.consumed = log_len;
         out.shrink_to_fit();
@@ -780,11 +783,61 @@ impl Txn {
     }
 }
 
+/// The ids of `a` and `b` (disjoint) in increasing order. The pending list of [`Ctx::work`]
+/// comes back in the order it was handed out, already sorted: it is merged with the few ids
+/// near changes, not sorted again (a full sort of every pending candidate after every pass
+/// was 2 % of the clean-up of `scale_1e6`). Anything else is sorted.
+fn merge_sorted(mut a: Vec<u32>, b: Vec<u32>) -> Vec<u32> {
+    if !a.is_sorted() {
+        a.extend(b);
+        a.sort_unstable();
+        return a;
+    }
+    if b.is_empty() {
+        return a;
+    }
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        if a[i] < b[j] {
+            out.push(a[i]);
+            i += 1;
+        } else {
+            out.push(b[j]);
+            j += 1;
+        }
+    }
+    out.extend_from_slice(&a[i..]);
+    out.extend_from_slice(&b[j..]);
+    out
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
     use crate::domain::Domain;
     use crate::mesh::check_mesh;
+
+    #[test]
+    fn merged_candidates_come_in_id_order_as_a_sort_gives_them() {
+        let mut rng = crate::testing::Rng::new(7);
+        for case in 0..300 {
+            let mut ids: Vec<u32> = (0..(case % 40) as u32 * 3).collect();
+            for k in (1..ids.len()).rev() {
+                ids.swap(k, rng.below(k + 1));
+            }
+            let split = rng.below(ids.len() + 1);
+            let (mut a, mut b) = (ids[..split].to_vec(), ids[split..].to_vec());
+            // Pending lists come sorted; every fifth is left unsorted, for the fallback.
+            if case % 5 != 0 {
+                a.sort_unstable();
+            }
+            b.sort_unstable();
+            let mut want = ids.clone();
+            want.sort_unstable();
+            assert_eq!(merge_sorted(a, b), want, "case {case}");
+        }
+    }
 
     /// A mesh from explicit points: `boundary` is the outer loop (counter-clockwise), then
     /// the `interior` points; quads index boundary points first, then interior ones.
