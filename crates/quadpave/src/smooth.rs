@@ -2166,34 +2166,21 @@ mod plain_lanes {
         }
     }
 
-    impl std::ops::Add for F2 {
-        type Output = F2;
-        #[inline(always)]
-        fn add(self, o: F2) -> F2 {
-            self.zip(o, |a, b| a + b)
-        }
+    macro_rules! op {
+        ($trait:ident, $f:ident, $op:tt) => {
+            impl std::ops::$trait for F2 {
+                type Output = F2;
+                #[inline(always)]
+                fn $f(self, o: F2) -> F2 {
+                    self.zip(o, |a, b| a $op b)
+                }
+            }
+        };
     }
-    impl std::ops::Sub for F2 {
-        type Output = F2;
-        #[inline(always)]
-        fn sub(self, o: F2) -> F2 {
-            self.zip(o, |a, b| a - b)
-        }
-    }
-    impl std::ops::Mul for F2 {
-        type Output = F2;
-        #[inline(always)]
-        fn mul(self, o: F2) -> F2 {
-            self.zip(o, |a, b| a * b)
-        }
-    }
-    impl std::ops::Div for F2 {
-        type Output = F2;
-        #[inline(always)]
-        fn div(self, o: F2) -> F2 {
-            self.zip(o, |a, b| a / b)
-        }
-    }
+    op!(Add, add, +);
+    op!(Sub, sub, -);
+    op!(Mul, mul, *);
+    op!(Div, div, /);
 }
 
 #[cfg(test)]

@@ -80,17 +80,15 @@ pub(crate) fn topologically_ok(mesh: &Mesh, a: NodeId, b: NodeId, c: NodeId, d: 
     }
     // The neighbours of a node are the corners next to it in its quads (no vectors: this
     // runs at every collapse a move search tries).
-    let neighbour = |n: NodeId, x: NodeId| {
-        mesh.quads_of(n).iter().any(|&q| {
-            let v = mesh.quad(q);
-            let k = v.iter().position(|&y| y == n).unwrap_or(0);
-            v[(k + 1) % 4] == x || v[(k + 3) % 4] == x
-        })
-    };
-    let common = mesh.quads_of(a).iter().any(|&q| {
+    let beside = |n: NodeId, q: QuadId| {
         let v = mesh.quad(q);
-        let k = v.iter().position(|&y| y == a).unwrap_or(0);
+        let k = v.iter().position(|&y| y == n).unwrap_or(0);
         [v[(k + 1) % 4], v[(k + 3) % 4]]
+    };
+    let neighbour =
+        |n: NodeId, x: NodeId| mesh.quads_of(n).iter().any(|&q| beside(n, q).contains(&x));
+    let common = mesh.quads_of(a).iter().any(|&q| {
+        beside(a, q)
             .into_iter()
             .any(|x| x != b && x != d && neighbour(c, x))
     });
