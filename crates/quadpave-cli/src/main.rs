@@ -72,7 +72,8 @@ struct MeshArgs {
     /// Skip the final smoothing.
     #[arg(long)]
     no_smooth: bool,
-    /// Write the paving front at each step to this JSON file (for debugging the mesher).
+    /// Write the paving steps to this JSON-lines file: the elements each step makes and the
+    /// front, at every step while it is small (for debugging the mesher).
     #[arg(long, value_name = "TRACE.json")]
     trace: Option<PathBuf>,
     /// Give up after this many seconds (exit code 3, nothing written). Ctrl-C also stops cleanly.

@@ -67,7 +67,7 @@ pub struct MeshOptions {
     pub cleanup: bool,
     /// Run the final smoothing (step 8).
     pub smooth: bool,
-    /// Write the paving front at each step as a JSON event log (debug trace).
+    /// Write the paving steps as a JSON event log (debug trace, [`trace`]).
     pub trace: Option<std::path::PathBuf>,
     /// Give up with [`Error::Cancelled`] after this long.
     pub timeout: Option<Duration>,
