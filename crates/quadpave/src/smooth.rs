@@ -726,6 +726,18 @@ impl Ring {
             .count() as u32
     }
 
+    /// `Some(x)` if `x` is not `p` and, decided exactly, no more quads of the ring are invalid
+    /// with the node at `x` than `invalid` (the exact count at `p`): [`accept_exact`], with
+    /// the exact score of `x` left in [`Ring::scored`] when it says yes.
+    fn accept_scored(&self, p: Point, x: Point, invalid: u32) -> Option<Point> {
+        let more = |s: &Score| s.invalid > invalid;
+        (x != p
+            && self
+                .score_until::<true, true, false>(x, None, more)
+                .is_some())
+        .then_some(x)
+    }
+
     /// [`Ring::score`], with validity from the sign of the floating-point cross products when
     /// `EXACT` is false (for the many trial positions of a search; the chosen one is then
     /// checked with [`Ring::invalid_at`]).
@@ -1069,19 +1081,6 @@ fn laplace_step<const CAPTURE: bool>(
     None
 }
 
-/// Pattern search (compass directions and diagonals, halving step) for the position of the
-/// node that minimises its [`Score`] (`start` where it is, exact); starts by trying the
-/// Laplacian target. `None` when no strictly better position was found.
-fn optimize_node(
-    ring: &Ring,
-    p: Point,
-    start: Score,
-    kind: LaplaceKind,
-    iterations: usize,
-) -> Option<Point> {
-    search::<true>(ring, p, start, kind, iterations, 0.25, 1e-2, &MinMax)
-}
-
 /// `Some(x)` if the search moved the node and, decided exactly, the move adds no invalid
 /// quad.
 #[inline]
@@ -1090,7 +1089,7 @@ fn accept_exact(ring: &Ring, p: Point, x: Point) -> Option<Point> {
 }
 
 /// The pattern search from `p`, whose ring scores `start` ([`Ring::score_with`] of the same
-/// exactness).
+/// exactness), with its result checked by [`accept_exact`].
 #[allow(clippy::too_many_arguments)] // the search's parameters, each used once
 fn search<const EXACT: bool>(
     ring: &Ring,
@@ -1102,8 +1101,53 @@ fn search<const EXACT: bool>(
     last_step: f64,
     obj: &impl Objective,
 ) -> Option<Point> {
+    let pattern = Pattern::new(kind, iterations, first_step, last_step);
+    accept_exact(ring, p, search_to::<EXACT>(ring, p, start, pattern, obj))
+}
+
+/// A pattern search's schedule: the Laplacian target it tries first, its most iterations,
+/// its first step (a fraction of the mean edge length) and its last (a fraction of the first).
+#[derive(Copy, Clone)]
+struct Pattern {
+    kind: LaplaceKind,
+    iterations: usize,
+    first_step: f64,
+    last_step: f64,
+}
+
+impl Pattern {
+    fn new(kind: LaplaceKind, iterations: usize, first_step: f64, last_step: f64) -> Self {
+        Pattern {
+            kind,
+            iterations,
+            first_step,
+            last_step,
+        }
+    }
+
+    /// The min–max search of the untangling and the rescue (every node, exact trials).
+    fn minmax(kind: LaplaceKind, iterations: usize) -> Self {
+        Pattern::new(kind, iterations, 0.25, 1e-2)
+    }
+}
+
+/// [`search`]'s last position before the exact check (`p` when it found nothing better).
+#[inline(always)]
+fn search_to<const EXACT: bool>(
+    ring: &Ring,
+    p: Point,
+    start: Score,
+    pattern: Pattern,
+    obj: &impl Objective,
+) -> Point {
+    let Pattern {
+        kind,
+        iterations,
+        first_step,
+        last_step,
+    } = pattern;
     if ring.len < 2 {
-        return None;
+        return p;
     }
     let mut best = start;
     let mut x = p;
@@ -1117,7 +1161,7 @@ fn search<const EXACT: bool>(
     }
     let h0 = first_step * ring.mean_edge(p);
     if h0.is_nan() || h0 <= 0.0 {
-        return accept_exact(ring, p, x);
+        return x;
     }
     // The eight directions in a frame turned toward the first neighbour (not the axes), so
     // that the search, which takes each improving direction in turn, gives the same result
@@ -1127,7 +1171,7 @@ fn search<const EXACT: bool>(
     let (fx, fy) = (first.x - p.x, first.y - p.y);
     let len = fx.hypot(fy);
     if !(len > 0.0) {
-        return accept_exact(ring, p, x);
+        return x;
     }
     let (ux, uy) = (fx / len, fy / len);
     const D: f64 = std::f64::consts::FRAC_1_SQRT_2;
@@ -1176,7 +1220,7 @@ fn search<const EXACT: bool>(
             }
         }
     }
-    accept_exact(ring, p, x)
+    x
 }
 
 /// Whether a move from `p` to `q` is longer than the smoothing tolerance (relative to the
@@ -1339,11 +1383,11 @@ impl Work {
 
     /// Run `search` (a new position and what else it tells, from the ring and the node's
     /// position and [`Work::gather`]'s score there) on node `v` unless it is settled (see
-    /// [`Work::settled`]); a move goes through [`Work::set_pos`], or [`Work::set_pos_scored`]
-    /// when `SCORED` says the search's last exact score was of the position it returns;
-    /// `SUMS` says whether the search reads the start score's sums. Returns the old position
-    /// with the search's answer. A phase with another search starts with [`Work::unsettle`].
-    fn search_node<const EXACT: bool, const SCORED: bool, const SUMS: bool, T>(
+    /// [`Work::settled`]); the search's last exact score must be of the position it returns,
+    /// which then goes through [`Work::set_pos_scored`]. `SUMS` says whether the search reads
+    /// the start score's sums. Returns the old position with the search's answer. A phase
+    /// with another search starts with [`Work::unsettle`].
+    fn search_node<const EXACT: bool, const SUMS: bool, T>(
         &mut self,
         v: usize,
         ring: &mut Ring,
@@ -1356,11 +1400,7 @@ impl Work {
         let old = self.pos[v];
         match search(ring, old, start) {
             Some((p, t)) => {
-                if SCORED {
-                    self.set_pos_scored(v, p, ring);
-                } else {
-                    self.set_pos(v, p);
-                }
+                self.set_pos_scored(v, p, ring);
                 Some((old, p, t))
             }
             None => {
@@ -1368,6 +1408,43 @@ impl Work {
                 None
             }
         }
+    }
+
+    /// [`Work::search_node`] with a pattern search (`search`: [`search_to`] from the ring, the
+    /// node's position and the start score), whose result is checked as [`accept_exact`]
+    /// checks it,
+    /// with the exact count where the node is from the start score or the corner cache and
+    /// the count at the new position from an exact score, whose corners the move then keeps
+    /// (no quad of the ring needs a [`Work::refresh`] after it).
+    fn pattern_search_node<const EXACT: bool>(
+        &mut self,
+        v: usize,
+        ring: &mut Ring,
+        search: impl FnOnce(&Ring, Point, Score) -> Point,
+    ) -> Option<(Point, Point)> {
+        if self.settled[v] {
+            return None;
+        }
+        // An exact start score has the exact count.
+        let invalid = (!EXACT).then(|| self.invalid_around(v));
+        self.search_node::<EXACT, true, ()>(v, ring, |ring, p, start| {
+            let x = search(ring, p, start);
+            ring.accept_scored(p, x, invalid.unwrap_or(start.invalid))
+                .map(|x| (x, ()))
+        })
+        .map(|(old, p, ())| (old, p))
+    }
+
+    /// Number of quads around `v` invalid at a corner that moves with `v` (the exact count of
+    /// [`Ring::invalid_at`] where `v` is), from the corner cache.
+    fn invalid_around(&mut self, v: usize) -> u32 {
+        let mut n = 0;
+        for i in self.start[v] as usize..self.start[v + 1] as usize {
+            let e = self.inc[i];
+            let moving = turn(MOVING, (e & 3) as usize);
+            n += u32::from(self.quad_corners((e >> 2) as usize).1 & moving != moving);
+        }
+        n
     }
 
     fn unsettle(&mut self) {
@@ -1456,6 +1533,7 @@ impl Work {
     }
 
     fn untangle(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
+        let pattern = Pattern::minmax(LaplaceKind::Plain, 40);
         let mut mark = vec![false; self.pos.len()];
         self.unsettle();
         for pass in 0..opts.untangle_passes {
@@ -1465,8 +1543,8 @@ impl Work {
             }
             let nodes = self.nodes_of(&bad, pass > 0, &mut mark);
             for v in nodes {
-                let found = self.search_node::<true, false, true, _>(v, ring, |ring, p, start| {
-                    optimize_node(ring, p, start, LaplaceKind::Plain, 40).map(|q| (q, ()))
+                let found = self.pattern_search_node::<true>(v, ring, |ring, p, start| {
+                    search_to::<true>(ring, p, start, pattern, &MinMax)
                 });
                 stats.optimized_moves += usize::from(found.is_some());
             }
@@ -1594,10 +1672,11 @@ impl Work {
             for _ in 0..opts.untangle_passes.min(4) {
                 for &v in &nodes {
                     if let Some(start) = self.gather::<true, true>(v, ring) {
-                        if let Some(p) =
-                            optimize_node(ring, self.pos[v], start, LaplaceKind::Plain, 20)
-                        {
-                            self.set_pos(v, p);
+                        let p = self.pos[v];
+                        let pattern = Pattern::minmax(LaplaceKind::Plain, 20);
+                        let x = search_to::<true>(ring, p, start, pattern, &MinMax);
+                        if let Some(x) = ring.accept_scored(p, x, start.invalid) {
+                            self.set_pos_scored(v, x, ring);
                         }
                     }
                 }
@@ -1630,7 +1709,7 @@ impl Work {
                 if !active[v] {
                     continue;
                 }
-                let found = self.search_node::<true, true, false, _>(v, ring, |ring, p, old| {
+                let found = self.search_node::<true, false, _>(v, ring, |ring, p, old| {
                     laplace_step::<true>(ring, p, old, opts, free_bad, guard)
                 });
                 if let Some((_, _, rel)) = found {
@@ -1650,6 +1729,7 @@ impl Work {
     }
 
     fn optimize(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
+        let pattern = Pattern::new(opts.laplace, 15, 0.08, 0.125);
         let thr = badness_of_qeas(opts.optimize_above_qeas);
         let guard = Guard {
             minmax: true,
@@ -1672,11 +1752,10 @@ impl Work {
             let quads: Vec<usize> = worst.into_iter().map(|(_, q)| q).collect();
             let mut moved = 0;
             for v in self.nodes_of(&quads, false, &mut mark) {
-                let found = self.search_node::<false, false, true, _>(v, ring, |ring, p, start| {
-                    search::<false>(ring, p, start, opts.laplace, 15, 0.08, 0.125, &guard)
-                        .map(|q| (q, ()))
+                let found = self.pattern_search_node::<false>(v, ring, |ring, p, start| {
+                    search_to::<false>(ring, p, start, pattern, &guard)
                 });
-                if let Some((old, p, ())) = found {
+                if let Some((old, p)) = found {
                     // Another pass only for moves that matter (not the last 1e-9).
                     moved += usize::from(significant(ring, old, p, opts));
                     stats.optimized_moves += 1;
@@ -1693,6 +1772,7 @@ impl Work {
     /// longer protected), since one element near 90° of skew is worse for a solver than a few
     /// elements just outside the best bin.
     fn rescue(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
+        let pattern = Pattern::minmax(opts.laplace, 20);
         let thr = badness_of_qeas(opts.rescue_above_qeas);
         let mut mark = vec![false; self.pos.len()];
         self.unsettle();
@@ -1705,10 +1785,10 @@ impl Work {
             }
             let mut moved = 0;
             for v in self.nodes_of(&bad, true, &mut mark) {
-                let found = self.search_node::<true, false, true, _>(v, ring, |ring, p, start| {
-                    optimize_node(ring, p, start, opts.laplace, 20).map(|q| (q, ()))
+                let found = self.pattern_search_node::<true>(v, ring, |ring, p, start| {
+                    search_to::<true>(ring, p, start, pattern, &MinMax)
                 });
-                if let Some((old, p, ())) = found {
+                if let Some((old, p)) = found {
                     moved += usize::from(significant(ring, old, p, opts));
                     stats.optimized_moves += 1;
                 }
@@ -1724,6 +1804,9 @@ impl Work {
     // `v` indexes several per-node arrays and is handed to `gather`: a range loop is clearest.
     #[allow(clippy::needless_range_loop)]
     fn optimize_all(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
+        // The nodes are near their optimum after the Laplacian sweeps: small steps first, and
+        // a stop at a fiftieth of an edge (finer moves rarely change a bin).
+        let pattern = Pattern::new(opts.laplace, 12, 0.08, 0.25);
         let guard = opts.guard();
         let mut active = self.movable.clone();
         let mut next = vec![false; active.len()];
@@ -1739,13 +1822,10 @@ impl Work {
                     self.settled[v] = true;
                     continue;
                 }
-                // The node is near its optimum after the Laplacian sweeps: start with small
-                // steps and stop at a fiftieth of an edge (finer moves rarely change a bin).
-                let found = self.search_node::<false, false, true, _>(v, ring, |ring, p, start| {
-                    search::<false>(ring, p, start, opts.laplace, 12, 0.08, 0.25, &guard)
-                        .map(|q| (q, ()))
+                let found = self.pattern_search_node::<false>(v, ring, |ring, p, start| {
+                    search_to::<false>(ring, p, start, pattern, &guard)
                 });
-                if let Some((old, p, ())) = found {
+                if let Some((old, p)) = found {
                     // Tiny moves do not wake the neighbours: passes end instead of polishing
                     // the last digits.
                     if significant(ring, old, p, opts) {
@@ -2802,6 +2882,16 @@ mod tests {
         }
     }
 
+    /// A movable node of `w`, at random.
+    fn random_movable(w: &Work, rng: &mut Lcg) -> usize {
+        loop {
+            let v = (rng.next().abs() * w.pos.len() as f64) as usize % w.pos.len();
+            if w.movable[v] {
+                return v;
+            }
+        }
+    }
+
     #[test]
     fn the_corner_cache_scores_every_ring_as_the_ring_itself_does() {
         let (mut mesh, _, _) = grid(8, 8);
@@ -2812,12 +2902,7 @@ mod tests {
         let mut invalid_seen = 0;
         for round in 0..400 {
             // Moves of both kinds, some of them folding quads: the cache must follow each.
-            let v = loop {
-                let v = (rng.next().abs() * w.pos.len() as f64) as usize % w.pos.len();
-                if w.movable[v] {
-                    break v;
-                }
-            };
+            let v = random_movable(&w, &mut rng);
             let p = w.pos[v];
             let q = Point::new(p.x + 0.6 * rng.next(), p.y + 0.6 * rng.next());
             if round % 2 == 0 {
@@ -2856,6 +2941,41 @@ mod tests {
             }
         }
         assert!(invalid_seen > 1000, "{invalid_seen}");
+    }
+
+    #[test]
+    fn the_cached_exact_check_accepts_what_accept_exact_accepts() {
+        let (mut mesh, _, _) = grid(10, 10);
+        let mut rng = Lcg(17);
+        jiggle(&mut mesh, &mut rng, 0.45);
+        let mut w = Work::new(&mesh);
+        let mut ring = Ring::new();
+        let (mut accepted, mut refused) = (0, 0);
+        for round in 0..3_000 {
+            let v = random_movable(&w, &mut rng);
+            let p = w.pos[v];
+            let invalid = w.invalid_around(v);
+            assert!(w.gather::<false, true>(v, &mut ring).is_some());
+            assert_eq!(invalid, ring.invalid_at(p), "{round}");
+            let x = Point::new(p.x + 0.5 * rng.next(), p.y + 0.5 * rng.next());
+            let got = ring.accept_scored(p, x, invalid);
+            assert_eq!(got, accept_exact(&ring, p, x), "{round}");
+            match got {
+                Some(x) => {
+                    // The move keeps the exact score's corners: those a recomputation gives.
+                    w.set_pos_scored(v, x, &ring);
+                    for i in w.start[v] as usize..w.start[v + 1] as usize {
+                        let q = (w.inc[i] >> 2) as usize;
+                        let want = quad_badness(w.quad_points(q));
+                        let got = w.quad_state(q);
+                        assert_eq!((got.0.to_bits(), got.1), (want.0.to_bits(), want.1));
+                    }
+                    accepted += 1;
+                }
+                None => refused += 1,
+            }
+        }
+        assert!(accepted > 300 && refused > 300, "{accepted} {refused}");
     }
 
     #[test]
