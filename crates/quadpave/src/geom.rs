@@ -31,7 +31,9 @@ impl Point {
     #[inline]
     pub fn norm(self) -> f64 {
         let s = self.x * self.x + self.y * self.y;
-        if s.is_finite() && s >= f64::MIN_POSITIVE {
+        // `is_finite() && >= MIN_POSITIVE` as one range (NaN fails both comparisons): two
+        // comparisons instead of four instructions and two branches, on every length.
+        if (f64::MIN_POSITIVE..f64::INFINITY).contains(&s) {
             s.sqrt()
         } else {
             self.x.hypot(self.y)
