@@ -40,11 +40,28 @@ const SMALL_LOOP: usize = 12;
 const TRANSPLIT_MIN_CORNER_DEG: f64 = 15.0;
 /// Whether entry `x` wants a seam.
 pub fn wants_seam(front: &Front, mesh: &Mesh, x: EntryId) -> bool {
+    let at = |e: EntryId| mesh.pos(front.node(e));
+    if clearly_wider_than_crowded(at(front.prev(x)), at(x), at(front.next(x))) {
+        return false;
+    }
     let deg = front.angle(mesh, x).to_degrees();
     if deg < SEAM_ANGLE_DEG {
         return true;
     }
     deg < SEAM_ANGLE_CROWDED_DEG && mesh.valence(front.node(x)) >= 5
+}
+
+/// Whether the interior angle at `b` of `a → b → c` is clearly over
+/// [`SEAM_ANGLE_CROWDED_DEG`] (by about 0.01°), from the signs of the sine and cosine
+/// [`interior_angle`](crate::geom::interior_angle) takes the arctangent of: at or past
+/// 180° when the sine is not positive, else over 55° when the cotangent is under 0.7
+/// (cot 55° = 0.7002). Most front corners are, and the arctangent there is mostly of a
+/// corner that changes again before anything else asks for it.
+#[inline]
+fn clearly_wider_than_crowded(a: Point, b: Point, c: Point) -> bool {
+    let (u, v) = (a - b, c - b);
+    let (s, co) = (v.cross(u), v.dot(u));
+    s <= 0.0 || co < 0.7 * s
 }
 
 fn quad_convex(
@@ -382,6 +399,36 @@ mod tests {
     use super::*;
     use crate::generate::{apply, Candidate, Corner};
     use crate::Domain;
+
+    /// `clearly_wider_than_crowded` claims a corner only where the arctangent puts it at
+    /// 55° or more (also within 0.02° of 55° and at 0°, 180° and 360°), and it claims every
+    /// corner from 55.1° on.
+    #[test]
+    fn a_corner_clearly_wider_than_the_seam_angles_is_wide_by_the_arctangent() {
+        let mut rng = crate::testing::Rng::new(55);
+        let b = Point::new(0.3, -0.7);
+        let mut claimed = 0;
+        for k in 0..200_000 {
+            let deg = match k % 4 {
+                0 => SEAM_ANGLE_CROWDED_DEG + rng.range(-0.02, 0.02),
+                1 => [0.0, 180.0, 360.0][k % 3],
+                _ => rng.range(0.0, 360.0),
+            };
+            let base = rng.range(0.0, std::f64::consts::TAU);
+            let (r1, r2) = (rng.range(0.1, 10.0), rng.range(0.1, 10.0));
+            let c = b + Point::new(base.cos(), base.sin()) * r1;
+            let t = base + deg.to_radians();
+            let a = b + Point::new(t.cos(), t.sin()) * r2;
+            let exact = crate::geom::interior_angle(a, b, c).to_degrees();
+            if clearly_wider_than_crowded(a, b, c) {
+                claimed += 1;
+                assert!(exact >= SEAM_ANGLE_CROWDED_DEG, "{deg}° measured {exact}°");
+            } else {
+                assert!(exact < 55.1, "{deg}° measured {exact}° not claimed");
+            }
+        }
+        assert!(claimed > 100_000, "{claimed}");
+    }
 
     /// A boundary corner of 100° at `j` with a short boundary edge after it; an element
     /// on the edge before `j` leaves 20° at `j` between its side (three times longer) and
