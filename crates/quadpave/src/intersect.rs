@@ -250,7 +250,8 @@ pub fn front_node_inside(
 /// convex CCW `quad` (corner nodes `corners`) for which `new[k]` holds touches a front edge
 /// as in [`segment_hits_front`], or a front node lies in it as in [`front_node_inside`]. The
 /// answer is theirs, from one grid query over the quad's box instead of one per test: each
-/// of their query boxes lies in it, and each test is exact wherever the edge lies.
+/// of their query boxes lies in it, and each test is exact wherever the edge lies. A corner
+/// given as a node lies at that node.
 pub fn quad_hits_front(
     front: &mut Front,
     mesh: &Mesh,
@@ -259,6 +260,7 @@ pub fn quad_hits_front(
     new: [bool; 4],
 ) -> bool {
     debug_assert!(crate::geom::is_strictly_convex(quad));
+    debug_assert!((0..4).all(|k| corners[k].is_none_or(|n| mesh.pos(n) == quad[k])));
     let segs = [0, 1, 2, 3].map(|k| {
         let k1 = (k + 1) % 4;
         new[k].then(|| Segment::new((quad[k], corners[k]), (quad[k1], corners[k1])))
@@ -269,6 +271,15 @@ pub fn quad_hits_front(
     grid.any_in_box(bb.min, bb.max, n, |e| {
         let (u, v) = entries.edge_nodes(e);
         let (pu, pv) = (mesh.pos(u), mesh.pos(v));
+        // An edge whose box misses the quad's (exact comparisons) has no end at a corner,
+        // meets no side and has no node in the quad: most edges in the cells.
+        if pu.x.max(pv.x) < bb.min.x
+            || pu.x.min(pv.x) > bb.max.x
+            || pu.y.max(pv.y) < bb.min.y
+            || pu.y.min(pv.y) > bb.max.y
+        {
+            return false;
+        }
         segs.iter().flatten().any(|s| s.touches(u, v, pu, pv))
             // As in `front_node_inside` for a convex polygon: the first node, in the box.
             || (bb.contains(pu) && node_inside(u, pu, quad, corners))
@@ -511,8 +522,12 @@ mod tests {
             }
             counts[2 + usize::from(got)] += 1;
             if let Ok(quad) = <[Point; 4]>::try_from(&quad[..]) {
+                // The one query of a new element answers as its separate tests do; its first
+                // corner is the front node, as in an element (the quad moved there).
+                let shift = mesh.pos(node) - quad[0];
+                let mut quad = quad.map(|p| p + shift);
+                quad[0] = mesh.pos(node);
                 if crate::geom::is_strictly_convex(&quad) {
-                    // The one query of a new element answers as its separate tests do.
                     let new = [k % 2 == 0, k % 3 != 0, true, k % 4 < 2];
                     let corners = [Some(node), None, None, None];
                     let separate = (0..4).any(|i| {
