@@ -225,28 +225,24 @@ fn row_average(front: &Front, mesh: &Mesh, x: EntryId) -> Option<(Point, f64)> {
         return None;
     }
     // Node j (−reach..=reach) has weight reach + 1 − |j|, tangent p(j+1) − p(j−1) and L0
-    // the mean of its edges; `at(j)` is its position, `edge(j)` the length from j−1 to j.
-    let at = |j: isize| {
-        if j < 0 {
-            back[(-j) as usize]
-        } else {
-            ahead[j as usize]
-        }
+    // the mean of its edges, summed from j = −reach up. The nodes back and ahead are read
+    // on either side of x, so that the sums run without a branch per node.
+    let (mut tangent, mut len) = (Point::default(), 0.0);
+    let mut add = |w: usize, before: Point, after: Point, l0: f64, l1: f64| {
+        let w = w as f64;
+        tangent = tangent + (after - before) * w;
+        len += w * 0.5 * (l0 + l1);
     };
-    let edge = |j: isize| {
-        if j <= 0 {
-            lb[(-j) as usize]
-        } else {
-            la[(j - 1) as usize]
-        }
-    };
-    let (mut tangent, mut len, mut wsum) = (Point::default(), 0.0, 0.0);
-    for j in -(reach as isize)..=reach as isize {
-        let w = (reach as isize + 1 - j.abs()) as f64;
-        tangent = tangent + (at(j + 1) - at(j - 1)) * w;
-        len += w * 0.5 * (edge(j) + edge(j + 1));
-        wsum += w;
+    // j = −k: p(j+1) = back[k − 1], p(j−1) = back[k + 1]; its edges lb[k] and lb[k − 1].
+    for k in (1..=reach).rev() {
+        add(reach + 1 - k, back[k + 1], back[k - 1], lb[k], lb[k - 1]);
     }
+    add(reach + 1, back[1], ahead[1], lb[0], la[0]);
+    for k in 1..=reach {
+        add(reach + 1 - k, ahead[k - 1], ahead[k + 1], la[k - 1], la[k]);
+    }
+    // The weights sum to (reach + 1)², exactly as the float sum of small integers did.
+    let wsum = ((reach + 1) * (reach + 1)) as f64;
     let normal = tangent.perp().normalized();
     Some((normal, len / wsum)).filter(|(n, _)| n.norm() > 0.5)
 }
