@@ -65,8 +65,8 @@ pub struct LoopInfo {
     pub alive: bool,
     /// Sum and count of the edge lengths of the elements this loop produced (or, at the
     /// start, of its boundary edges): the "average size of all elements in each boundary".
-    pub size_sum: f64,
-    pub size_count: usize,
+    size_sum: f64,
+    size_count: usize,
     /// Cached sign of the loop's area (0: not known); paving steps keep it, splits and
     /// merges reset it.
     pub orient: std::cell::Cell<i8>,
@@ -77,15 +77,41 @@ pub struct LoopInfo {
     area2: f64,
     area_abs: f64,
     area_err: f64,
+    /// The grid cells of every edge filed on the loop since it was made (a range that
+    /// grows, never shrinks), and the shortest of those edges: bounds that let the pause test
+    /// of §3.1.2 pass by a loop far away without looking at its entries.
+    extent: CellRange,
+    shortest: f64,
+    avg: f64,
 }
 
 impl LoopInfo {
+    /// The average element size, `size_sum / size_count` (0 for none), kept by every change
+    /// of the record ([`LoopInfo::record`]): the pause test asks it of every live loop.
+    #[inline]
     pub fn avg_size(&self) -> f64 {
-        if self.size_count == 0 {
+        self.avg
+    }
+
+    /// Work out the average after a change of the size record.
+    fn record(&mut self) {
+        self.avg = if self.size_count == 0 {
             0.0
         } else {
             self.size_sum / self.size_count as f64
-        }
+        };
+    }
+
+    /// A lower bound of the length of the loop's every edge.
+    pub fn shortest_edge_bound(&self) -> f64 {
+        self.shortest
+    }
+
+    /// Whether a node of the loop may lie in the grid cells `cells` ([`Front::cells_near`]):
+    /// `false` is certain.
+    #[inline]
+    pub fn may_reach(&self, cells: &CellRange) -> bool {
+        self.extent.meets(cells)
     }
 }
 
@@ -160,10 +186,8 @@ pub struct Front {
     odd: std::collections::BTreeSet<LoopId>,
     /// Per entry, the last angle computed there ([`AngleMemo`]).
     angles: Vec<std::cell::Cell<AngleMemo>>,
-    /// The least average element size any loop has had ([`Front::finest_avg_size`]).
-    finest_avg: f64,
-    /// The shortest edge ever filed ([`Front::shortest_edge_bound`]).
-    shortest: f64,
+    /// The live loops, in no particular order ([`Front::live_loops`]).
+    live: Vec<LoopId>,
 }
 
 impl Front {
@@ -187,8 +211,7 @@ impl Front {
             parent: Vec::new(),
             odd: Default::default(),
             angles: vec![std::cell::Cell::new(AngleMemo::EMPTY); n],
-            finest_avg: f64::INFINITY,
-            shortest: f64::INFINITY,
+            live: Vec::new(),
         };
         let mut base = 0u32;
         for &m in loop_lens {
@@ -224,11 +247,15 @@ impl Front {
                 area2: 0.0,
                 area_abs: 0.0,
                 area_err: 0.0,
+                extent: CellRange::NONE,
+                shortest: f64::INFINITY,
+                avg: 0.0,
             });
+            front.loops[lp.idx()].record();
+            front.live.push(lp);
             if m % 2 == 1 {
                 front.odd.insert(lp);
             }
-            front.note_avg_size(lp);
             base += m as u32;
         }
         for i in 0..n as u32 {
@@ -301,25 +328,28 @@ impl Front {
         let info = &mut self.loops[l.idx()];
         info.size_sum += w;
         info.size_count += 1;
-        self.note_avg_size(l);
+        info.record();
     }
 
-    fn note_avg_size(&mut self, l: LoopId) {
-        let avg = self.loops[l.idx()].avg_size();
-        if avg < self.finest_avg {
-            self.finest_avg = avg;
+    /// The grid cells every node within `r` of `p` lies in, as a distance test finds them
+    /// (its rounding and the box's are far under the margin).
+    pub fn cells_near(&self, p: Point, r: f64) -> CellRange {
+        let m = r + 1e-9 * (r + p.x.abs() + p.y.abs());
+        self.grid
+            .range_of(Point::new(p.x - m, p.y - m), Point::new(p.x + m, p.y + m))
+    }
+
+    /// The live loops, in no particular order (cheaper than [`Front::loop_ids`], which
+    /// passes every loop ever made).
+    pub fn live_loops(&self) -> impl Iterator<Item = LoopId> + '_ {
+        self.live.iter().copied()
+    }
+
+    fn bury(&mut self, lp: LoopId) {
+        self.loops[lp.idx()].alive = false;
+        if let Some(i) = self.live.iter().position(|&l| l == lp) {
+            self.live.swap_remove(i);
         }
-    }
-
-    /// A lower bound of every live loop's [`LoopInfo::avg_size`]: the least any loop has
-    /// had (every change of a loop's size record passes here).
-    pub fn finest_avg_size(&self) -> f64 {
-        self.finest_avg
-    }
-
-    /// A lower bound of the length of every front edge: the shortest ever filed.
-    pub fn shortest_edge_bound(&self) -> f64 {
-        self.shortest
     }
     pub fn loop_len(&self, l: LoopId) -> usize {
         self.loops[l.idx()].len
@@ -395,10 +425,12 @@ impl Front {
         x.len = p.dist(q);
         x.cross = cross;
         x.cross_abs = cross_abs;
-        if x.len < self.shortest {
-            self.shortest = x.len;
-        }
+        let len = x.len;
         let info = &mut self.loops[x.lp.idx()];
+        info.extent = info.extent.union(r);
+        if len < info.shortest {
+            info.shortest = len;
+        }
         info.area2 += cross;
         info.area_abs += cross_abs;
         info.area_err += ROUNDING * info.area2.abs();
@@ -644,9 +676,14 @@ impl Front {
             area2: 0.0,
             area_abs: 0.0,
             area_err: 0.0,
+            // Its nodes and edges are the old loop's.
+            extent: size.extent,
+            shortest: size.shortest,
+            avg: 0.0,
         });
+        self.loops[nl.idx()].record();
+        self.live.push(nl);
         self.loops[lp.idx()].orient.set(0);
-        self.note_avg_size(nl);
         let got = self.claim_loop(small, nl);
         debug_assert_eq!(got, small_len, "split sizes miscounted");
         self.loops[lp.idx()].head = big;
@@ -683,15 +720,17 @@ impl Front {
         let b = &mut self.loops[big.idx()];
         b.size_sum += s.size_sum;
         b.size_count += s.size_count;
+        b.record();
         b.head = start;
         b.orient.set(0);
         b.area2 += s.area2;
         b.area_abs += s.area_abs;
         b.area_err += s.area_err + ROUNDING * b.area2.abs();
+        b.extent = b.extent.union(s.extent);
+        b.shortest = b.shortest.min(s.shortest);
         self.set_loop_len(big, new_total);
-        self.note_avg_size(big);
+        self.bury(small);
         let sm = &mut self.loops[small.idx()];
-        sm.alive = false;
         (sm.area2, sm.area_abs, sm.area_err) = (0.0, 0.0, 0.0);
         self.set_loop_len(small, 0);
     }
@@ -899,7 +938,7 @@ impl Front {
         for e in self.loop_entries(lp) {
             self.kill(e);
         }
-        self.loops[lp.idx()].alive = false;
+        self.bury(lp);
         self.set_loop_len(lp, 0);
     }
 
@@ -956,24 +995,22 @@ impl Front {
             ));
         }
         // The bounds of the shortcut in `crate::pave`'s pause test hold.
-        if let Some(x) = self
-            .entries
-            .v
-            .iter()
-            .find(|x| x.alive && x.len < self.shortest)
-        {
-            return Err(format!(
-                "an edge of length {} is shorter than the shortest filed",
-                x.len
-            ));
+        let mut live: Vec<LoopId> = self.live.clone();
+        live.sort();
+        if live != self.loop_ids().collect::<Vec<_>>() {
+            return Err(format!("the live loops are listed as {:?}", self.live));
         }
-        if let Some(l) = self
-            .loop_ids()
-            .find(|&l| self.loops[l.idx()].avg_size() < self.finest_avg)
-        {
+        if let Some(x) = self.entries.v.iter().find(|x| {
+            let info = &self.loops[x.lp.idx()];
+            x.alive && (x.len < info.shortest || info.extent.union(x.cells) != info.extent)
+        }) {
             return Err(format!(
-                "loop {} has an average size under the finest recorded",
-                l.0
+                "node {} of loop {} (edge length {}) lies outside its extent {:?} or below its shortest edge {}",
+                x.node.0,
+                x.lp.0,
+                x.len,
+                self.loops[x.lp.idx()].extent,
+                self.loops[x.lp.idx()].shortest
             ));
         }
         // Every face (a counter-clockwise loop and the clockwise loops inside it) is even.

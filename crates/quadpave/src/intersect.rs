@@ -32,6 +32,33 @@ pub struct CellRange {
     pub y1: u32,
 }
 
+impl CellRange {
+    /// No cells, the union with which is the other range.
+    pub const NONE: CellRange = CellRange {
+        x0: u32::MAX,
+        y0: u32::MAX,
+        x1: 0,
+        y1: 0,
+    };
+
+    /// The smallest range holding both.
+    #[inline]
+    pub fn union(self, o: CellRange) -> CellRange {
+        CellRange {
+            x0: self.x0.min(o.x0),
+            y0: self.y0.min(o.y0),
+            x1: self.x1.max(o.x1),
+            y1: self.y1.max(o.y1),
+        }
+    }
+
+    /// Whether the two ranges share a cell.
+    #[inline]
+    pub fn meets(&self, o: &CellRange) -> bool {
+        self.x0 <= o.x1 && o.x0 <= self.x1 && self.y0 <= o.y1 && o.y0 <= self.y1
+    }
+}
+
 impl EdgeGrid {
     /// A grid over `bbox` with cells of about `cell` (capped to a few million cells).
     pub fn new(bbox: BBox, cell: f64, expected_edges: usize) -> Self {

@@ -161,6 +161,29 @@ fn requeue_all(front: &mut Front, mesh: &Mesh, q: &mut Queue) {
     requeue(front, mesh, q, &all);
 }
 
+/// What the pause test of an edge compares: its loop, that loop's average element size, the
+/// edge's length and its middle.
+struct Pause {
+    lp: LoopId,
+    mine: f64,
+    len: f64,
+    mid: Point,
+}
+
+impl Pause {
+    fn of(front: &Front, mesh: &Mesh, e: EntryId) -> Self {
+        let lp = front.loop_of(e);
+        Pause {
+            lp,
+            mine: front.loop_info(lp).avg_size(),
+            len: front.edge_len(mesh, e),
+            mid: mesh
+                .pos(front.node(e))
+                .lerp(mesh.pos(front.node(front.next(e))), 0.5),
+        }
+    }
+}
+
 /// §3.1.2: whether edge `e` makes elements over 1.5× larger than a nearby front, so it
 /// should wait while that front advances. Another loop is compared by its average element
 /// size (the paper's rule); a far part of the same loop (one boundary of very different
@@ -172,19 +195,41 @@ fn paused(
     same_loop: bool,
     near: &mut Vec<EntryId>,
 ) -> bool {
-    let lp = front.loop_of(e);
-    let mine = front.loop_info(lp).avg_size();
-    let len = front.edge_len(mesh, e);
-    // Nothing can be 1.5× finer when no loop's average is, and (for the same loop) no front
-    // edge is, anywhere: the query is left out (most steps of a loop as fine as any).
-    if RATIO_LIMIT * front.finest_avg_size() >= mine
-        && (!same_loop || RATIO_LIMIT * front.shortest_edge_bound() >= len)
+    let p = Pause::of(front, mesh, e);
+    // The query is left out when no loop can be 1.5× finer (another loop by its average,
+    // this one by its shortest edge), or none that can reaches that near: most steps, as
+    // most loops are as fine as any or far from the finer ones (each loop's extent and
+    // shortest edge bound its own).
+    let finer = |l: LoopId| {
+        let info = front.loop_info(l);
+        if l != p.lp {
+            RATIO_LIMIT * info.avg_size() < p.mine
+        } else {
+            same_loop && RATIO_LIMIT * info.shortest_edge_bound() < p.len
+        }
+    };
+    if !front.live_loops().any(finer) {
+        return false;
+    }
+    let cells = front.cells_near(p.mid, 3.0 * p.len);
+    if !front
+        .live_loops()
+        .any(|l| finer(l) && front.loop_info(l).may_reach(&cells))
     {
         return false;
     }
-    let mid = mesh
-        .pos(front.node(e))
-        .lerp(mesh.pos(front.node(front.next(e))), 0.5);
+    waits_for_near(front, mesh, e, &p, same_loop, near)
+}
+
+/// [`paused`] by looking at every entry near edge `e`, without its shortcuts.
+fn waits_for_near(
+    front: &mut Front,
+    mesh: &Mesh,
+    e: EntryId,
+    &Pause { lp, mine, len, mid }: &Pause,
+    same_loop: bool,
+    near: &mut Vec<EntryId>,
+) -> bool {
     entries_near(front, mesh, mid, 3.0 * len, near);
     // Built only when a finer edge of the same loop is near (this runs at every step).
     let mut near_along: Option<Vec<EntryId>> = None;
@@ -898,6 +943,31 @@ mod tests {
             [bottom, top].map(|e| paused(&mut front, &mesh, e, true, &mut near))
         };
         assert_eq!(waits(square(4.5, 1.5, 1.0, 2)), [true, false]);
+        // The shortcuts change no answer, at any edge of these fronts or the shared domains'.
+        let mut fronts: Vec<Domain> = ["three_circles", "transition", "complex", "perforated"]
+            .map(crate::testing::shared_domain)
+            .into();
+        fronts.push(Domain::from_loops(
+            "square",
+            vec![outer.clone(), square(4.5, 1.5, 1.0, 2)],
+        ));
+        let mut waited = 0;
+        for d in fronts {
+            let mesh = Mesh::from_domain(&d);
+            let lens: Vec<usize> = d.loops.iter().map(|l| l.len()).collect();
+            let mut front = Front::from_boundary(&mesh, &lens);
+            let mut near = Vec::new();
+            for e in (0..front.entry_slots() as u32).map(EntryId) {
+                for same_loop in [false, true] {
+                    let got = paused(&mut front, &mesh, e, same_loop, &mut near);
+                    let p = Pause::of(&front, &mesh, e);
+                    let want = waits_for_near(&mut front, &mesh, e, &p, same_loop, &mut near);
+                    assert_eq!(got, want, "'{}' edge {} same_loop {same_loop}", d.name, e.0);
+                    waited += usize::from(got);
+                }
+            }
+        }
+        assert!(waited > 10, "{waited}");
         // Edges of 1.5: finer, but not 1.5× finer.
         assert_eq!(waits(square(4.0, 1.5, 3.0, 2)), [false, false]);
         assert_eq!(waits(square(4.0, 1.5, 2.0, 1)), [false, false]);
