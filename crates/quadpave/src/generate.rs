@@ -736,43 +736,35 @@ pub fn best_candidate(
         }
     }
     // Alternatives: every combination of adjacent / new / far corners.
-    let mut lefts = vec![Corner::Adjacent, Corner::New(new_l)];
-    let mut rights = vec![Corner::Adjacent, Corner::New(new_r)];
-    let mut near = Vec::new();
     let skip = [
         front.node(ei),
         front.node(ej),
         front.node(c.pi),
         front.node(c.nj),
     ];
-    let mut far_l = Vec::new();
-    let mut far_r = Vec::new();
     let mut near_edges = Vec::new();
-    for (p, list) in [(new_l, &mut far_l), (new_r, &mut far_r)] {
-        // Far corners: the ends of front edges passing near the projected node.
+    let mut near: Vec<(f64, EntryId)> = Vec::new();
+    let mut far = [[ei; FAR_CORNERS]; 2];
+    let mut n_far = [0; 2];
+    for (side, p) in [new_l, new_r].into_iter().enumerate() {
+        // Far corners: the ends of front edges passing near the projected node, nearest
+        // first (each distance worked out once, not at every comparison of the sort).
         edges_near(front, mesh, p, 0.9 * h, &mut near_edges);
         near.clear();
         for &(x, _) in &near_edges {
             for y in [x, front.next(x)] {
-                if !skip.contains(&front.node(y)) && !near.contains(&y) {
-                    near.push(y);
+                if !skip.contains(&front.node(y)) && !near.iter().any(|&(_, z)| z == y) {
+                    near.push((mesh.pos(front.node(y)).dist(p), y));
                 }
             }
         }
-        near.sort_by(|&a, &b| {
-            let da = mesh.pos(front.node(a)).dist(p);
-            let db = mesh.pos(front.node(b)).dist(p);
-            da.total_cmp(&db).then(a.cmp(&b))
-        });
-        near.truncate(6);
-        list.extend(near.iter().copied());
+        near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        n_far[side] = near.len().min(FAR_CORNERS);
+        for (slot, &(_, y)) in far[side].iter_mut().zip(&near) {
+            *slot = y;
+        }
     }
-    for &f in &far_l {
-        lefts.push(Corner::Far(f));
-    }
-    for &f in &far_r {
-        rights.push(Corner::Far(f));
-    }
+    let (far_l, far_r) = (&far[0][..n_far[0]], &far[1][..n_far[1]]);
     let mut best: Option<Candidate> = None;
     // A far corner more than FAR_REACH element sizes from its end makes a fan blade: its
     // long side becomes the next element's edge, feeds eq. (1)'s L and reaches further
@@ -810,8 +802,8 @@ pub fn best_candidate(
             }
         }
     };
-    for &l in &lefts {
-        for &r in &rights {
+    for l in corner_choices(new_l, far_l) {
+        for r in corner_choices(new_r, far_r) {
             if matches!((l, r), (Corner::Far(_), Corner::Far(_))) {
                 continue;
             }
@@ -820,15 +812,25 @@ pub fn best_candidate(
         }
     }
     // Figure 8b: the element spans to an opposing front edge fr → fl.
-    for &fr in &far_r {
+    for &fr in far_r {
         let fl = front.next(fr);
         consider(Corner::Far(fl), Corner::Far(fr), front, 0.0);
     }
-    for &fl in &far_l {
+    for &fl in far_l {
         let fr = front.prev(fl);
         consider(Corner::Far(fl), Corner::Far(fr), front, 0.0);
     }
     best
+}
+
+/// Far corners tried on each side of an element.
+const FAR_CORNERS: usize = 6;
+
+/// A side's corners to try: the adjacent front node, a new node at `new`, the far ones.
+fn corner_choices(new: Point, far: &[EntryId]) -> impl Iterator<Item = Corner> + '_ {
+    [Corner::Adjacent, Corner::New(new)]
+        .into_iter()
+        .chain(far.iter().map(|&f| Corner::Far(f)))
 }
 
 /// Apply a candidate: create its nodes and quad and update the front (splitting or merging
