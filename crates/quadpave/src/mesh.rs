@@ -31,80 +31,12 @@ impl QuadId {
 
 const DEAD: u32 = u32::MAX;
 
-/// Quads a node's list holds in place; more go to the heap.
-const INLINE_QUADS: usize = 6;
-
-/// The quads at one node, in the order a vector kept them (pushed at the end, removed by
-/// swapping in the last): up to [`INLINE_QUADS`] in place, so that a node of a regular
-/// mesh (four quads) costs no allocation when it is made, grows or goes.
-#[derive(Clone, Debug)]
-struct QuadList {
-    len: u32,
-    inline: [QuadId; INLINE_QUADS],
-    /// All the quads, once there are more than [`INLINE_QUADS`].
-    heap: Vec<QuadId>,
-}
-
-impl QuadList {
-    const EMPTY: QuadList = QuadList {
-        len: 0,
-        inline: [QuadId(DEAD); INLINE_QUADS],
-        heap: Vec::new(),
-    };
-
-    #[inline]
-    fn as_slice(&self) -> &[QuadId] {
-        match self.len as usize {
-            n if n <= INLINE_QUADS => &self.inline[..n],
-            _ => &self.heap,
-        }
-    }
-
-    #[inline]
-    fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-
-    #[inline]
-    fn push(&mut self, q: QuadId) {
-        let n = self.len as usize;
-        if n < INLINE_QUADS {
-            self.inline[n] = q;
-        } else {
-            if n == INLINE_QUADS {
-                self.heap.extend_from_slice(&self.inline);
-            }
-            self.heap.push(q);
-        }
-        self.len += 1;
-    }
-
-    /// Take `q` out if it is there, the last quad taking its place.
-    #[inline]
-    fn remove(&mut self, q: QuadId) {
-        let Some(i) = self.as_slice().iter().position(|&x| x == q) else {
-            return;
-        };
-        let n = self.len as usize;
-        if n <= INLINE_QUADS {
-            self.inline[i] = self.inline[n - 1];
-        } else {
-            self.heap.swap_remove(i);
-            if n - 1 == INLINE_QUADS {
-                self.inline.copy_from_slice(&self.heap);
-                self.heap.clear();
-            }
-        }
-        self.len -= 1;
-    }
-}
-
 /// Working mesh with adjacency and tombstones.
 #[derive(Clone, Debug)]
 pub struct Mesh {
     pos: Vec<Point>,
     node_alive: Vec<bool>,
-    node_quads: Vec<QuadList>,
+    node_quads: Vec<Vec<QuadId>>,
     quads: Vec<[NodeId; 4]>,
     n_fixed: u32,
     /// For a boundary node: the next boundary node of its loop (domain on the left).
@@ -134,7 +66,7 @@ impl Mesh {
         }
         Mesh {
             node_alive: vec![true; n],
-            node_quads: vec![QuadList::EMPTY; n],
+            node_quads: vec![Vec::new(); n],
             pos,
             quads: Vec::new(),
             n_fixed: n as u32,
@@ -207,14 +139,14 @@ impl Mesh {
     /// Quads using node `n`.
     #[inline]
     pub fn quads_of(&self, n: NodeId) -> &[QuadId] {
-        self.node_quads[n.idx()].as_slice()
+        &self.node_quads[n.idx()]
     }
 
     pub fn add_node(&mut self, p: Point) -> NodeId {
         let id = NodeId(self.pos.len() as u32);
         self.pos.push(p);
         self.node_alive.push(true);
-        self.node_quads.push(QuadList::EMPTY);
+        self.node_quads.push(Vec::new());
         id
     }
 
@@ -241,7 +173,10 @@ impl Mesh {
         let nodes = self.quads[q.idx()];
         debug_assert!(nodes[0].0 != DEAD);
         for n in nodes {
-            self.node_quads[n.idx()].remove(q);
+            let v = &mut self.node_quads[n.idx()];
+            if let Some(i) = v.iter().position(|&x| x == q) {
+                v.swap_remove(i);
+            }
         }
         self.quads[q.idx()] = [NodeId(DEAD); 4];
         self.live_quads -= 1;
@@ -283,7 +218,10 @@ impl Mesh {
     pub fn replace_quad(&mut self, q: QuadId, nodes: [NodeId; 4]) {
         let old = self.quads[q.idx()];
         for n in old {
-            self.node_quads[n.idx()].remove(q);
+            let v = &mut self.node_quads[n.idx()];
+            if let Some(i) = v.iter().position(|&x| x == q) {
+                v.swap_remove(i);
+            }
         }
         for n in nodes {
             self.node_quads[n.idx()].push(q);
@@ -304,7 +242,7 @@ impl Mesh {
 
     /// Quads that have `a-b` as an edge (either direction).
     pub fn edge_quads(&self, a: NodeId, b: NodeId) -> impl Iterator<Item = QuadId> + '_ {
-        self.quads_of(a).iter().copied().filter(move |&q| {
+        self.node_quads[a.idx()].iter().copied().filter(move |&q| {
             let n = self.quads[q.idx()];
             (0..4).any(|i| (n[i] == a && n[(i + 1) % 4] == b) || (n[i] == b && n[(i + 1) % 4] == a))
         })
@@ -320,7 +258,7 @@ impl Mesh {
     /// Append [`Mesh::neighbors`] of `n` to `out` (in the same order), without a new vector.
     pub fn extend_neighbors(&self, n: NodeId, out: &mut Vec<NodeId>) {
         let from = out.len();
-        for &q in self.quads_of(n) {
+        for &q in &self.node_quads[n.idx()] {
             let qn = self.quads[q.idx()];
             let i = qn.iter().position(|&x| x == n).unwrap();
             for m in [qn[(i + 1) % 4], qn[(i + 3) % 4]] {
@@ -643,32 +581,6 @@ pub fn check_mesh(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A node's quad list keeps the order a vector keeps (push at the end, remove by
-    /// swapping in the last), also across the move from in place to the heap and back.
-    #[test]
-    fn a_quad_list_keeps_a_vectors_order() {
-        let mut rng = crate::testing::Rng::new(4);
-        let (mut list, mut v) = (QuadList::EMPTY, Vec::new());
-        let mut spilled = 0;
-        for k in 0..20_000 {
-            let q = QuadId((rng.range(0.0, 12.0)) as u32);
-            // Mostly pushes while short, mostly removals while long.
-            if rng.range(0.0, 12.0) > v.len() as f64 {
-                list.push(q);
-                v.push(q);
-            } else {
-                list.remove(q);
-                if let Some(i) = v.iter().position(|&x| x == q) {
-                    v.swap_remove(i);
-                }
-            }
-            assert_eq!(list.as_slice(), &v[..], "step {k}");
-            assert_eq!(list.is_empty(), v.is_empty());
-            spilled += usize::from(v.len() > INLINE_QUADS);
-        }
-        assert!(spilled > 1000, "{spilled}");
-    }
 
     fn unit_square_domain() -> Domain {
         Domain::from_loops(
