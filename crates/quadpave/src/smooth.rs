@@ -635,11 +635,11 @@ impl Objective for Guard {
         }
         a.excess > b.excess + 1e-9 || a.sum >= b.sum * (1.0 - 1e-9) - EPS
     }
-    /// The count of quads outside the best bin comes before the worst corner: a part of one
-    /// quad can rarely be told hopeless.
+    /// Without `minmax` the count of quads outside the best bin comes before the worst
+    /// corner: the worst quad's pair can rarely be told hopeless on its own.
     #[inline]
     fn probe(&self) -> bool {
-        false
+        self.minmax
     }
 }
 
