@@ -46,8 +46,9 @@ pub struct Candidate {
 /// Hard lower bound on element angles (degrees); anything worse is refused outright.
 const MIN_ANGLE_DEG: f64 = 8.0;
 
-/// Element sizes (the larger of the paving edge and the L0 at that end) within which a far
-/// corner is free; beyond, an element's score grows by [`FAN_PENALTY`] per extra reach.
+/// Element sizes (the larger of the paving edge and the L0 at that end, at most the size cap
+/// of [`best_candidate`]) within which a far corner is free; beyond, an element's score grows
+/// by [`FAN_PENALTY`] per extra reach.
 /// (Unbounded, the meeting zones of `scale_1e4`, three_circles and complex grew fans of
 /// quads with sides up to ten boundary edges long.)
 const FAR_REACH: f64 = 2.0;
@@ -700,11 +701,16 @@ fn exhaustive() -> bool {
 }
 
 /// Find the best element for edge `e`, or `None` when no valid element exists there now.
+/// `size_cap` gives the largest element size the domain's sizes allow at the edge (the size
+/// field, 1.5× for the ratio rule; `f64::INFINITY`: none): a far corner's free reach is
+/// measured by it as well as by the edges around. It is asked only when an element other
+/// than the preferred one is looked for.
 pub fn best_candidate(
     front: &mut Front,
     mesh: &Mesh,
     e: EntryId,
     params: &GenParams,
+    size_cap: impl FnOnce() -> f64,
 ) -> Option<Candidate> {
     let c = Ctx::of(front, mesh, e);
     let (ei, ej) = (c.ei, c.ej);
@@ -770,9 +776,12 @@ pub fn best_candidate(
     // long side becomes the next element's edge, feeds eq. (1)'s L and reaches further
     // still. Such corners stay allowed (they may be the only way to resolve a crossing)
     // but pay for their reach.
+    // The sizes are capped by the size field: once a blade is made, the front's edges near
+    // it are its long sides, and measured by them the next blade would be free.
     let edge = c.p_i.dist(c.p_j);
-    let reach_l = FAR_REACH * edge.max(size::reference_l0(front, mesh, ei));
-    let reach_r = FAR_REACH * edge.max(size::reference_l0(front, mesh, ej));
+    let size_cap = size_cap();
+    let reach_l = FAR_REACH * edge.max(size::reference_l0(front, mesh, ei)).min(size_cap);
+    let reach_r = FAR_REACH * edge.max(size::reference_l0(front, mesh, ej)).min(size_cap);
     let fan = |front: &Front, corner: Corner, base: Point, reach: f64| match corner {
         Corner::Far(f) => FAN_PENALTY * (mesh.pos(front.node(f)).dist(base) / reach - 1.0).max(0.0),
         _ => 0.0,
@@ -1107,7 +1116,7 @@ mod tests {
         assert!(near(proj(&front, p(2., 2.), false), p(2., 1.)));
         // End node: the element on its edge takes the neighbour (0, 1), no new node there.
         let corner = at(&front, p(0., 0.));
-        let c = best_candidate(&mut front, &mesh, corner, &params).unwrap();
+        let c = best_candidate(&mut front, &mesh, corner, &params, || f64::INFINITY).unwrap();
         assert!(matches!(c.left, Corner::Adjacent), "{c:?}");
         assert!(
             matches!(c.right, Corner::New(q) if near(q, p(1., 1.))),
@@ -1137,7 +1146,10 @@ mod tests {
             .map(EntryId)
             .find(|&e| mesh.pos(front.node(e)) == p(4.0, 0.0))
             .unwrap();
-        let c = best_candidate(&mut front, &mesh, e, &GenParams::default()).unwrap();
+        let c = best_candidate(&mut front, &mesh, e, &GenParams::default(), || {
+            f64::INFINITY
+        })
+        .unwrap();
         let far = |k: Corner| match k {
             Corner::Far(f) => Some(mesh.pos(front.node(f))),
             _ => None,
@@ -1150,6 +1162,49 @@ mod tests {
         assert_eq!(lens.len(), 2, "{lens:?}");
         assert!(lens.iter().all(|n| n % 2 == 0), "{lens:?}");
         front.sanity_check(&mesh).unwrap();
+    }
+
+    /// The channel of the test above scaled by 3, in a size field that allows elements of 1:
+    /// a corner three away is a blade by the field's measure, though not by the channel's own
+    /// edges, and pays for its reach (a chain of blades otherwise measures each next one by
+    /// the last one's long side; scale_1e6 grew them ten edges long).
+    #[test]
+    fn a_far_corner_reach_is_measured_by_the_size_field() {
+        use super::{best_candidate, Corner, GenParams, FAN_PENALTY, FAR_REACH};
+        use crate::front::{EntryId, Front};
+        use crate::mesh::Mesh;
+        let p = Point::new;
+        let mut pts: Vec<Point> = (0..10).map(|i| p(3.0 * i as f64, 0.0)).collect();
+        pts.extend([p(30.0, 0.0), p(30.0, 1.5)]);
+        pts.extend((0..10).map(|i| p(30.0 - 3.0 * i as f64, 3.0)));
+        pts.extend([p(0.0, 3.0), p(0.0, 1.5)]);
+        let d = Domain::from_loops("channel", vec![pts]);
+        let mesh = Mesh::from_domain(&d);
+        let mut front = Front::from_boundary(&mesh, &[24]);
+        let e = (0..24)
+            .map(EntryId)
+            .find(|&e| mesh.pos(front.node(e)) == p(12.0, 0.0))
+            .unwrap();
+        let params = GenParams::default();
+        let free = best_candidate(&mut front, &mesh, e, &params, || f64::INFINITY).unwrap();
+        let capped = best_candidate(&mut front, &mesh, e, &params, || 1.0).unwrap();
+        // The same element either way; its far corners are 3√2 from their ends, within the
+        // reach of the channel's edges (FAR_REACH · 3) but not of the field's.
+        assert_eq!((free.left, free.right), (capped.left, capped.right));
+        let (Corner::Far(fl), Corner::Far(fr)) = (free.left, free.right) else {
+            panic!("no blade: {free:?}");
+        };
+        let (pi, pj) = (mesh.pos(front.node(e)), mesh.pos(front.node(front.next(e))));
+        let penalty = |f: EntryId, base: Point| {
+            let d = mesh.pos(front.node(f)).dist(base);
+            assert!(d < FAR_REACH * 3.0 && d > FAR_REACH);
+            FAN_PENALTY * (d / FAR_REACH - 1.0)
+        };
+        let paid = penalty(fl, pi) + penalty(fr, pj);
+        assert!(
+            (capped.score - free.score - paid).abs() < 1e-9,
+            "free {free:?}, capped {capped:?}, penalty {paid}"
+        );
     }
 
     /// §3.1.3 on the paving edge from x = (0, 0) to (1, 0), whose new node on the right

@@ -517,7 +517,12 @@ pub fn pave_with(
                     continue;
                 }
             }
-            let Some(cand) = generate::best_candidate(&mut front, &mesh, e, &params) else {
+            // The size field caps a far corner's free reach (two fronts meeting at an acute
+            // angle otherwise zip up with ever longer blades).
+            let mid = (mesh.pos(front.node(e)) + mesh.pos(front.node(front.next(e)))) * 0.5;
+            let Some(cand) = generate::best_candidate(&mut front, &mesh, e, &params, || {
+                RATIO_LIMIT * field.at(mid)
+            }) else {
                 continue; // stuck for now: re-queued when its neighbourhood changes
             };
             generate::apply(&mut front, &mut mesh, &cand, &mut touched);
