@@ -2032,6 +2032,19 @@ fn gather_mesh(mesh: &Mesh, n: NodeId, ring: &mut Ring) -> bool {
 /// the mesh adjacency, so its cost is proportional to `nodes.len()`, not to the mesh size.
 /// Fixed and dead nodes are skipped. Returns the number of moves made.
 pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usize {
+    smooth_nodes_until(mesh, nodes, iterations, &mut |_, _| true)
+}
+
+/// [`smooth_nodes`], asking `go_on(mesh, i)` once `nodes[i]` has made its last move (after
+/// its min–max search) whether to go on; it stops when told not to (the clean-up's judge, as
+/// soon as it knows that it refuses the change whatever the nodes left do).
+pub(crate) fn smooth_nodes_until(
+    mesh: &mut Mesh,
+    nodes: &[NodeId],
+    iterations: usize,
+    // One function for both callers: as a generic, its searches were no longer inlined.
+    go_on: &mut dyn FnMut(&Mesh, usize) -> bool,
+) -> usize {
     let opts = SmoothOptions::default();
     let free_bad = badness_of_qeas(opts.free_qeas);
     let thr = badness_of_qeas(opts.optimize_above_qeas);
@@ -2059,23 +2072,26 @@ pub fn smooth_nodes(mesh: &mut Mesh, nodes: &[NodeId], iterations: usize) -> usi
             break;
         }
     }
-    for &n in nodes {
-        if !movable(mesh, n) || !gather_mesh(mesh, n, &mut ring) {
-            continue;
-        }
-        let p = mesh.pos(n);
-        // As in the global smoother's searches, the trial positions are told valid by the
-        // sign of their floating-point cross products and only the result is checked
-        // exactly: the exact tests were a quarter of this search's cost. The worst corner
-        // does not depend on how validity is told, so the exact count of invalid quads is
-        // needed only below the threshold.
-        let start = ring.score_with::<false>(p);
-        if start.worst > thr || ring.invalid_at(p) > 0 {
-            if let Some(p) = search::<false>(&ring, p, start, opts.laplace, 30, 0.25, 1e-2, &MinMax)
-            {
-                mesh.set_pos(n, p);
-                moves += 1;
+    for (i, &n) in nodes.iter().enumerate() {
+        if movable(mesh, n) && gather_mesh(mesh, n, &mut ring) {
+            let p = mesh.pos(n);
+            // As in the global smoother's searches, the trial positions are told valid by the
+            // sign of their floating-point cross products and only the result is checked
+            // exactly: the exact tests were a quarter of this search's cost. The worst corner
+            // does not depend on how validity is told, so the exact count of invalid quads is
+            // needed only below the threshold.
+            let start = ring.score_with::<false>(p);
+            if start.worst > thr || ring.invalid_at(p) > 0 {
+                if let Some(p) =
+                    search::<false>(&ring, p, start, opts.laplace, 30, 0.25, 1e-2, &MinMax)
+                {
+                    mesh.set_pos(n, p);
+                    moves += 1;
+                }
             }
+        }
+        if !go_on(mesh, i) {
+            break;
         }
     }
     moves

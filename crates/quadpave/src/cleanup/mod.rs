@@ -43,7 +43,7 @@ pub mod tiny;
 
 use crate::geom::{interior_angle, orient, Point};
 use crate::mesh::{Mesh, NodeId, QuadId};
-use crate::smooth::{badness_of_qeas, quad_badness, smooth_nodes};
+use crate::smooth::{badness_of_qeas, quad_badness, smooth_nodes, smooth_nodes_until};
 
 /// Options of the clean-up.
 #[derive(Clone, Debug)]
@@ -163,6 +163,8 @@ pub(crate) struct Ctx {
     lists: [Worklist; 6],
     marks: Marks,
     quad_marks: Marks,
+    /// For each quad judged by [`Txn::smooth_and_judge`]: when it is final.
+    quad_when: Vec<u32>,
 }
 
 /// How many quads away from its candidate (node, or any node of its quad) a single operation
@@ -227,6 +229,7 @@ impl Ctx {
             lists: Default::default(),
             marks: Marks::default(),
             quad_marks: Marks::default(),
+            quad_when: Vec::new(),
         }
     }
 
@@ -572,6 +575,43 @@ pub(crate) fn region_score(mesh: &Mesh, quads: &[QuadId]) -> RegionScore {
     s
 }
 
+/// The verdict of [`Txn::smooth_and_judge`] over the quads judged so far.
+struct Verdict {
+    before: RegionScore,
+    /// The worst corner the change may leave.
+    allowed: f64,
+    /// The [`region_score`] of the judged quads so far.
+    after: RegionScore,
+    /// Whether every quad the operation made is strictly convex, without a nearly flat corner
+    /// at a boundary node (which no smoothing can change), whatever was around it.
+    made_valid: bool,
+}
+
+impl Verdict {
+    /// Judge quad `q` where it is: one of the region, or one the operation made.
+    fn add(&mut self, mesh: &Mesh, q: QuadId, made: bool) {
+        if made {
+            self.made_valid &= quad_is_valid(mesh.quad_points(q)) && !flat_boundary_corner(mesh, q);
+        } else {
+            let (bad, valid) = quad_badness(mesh.quad_points(q));
+            if valid {
+                self.after.worst = self.after.worst.max(bad);
+            } else {
+                self.after.invalid += 1;
+            }
+        }
+    }
+    /// Whether the change is refused: a made quad is not valid, or there are more invalid
+    /// quads than before, or as many and a worse worst corner than allowed. Judging more
+    /// quads only adds invalid quads and raises the worst corner: a refusal stays one.
+    fn refused(&self) -> bool {
+        let (after, before) = (&self.after, &self.before);
+        !self.made_valid
+            || after.invalid > before.invalid
+            || (after.invalid >= before.invalid && after.worst > self.allowed)
+    }
+}
+
 /// One recorded edit of a [`Txn`].
 #[derive(Copy, Clone, Debug)]
 enum Edit {
@@ -664,9 +704,10 @@ impl Txn {
         self.rollback_to(mesh, 0);
     }
 
-    /// Smooth the movable nodes within one edge of `seeds` (the seeds first, so that their
-    /// neighbours adapt to them), logging the moves.
-    fn smooth_around(&mut self, mesh: &mut Mesh, ctx: &Ctx, seeds: &[NodeId]) {
+    /// The movable nodes within one edge of `seeds`, to be smoothed in this order: the seeds
+    /// first, so that their neighbours adapt to them (each part in id order). Their positions
+    /// are logged, so that a rollback restores them.
+    fn nodes_to_smooth(&mut self, mesh: &Mesh, seeds: &[NodeId]) -> Vec<NodeId> {
         let mut around: Vec<NodeId> = Vec::new();
         for &s in seeds {
             if mesh.node_alive(s) && !mesh.quads_of(s).is_empty() {
@@ -677,56 +718,109 @@ impl Txn {
         around.sort_unstable();
         around.dedup();
         around.retain(|&n| !mesh.is_fixed(n));
-        // The changed nodes first, so that their neighbours adapt to them (each part in id
-        // order).
         let (mut nodes, rest): (Vec<NodeId>, Vec<NodeId>) =
             around.into_iter().partition(|n| seeds.contains(n));
         nodes.extend_from_slice(&rest);
         for &n in &nodes {
             self.log.push(Edit::Moved(n, mesh.pos(n)));
         }
-        smooth_nodes(mesh, &nodes, ctx.opts.local_smoothing);
+        nodes
     }
 
     /// Smooth around `seeds` before changing anything and judge the change against that: for
     /// an operation that a smoothing alone might make unnecessary ([`tiny`]).
     pub(crate) fn smooth_first(&mut self, mesh: &mut Mesh, ctx: &Ctx, seeds: &[NodeId]) {
-        self.smooth_around(mesh, ctx, seeds);
+        let nodes = self.nodes_to_smooth(mesh, seeds);
+        smooth_nodes(mesh, &nodes, ctx.opts.local_smoothing);
         self.before = Some(region_score(mesh, &self.region));
     }
 
-    /// Local smoothing around `seeds`, then whether the change is acceptable (see
-    /// [`Txn::finish`]). The node moves are logged, so a refusal can be rolled back.
+    /// Local smoothing around `seeds` ([`Txn::nodes_to_smooth`]), then whether the change is
+    /// acceptable (see [`Txn::finish`]). The node moves are logged, so a refusal can be rolled
+    /// back.
+    ///
+    /// A quad is judged once it is final: once the last of its corners that the smoothing
+    /// moves has made its last move (the smoothing's min–max pass visits each node once, in
+    /// order; see [`smooth_nodes_until`]), or at once if none of them moves. What the final
+    /// quads count only adds invalid quads and raises the worst corner, so the smoothing stops
+    /// as soon as that refuses the change, which is rolled back anyway: a refusal costs only
+    /// the smoothing up to the quad that decides it. A change that is kept has been judged
+    /// on every quad, where the smoothing left them.
     pub(crate) fn smooth_and_judge(
         &mut self,
         mesh: &mut Mesh,
-        ctx: &Ctx,
+        ctx: &mut Ctx,
         seeds: &[NodeId],
     ) -> bool {
-        self.smooth_around(mesh, ctx, seeds);
+        let nodes = self.nodes_to_smooth(mesh, seeds);
         let before = self.before.expect("Txn::begin sets it");
-        let mut quads = region_quads(mesh, seeds);
-        quads.extend(self.region.iter().copied().filter(|&q| mesh.quad_alive(q)));
-        quads.sort_unstable();
-        quads.dedup();
-        let after = region_score(mesh, &quads);
-        // Every quad the operation made must be strictly convex, whatever was around it, and
-        // without a nearly flat corner at a boundary node (which no smoothing can change).
-        let made_valid = self.log.iter().all(|e| match *e {
-            Edit::Added(q) | Edit::Replaced(q, _) => {
-                !mesh.quad_alive(q)
-                    || (quad_is_valid(mesh.quad_points(q)) && !flat_boundary_corner(mesh, q))
-            }
-            _ => true,
-        });
         let allowed = if self.no_worse {
             before.worst
         } else {
             before.worst.max(badness_of_qeas(ctx.opts.max_qeas))
         };
-        made_valid
-            && (after.invalid < before.invalid
-                || (after.invalid == before.invalid && after.worst <= allowed))
+        let mut quads = region_quads(mesh, seeds);
+        quads.extend(self.region.iter().copied().filter(|&q| mesh.quad_alive(q)));
+        quads.sort_unstable();
+        quads.dedup();
+        let made: Vec<QuadId> = self
+            .log
+            .iter()
+            .filter_map(|e| match *e {
+                Edit::Added(q) | Edit::Replaced(q, _) if mesh.quad_alive(q) => Some(q),
+                _ => None,
+            })
+            .collect();
+        // When each judged or made quad is final: 0 from the start, i + 1 after the last
+        // visit of `nodes[i]`, the last of its corners in `nodes`. The quads of `nodes` are
+        // all judged (they are within one edge of the seeds).
+        let when = &mut ctx.quad_when;
+        if when.len() < mesh.quad_slots() {
+            when.resize(mesh.quad_slots(), 0);
+        }
+        for &q in quads.iter().chain(&made) {
+            when[q.idx()] = 0;
+        }
+        for (&n, i) in nodes.iter().zip(1..) {
+            for &q in mesh.quads_of(n) {
+                when[q.idx()] = i;
+            }
+        }
+        let mut verdict = Verdict {
+            before,
+            allowed,
+            after: RegionScore {
+                invalid: 0,
+                worst: 0.0,
+            },
+            made_valid: true,
+        };
+        for &q in &quads {
+            if when[q.idx()] == 0 {
+                verdict.add(mesh, q, false);
+            }
+        }
+        for &q in &made {
+            if when[q.idx()] == 0 {
+                verdict.add(mesh, q, true);
+            }
+        }
+        if verdict.refused() {
+            return false;
+        }
+        let when = &ctx.quad_when;
+        smooth_nodes_until(mesh, &nodes, ctx.opts.local_smoothing, &mut |mesh, i| {
+            for &q in mesh.quads_of(nodes[i]) {
+                if when[q.idx()] == i as u32 + 1 {
+                    verdict.add(mesh, q, false);
+                    if made.contains(&q) {
+                        verdict.add(mesh, q, true);
+                    }
+                }
+            }
+            !verdict.refused()
+        });
+        !verdict.refused()
     }
 
     pub(crate) fn commit(self, mesh: &mut Mesh, ctx: &mut Ctx) {
@@ -937,6 +1031,92 @@ pub(crate) mod tests {
         assert_eq!(mesh.quads_of(x).len(), 2);
     }
 
+    /// The judge as it was before it stopped early: the whole local smoothing, then every quad.
+    fn judged_in_full(txn: &mut Txn, mesh: &mut Mesh, ctx: &Ctx, seeds: &[NodeId]) -> bool {
+        let nodes = txn.nodes_to_smooth(mesh, seeds);
+        smooth_nodes(mesh, &nodes, ctx.opts.local_smoothing);
+        let before = txn.before.unwrap();
+        let mut quads = region_quads(mesh, seeds);
+        quads.extend(txn.region.iter().copied().filter(|&q| mesh.quad_alive(q)));
+        quads.sort_unstable();
+        quads.dedup();
+        let after = region_score(mesh, &quads);
+        let made_valid = txn.log.iter().all(|e| match *e {
+            Edit::Added(q) | Edit::Replaced(q, _) => {
+                !mesh.quad_alive(q)
+                    || (quad_is_valid(mesh.quad_points(q)) && !flat_boundary_corner(mesh, q))
+            }
+            _ => true,
+        });
+        let allowed = if txn.no_worse {
+            before.worst
+        } else {
+            before.worst.max(badness_of_qeas(ctx.opts.max_qeas))
+        };
+        made_valid
+            && (after.invalid < before.invalid
+                || (after.invalid == before.invalid && after.worst <= allowed))
+    }
+
+    #[test]
+    fn the_judge_stops_early_only_where_it_refuses_anyway() {
+        // A paved mesh, shaken so that many collapses are refused (and some kept).
+        let mut mesh = paved("pit");
+        let mut rng = crate::testing::Rng::new(11);
+        for n in mesh.live_nodes().collect::<Vec<_>>() {
+            if !mesh.is_fixed(n) && rng.below(2) == 0 {
+                let h = mesh.pos(mesh.neighbors(n)[0]).dist(mesh.pos(n));
+                let p = mesh.pos(n);
+                mesh.set_pos(
+                    n,
+                    Point::new(
+                        p.x + rng.range(-0.3, 0.3) * h,
+                        p.y + rng.range(-0.3, 0.3) * h,
+                    ),
+                );
+            }
+        }
+        let opts = CleanupOptions::default();
+        let (mut kept, mut refused, mut early) = (0, 0, 0);
+        for q in mesh.live_quads().step_by(5).collect::<Vec<_>>() {
+            for (k, strict) in [(0, false), (1, true)] {
+                // The same collapse judged both ways; the positions the smoothing leaves.
+                let judge = |in_full: bool| {
+                    let mut m = mesh.clone();
+                    let mut ctx = Ctx::new(&m, &opts);
+                    let mut txn = Txn::begin(&m, &m.quad(q));
+                    if strict {
+                        txn = txn.no_worse();
+                    }
+                    let seeds = collapse::apply(&mut m, &mut txn, q, k)?;
+                    let verdict = if in_full {
+                        judged_in_full(&mut txn, &mut m, &ctx, &seeds)
+                    } else {
+                        txn.smooth_and_judge(&mut m, &mut ctx, &seeds)
+                    };
+                    Some((verdict, m.compact().points))
+                };
+                let (Some((verdict, left)), Some((want, full))) = (judge(false), judge(true))
+                else {
+                    continue;
+                };
+                assert_eq!(verdict, want, "quad {q:?}, diagonal {k}");
+                if verdict {
+                    kept += 1;
+                    assert_eq!(left, full, "a kept change is smoothed in full");
+                } else {
+                    refused += 1;
+                    early += usize::from(left != full);
+                }
+            }
+        }
+        // Most refusals are known before the smoothing ends (73 of 74 here).
+        assert!(
+            kept > 0 && 2 * early > refused,
+            "{kept} kept, {refused} refused, {early} early"
+        );
+    }
+
     /// Interior valences (quad counts), sorted.
     pub fn interior_valences(mesh: &Mesh) -> Vec<usize> {
         let mut v: Vec<usize> = mesh
@@ -970,7 +1150,7 @@ pub(crate) mod tests {
         let (mut mesh, domain, id) = crate::smooth::test_meshes::grid(3, 3);
         let original = mesh.compact();
         let slots = mesh.quad_slots();
-        let ctx = Ctx::new(&mesh, &CleanupOptions::default());
+        let mut ctx = Ctx::new(&mesh, &CleanupOptions::default());
         let mut txn = Txn::begin(&mesh, &[id[1][1], id[2][2]]);
         let q = mesh.quads_of(id[1][1])[0];
         let nodes = mesh.quad(q);
@@ -984,7 +1164,7 @@ pub(crate) mod tests {
         txn.rollback_to(&mut mesh, mark);
         assert!(!mesh.quad_alive(q) && !mesh.quad_alive(added));
         // The log still names `added`: judging must not trip over it.
-        let _ = txn.smooth_and_judge(&mut mesh, &ctx, &[id[1][1]]);
+        let _ = txn.smooth_and_judge(&mut mesh, &mut ctx, &[id[1][1]]);
         txn.rollback_to(&mut mesh, 0);
         assert_eq!(mesh.compact(), original);
         assert_eq!(mesh.quad_slots(), slots);
