@@ -556,20 +556,27 @@ pub(crate) fn region_quads(mesh: &Mesh, seeds: &[NodeId]) -> Vec<QuadId> {
     out
 }
 
-pub(crate) fn region_score(mesh: &Mesh, quads: &[QuadId]) -> RegionScore {
-    let mut s = RegionScore {
+impl RegionScore {
+    const EMPTY: RegionScore = RegionScore {
         invalid: 0,
         worst: 0.0,
     };
-    for &q in quads {
-        if !mesh.quad_alive(q) {
-            continue;
-        }
-        let (bad, valid) = quad_badness(mesh.quad_points(q));
+    /// Count the quad with corners `p`.
+    fn add(&mut self, p: [Point; 4]) {
+        let (bad, valid) = quad_badness(p);
         if valid {
-            s.worst = s.worst.max(bad);
+            self.worst = self.worst.max(bad);
         } else {
-            s.invalid += 1;
+            self.invalid += 1;
+        }
+    }
+}
+
+pub(crate) fn region_score(mesh: &Mesh, quads: &[QuadId]) -> RegionScore {
+    let mut s = RegionScore::EMPTY;
+    for &q in quads {
+        if mesh.quad_alive(q) {
+            s.add(mesh.quad_points(q));
         }
     }
     s
@@ -593,12 +600,7 @@ impl Verdict {
         if made {
             self.made_valid &= quad_is_valid(mesh.quad_points(q)) && !flat_boundary_corner(mesh, q);
         } else {
-            let (bad, valid) = quad_badness(mesh.quad_points(q));
-            if valid {
-                self.after.worst = self.after.worst.max(bad);
-            } else {
-                self.after.invalid += 1;
-            }
+            self.after.add(mesh.quad_points(q));
         }
     }
     /// Whether the change is refused: a made quad is not valid, or there are more invalid
@@ -628,6 +630,8 @@ enum Edit {
 #[derive(Default)]
 pub(crate) struct Txn {
     log: Vec<Edit>,
+    /// The score of the region before the change, taken when first needed
+    /// ([`Txn::score_before`]): most move searches never judge.
     before: Option<RegionScore>,
     /// The quads the score is taken over (those within one edge of the seeds at the start);
     /// the score after the change is taken over what is left of them and the new quads.
@@ -639,12 +643,12 @@ pub(crate) struct Txn {
 impl Txn {
     /// Start a change around `seeds` (the nodes whose quads it edits).
     pub(crate) fn begin(mesh: &Mesh, seeds: &[NodeId]) -> Self {
-        Txn::begin_over(mesh, region_quads(mesh, seeds))
+        Txn::begin_over(region_quads(mesh, seeds))
     }
     /// Start a change judged over the quads `region` (the [`region_quads`] of its seeds).
-    pub(crate) fn begin_over(mesh: &Mesh, region: Vec<QuadId>) -> Self {
+    pub(crate) fn begin_over(region: Vec<QuadId>) -> Self {
         Txn {
-            before: Some(region_score(mesh, &region)),
+            before: None,
             region,
             log: Vec::new(),
             no_worse: false,
@@ -678,6 +682,29 @@ impl Txn {
     /// Delete `n` on commit (it must have lost all its quads by then).
     pub(crate) fn doom(&mut self, n: NodeId) {
         self.log.push(Edit::Doomed(n));
+    }
+
+    /// The [`region_score`] of the region before the change: each quad as it was (the log
+    /// keeps what a changed one was) where its nodes are, which only the judge's smoothing
+    /// moves, and a refused judgement moves back.
+    fn score_before(&mut self, mesh: &Mesh) -> RegionScore {
+        if let Some(before) = self.before {
+            return before;
+        }
+        let mut s = RegionScore::EMPTY;
+        for &q in &self.region {
+            let nodes = self
+                .log
+                .iter()
+                .find_map(|e| match *e {
+                    Edit::Removed(r, nodes) | Edit::Replaced(r, nodes) if r == q => Some(nodes),
+                    _ => None,
+                })
+                .unwrap_or_else(|| mesh.quad(q));
+            s.add(nodes.map(|n| mesh.pos(n)));
+        }
+        self.before = Some(s);
+        s
     }
 
     /// A point to come back to with [`Txn::rollback_to`].
@@ -752,8 +779,8 @@ impl Txn {
         ctx: &mut Ctx,
         seeds: &[NodeId],
     ) -> bool {
+        let before = self.score_before(mesh);
         let nodes = self.nodes_to_smooth(mesh, seeds);
-        let before = self.before.expect("Txn::begin sets it");
         let allowed = if self.no_worse {
             before.worst
         } else {
@@ -789,10 +816,7 @@ impl Txn {
         let mut verdict = Verdict {
             before,
             allowed,
-            after: RegionScore {
-                invalid: 0,
-                worst: 0.0,
-            },
+            after: RegionScore::EMPTY,
             made_valid: true,
         };
         for &q in &quads {
@@ -1020,7 +1044,7 @@ pub(crate) mod tests {
         let mut ctx = Ctx::new(&mesh, &CleanupOptions::default());
         let seeds = [x, n(15), n(1), n(3), n(14), n(16)];
         let mut txn = Txn::begin(&mesh, &seeds);
-        assert!(txn.before.unwrap().invalid > 0);
+        assert!(region_score(&mesh, &txn.region).invalid > 0);
         for q in mesh.edge_quads(x, n(15)).collect::<Vec<_>>() {
             txn.remove_quad(&mut mesh, q);
         }
@@ -1033,9 +1057,9 @@ pub(crate) mod tests {
 
     /// The judge as it was before it stopped early: the whole local smoothing, then every quad.
     fn judged_in_full(txn: &mut Txn, mesh: &mut Mesh, ctx: &Ctx, seeds: &[NodeId]) -> bool {
+        let before = txn.score_before(mesh);
         let nodes = txn.nodes_to_smooth(mesh, seeds);
         smooth_nodes(mesh, &nodes, ctx.opts.local_smoothing);
-        let before = txn.before.unwrap();
         let mut quads = region_quads(mesh, seeds);
         quads.extend(txn.region.iter().copied().filter(|&q| mesh.quad_alive(q)));
         quads.sort_unstable();
@@ -1060,7 +1084,8 @@ pub(crate) mod tests {
 
     #[test]
     fn the_judge_stops_early_only_where_it_refuses_anyway() {
-        // A paved mesh, shaken so that many collapses are refused (and some kept).
+        // A paved mesh, shaken so that many collapses are refused (and some kept). Each is
+        // judged against the region as it was (Txn::score_before, taken at the judgement).
         let mut mesh = paved("pit");
         let mut rng = crate::testing::Rng::new(11);
         for n in mesh.live_nodes().collect::<Vec<_>>() {
@@ -1088,7 +1113,10 @@ pub(crate) mod tests {
                     if strict {
                         txn = txn.no_worse();
                     }
+                    let before = region_score(&m, &txn.region);
                     let seeds = collapse::apply(&mut m, &mut txn, q, k)?;
+                    // Taken after the change, from what the log keeps.
+                    assert_eq!(txn.score_before(&m), before);
                     let verdict = if in_full {
                         judged_in_full(&mut txn, &mut m, &ctx, &seeds)
                     } else {

@@ -122,7 +122,7 @@ fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId, scratch: &mut Scratch) ->
             }
         }
     }
-    let mut txn = Txn::begin_over(mesh, region);
+    let mut txn = Txn::begin_over(region);
     let mut seeds = vec![s];
     if search(mesh, ctx, &mut txn, 0..1, steps, 0, &mut seeds, scratch) {
         txn.commit(mesh, ctx);
