@@ -161,6 +161,12 @@ impl AngleMemo {
     }
 }
 
+/// Side of the edge grid's cells, in mean boundary edges. An element's queries then look at
+/// one to four cells, each with a few edges: measured on the paving of complex (same
+/// meshes), 1 edge cost 59.7M instructions, 2 cost 53.7M, 3 52.9M, 4 52.9M (three_circles
+/// 46.7M, 43.7M, 43.6M, 43.8M).
+const GRID_CELL_EDGES: f64 = 3.0;
+
 /// [`Front::parent`] of a node that was not projected.
 const NO_PARENT: NodeId = NodeId(u32::MAX);
 
@@ -206,7 +212,7 @@ impl Front {
                 v: Vec::with_capacity(n * 4),
             },
             loops: Vec::new(),
-            grid: EdgeGrid::new(bbox, 2.0 * mean, n * 8),
+            grid: EdgeGrid::new(bbox, GRID_CELL_EDGES * mean, n * 8),
             per_node: vec![1; n],
             parent: Vec::new(),
             odd: Default::default(),
