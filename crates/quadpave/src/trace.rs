@@ -68,7 +68,7 @@ impl Trace {
             "data": payload,
             "new_quads": new_quads,
         });
-        let points: usize = front.loop_ids().map(|l| front.loop_len(l)).sum();
+        let points: usize = front.live_loops().map(|l| front.loop_len(l)).sum();
         self.credit = (self.credit + FRONT_POINTS_PER_STEP).min(points);
         if self.credit >= points {
             self.credit = 0;
