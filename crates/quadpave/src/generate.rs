@@ -85,22 +85,20 @@ pub fn project(
     let k = class.divisions().max(2) as f64;
     let theta = alpha / k;
     let px = mesh.pos(front.node(x));
-    // Direction along the paving edge, away from x.
-    let other = if left { front.next(x) } else { front.prev(x) };
-    let u = (mesh.pos(front.node(other)) - px).normalized();
-    // Rotate into the region: counter-clockwise from i→j at the left end, clockwise from
-    // j→i at the right end.
     let averaged = match class {
         NodeClass::Side => row_average(front, mesh, x),
         _ => None,
     };
-    let (dir, l0) = match averaged {
-        Some(avg) => avg,
-        None => (
+    let (dir, l0) = averaged.unwrap_or_else(|| {
+        // Direction along the paving edge, away from x, rotated into the region:
+        // counter-clockwise from i→j at the left end, clockwise from j→i at the right end.
+        let other = if left { front.next(x) } else { front.prev(x) };
+        let u = (mesh.pos(front.node(other)) - px).normalized();
+        (
             u.rotated(if left { theta } else { -theta }.sin_cos()),
             size::reference_l0(front, mesh, x),
-        ),
-    };
+        )
+    });
     let h = size::combine(l, l0) * params.growth;
     let dist = if theta < std::f64::consts::FRAC_PI_2 {
         h / theta.sin().max(0.5)

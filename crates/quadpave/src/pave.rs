@@ -247,13 +247,31 @@ fn waits_for_near(
     })
 }
 
-/// The point one `reach` into the region from the middle of edge `e`, and the edge's length.
-fn ahead(front: &Front, mesh: &Mesh, e: EntryId, reach: f64) -> (Point, f64) {
-    let (a, b) = (mesh.pos(front.node(e)), mesh.pos(front.node(front.next(e))));
-    let len = a.dist(b);
-    // The region lies to the left of every front edge.
-    let n = (b - a).perp() * (1.0 / len.max(f64::MIN_POSITIVE));
-    (a.lerp(b, 0.5) + n * (reach * len), len)
+/// The middle of an edge, its unit normal into the region and its length: what the points
+/// ahead of it are measured from (worked out once per step, for up to three of them).
+struct Ahead {
+    mid: Point,
+    normal: Point,
+    len: f64,
+}
+
+impl Ahead {
+    fn of(front: &Front, mesh: &Mesh, e: EntryId) -> Self {
+        let (a, b) = (mesh.pos(front.node(e)), mesh.pos(front.node(front.next(e))));
+        let len = a.dist(b);
+        // The region lies to the left of every front edge.
+        let normal = (b - a).perp() * (1.0 / len.max(f64::MIN_POSITIVE));
+        Ahead {
+            mid: a.lerp(b, 0.5),
+            normal,
+            len,
+        }
+    }
+
+    /// The point `reach` edge lengths into the region from the edge's middle.
+    fn at(&self, reach: f64) -> Point {
+        self.mid + self.normal * (reach * self.len)
+    }
 }
 
 /// Entries within this many steps along the loop are neighbours, not an opposing front.
@@ -463,10 +481,12 @@ pub fn pave_with(
             if deferred.len() < front.entry_slots() {
                 deferred.resize(front.entry_slots(), 0);
             }
+            let ahead = Ahead::of(&front, &mesh, e);
+            let len = ahead.len;
             // The size field's pause (§3.1.2 with the boundary's sizes): an edge 1.5×
             // coarser than the field allows ahead of it waits for the finer front.
             if strategy == Strategy::Patient && deferred[e.idx()] < FIELD_PAUSES {
-                let (p, len) = ahead(&front, &mesh, e, 1.0);
+                let p = ahead.at(1.0);
                 if len > RATIO_LIMIT * field.at(p) {
                     if deferred[e.idx()] == 0 {
                         field.mark_coarse(p, transition::NEAR_FACTOR * len);
@@ -487,8 +507,7 @@ pub fn pave_with(
                 )
             {
                 if deferred[e.idx()] == 0 {
-                    let (p, len) = ahead(&front, &mesh, e, 0.5);
-                    field.mark_coarse(p, transition::NEAR_FACTOR * len);
+                    field.mark_coarse(ahead.at(0.5), transition::NEAR_FACTOR * len);
                 }
                 deferred[e.idx()] += 1;
                 q.push(&front, &mesh, e, 1);
@@ -497,7 +516,7 @@ pub fn pave_with(
             // A fine front near a waiting coarse one, where the size field lets it grow
             // 2.5× coarser: the transition element ("only when absolutely necessary"), with
             // the edge as the middle, last or first of the template's three.
-            let (p, len) = ahead(&front, &mesh, e, 1.5);
+            let p = ahead.at(1.5);
             if field.coarse_near(p) && field.at(p) >= transition::SIZE_RATIO * len {
                 let mids = [e, front.prev(e), front.next(e)];
                 if let Some(touched) = mids
