@@ -194,6 +194,8 @@ pub struct Front {
     angles: Vec<std::cell::Cell<AngleMemo>>,
     /// The live loops, in no particular order ([`Front::live_loops`]).
     live: Vec<LoopId>,
+    /// Edges filed and unfiled so far ([`Front::edits`]).
+    edits: u64,
 }
 
 impl Front {
@@ -218,6 +220,7 @@ impl Front {
             odd: Default::default(),
             angles: vec![std::cell::Cell::new(AngleMemo::EMPTY); n],
             live: Vec::new(),
+            edits: 0,
         };
         let mut base = 0u32;
         for &m in loop_lens {
@@ -365,6 +368,13 @@ impl Front {
             .map(LoopId)
             .filter(|l| self.loops[l.idx()].alive)
     }
+    /// A count that grows with every edit of the front: each edge filed or unfiled, which
+    /// every change of a link, an entry's node or a front node's position goes through.
+    /// Equal counts mean the same front.
+    #[inline]
+    pub fn edits(&self) -> u64 {
+        self.edits
+    }
     pub fn grid_and_view(&mut self) -> (&mut EdgeGrid, &Entries) {
         (&mut self.grid, &self.entries)
     }
@@ -422,6 +432,7 @@ impl Front {
     // ----- edits; each keeps the grid and loop lengths in step -----
 
     fn file_edge(&mut self, mesh: &Mesh, e: EntryId) {
+        self.edits += 1;
         let (u, v) = self.entries.edge_nodes(e);
         let (p, q) = (mesh.pos(u), mesh.pos(v));
         let r = self.grid.range_of(p, q);
@@ -446,6 +457,7 @@ impl Front {
     /// Take edge `e` out of the grid and the loop's area record (an edge not filed, of a new
     /// or dead entry, has an empty cell range).
     fn unfile_edge(&mut self, e: EntryId) {
+        self.edits += 1;
         let x = &mut self.entries.v[e.idx()];
         let r = x.cells;
         x.cells = NOT_FILED;

@@ -324,6 +324,30 @@ fn check_front(
     Ok(())
 }
 
+/// [`closure::close_small`] of loop `lp` in strict mode, which fails without changing
+/// anything and reads only the front: with the front as it was when it last failed on `lp`
+/// (`failed[lp]` holds [`Front::edits`] + 1 then), it fails again and is not tried. (A
+/// small loop's edges are popped again and again while it waits.)
+fn close_strict(front: &mut Front, mesh: &mut Mesh, lp: LoopId, failed: &mut Vec<u64>) -> bool {
+    let now = front.edits() + 1;
+    if failed.get(lp.idx()) == Some(&now) {
+        debug_assert!(
+            !closure::close_small(front, mesh, lp, CloseMode::Strict),
+            "loop {} closed on an unchanged front",
+            lp.0
+        );
+        return false;
+    }
+    if closure::close_small(front, mesh, lp, CloseMode::Strict) {
+        return true;
+    }
+    if failed.len() <= lp.idx() {
+        failed.resize(lp.idx() + 1, 0);
+    }
+    failed[lp.idx()] = now;
+    false
+}
+
 /// What a closure round did to a loop that paving could not advance.
 #[derive(Copy, Clone, Debug)]
 enum Unstuck {
@@ -434,6 +458,7 @@ pub fn pave_with(
 
     let mut steps: u64 = 0;
     let mut deferred: Vec<u8> = Vec::new();
+    let mut unclosed: Vec<u64> = Vec::new();
     let mut near = Vec::new();
     // Buffers of each element's step: the entries it touched and their loops.
     let (mut touched, mut loops) = (Vec::new(), Vec::<LoopId>::new());
@@ -472,9 +497,7 @@ pub fn pave_with(
                 }
             }
             let lp = front.loop_of(e);
-            if front.loop_len(lp) <= 6
-                && closure::close_small(&mut front, &mut mesh, lp, CloseMode::Strict)
-            {
+            if front.loop_len(lp) <= 6 && close_strict(&mut front, &mut mesh, lp, &mut unclosed) {
                 trace.event("close", serde_json::json!({"loop": lp.0}), &front, &mesh);
                 continue;
             }
@@ -612,7 +635,7 @@ pub fn pave_with(
             loops.dedup();
             for &l in &loops {
                 if front.loop_info(l).alive && front.loop_len(l) <= 6 {
-                    if closure::close_small(&mut front, &mut mesh, l, CloseMode::Strict) {
+                    if close_strict(&mut front, &mut mesh, l, &mut unclosed) {
                         trace.event("close", serde_json::json!({"loop": l.0}), &front, &mesh);
                     }
                 }
