@@ -1221,6 +1221,41 @@ mod tests {
         front.sanity_check(&mesh).unwrap();
     }
 
+    /// Every kind of edit the paving makes changes [`Front::edits`] (the driver skips a
+    /// strict closure that failed on a front with the same count): an element, a new node
+    /// moved and refiled, an entry pointed at another node, a loop retired.
+    #[test]
+    fn every_edit_changes_the_edit_count() {
+        use crate::generate::{apply, best_candidate, GenParams};
+        let d = crate::testing::shared_domain("pit");
+        let mut mesh = Mesh::from_domain(&d);
+        let lens: Vec<usize> = d.loops.iter().map(|l| l.len()).collect();
+        let mut front = Front::from_boundary(&mesh, &lens);
+        let mut last = front.edits();
+        let mut changed = |front: &Front| std::mem::replace(&mut last, front.edits()) != last;
+        let e = EntryId(0);
+        let c = best_candidate(&mut front, &mesh, e, &GenParams::default(), || {
+            f64::INFINITY
+        });
+        let mut touched = Vec::new();
+        apply(&mut front, &mut mesh, &c.unwrap(), &mut touched);
+        assert!(changed(&front), "element");
+        let x = *touched
+            .iter()
+            .find(|&&x| !mesh.is_fixed(front.node(x)))
+            .expect("a new node");
+        let n = front.node(x);
+        assert_eq!(front.entries_at(n), 1);
+        mesh.set_pos(n, mesh.pos(n) + Point::new(1e-3, 0.0));
+        front.refile_around(&mesh, x);
+        assert!(changed(&front), "move");
+        let twin = mesh.add_node(mesh.pos(n));
+        front.set_node(&mesh, x, twin);
+        assert!(changed(&front), "node");
+        front.retire_loop(front.loop_of(x));
+        assert!(changed(&front), "retired loop");
+    }
+
     #[test]
     fn point_in_loop_from_the_grid_is_point_in_polygon() {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/domains");
