@@ -51,17 +51,17 @@ fn nearest_end_edge(
     let end = |e: EntryId| front.is_end(mesh, e);
     // Edge k runs from entry e_k (e_0 = start, e_{k+1} = step(e_k)) to next(e_k); beyond
     // edge 0, whose both ends count, the walk newly reaches e_k going upstream and
-    // next(e_k) going downstream.
-    let mut e = start;
+    // next(e_k) going downstream: `reached`, stepped along by itself.
+    let mut reached = if upstream { start } else { front.next(start) };
     let mut k = 0;
-    let mut found = end(e) || end(front.next(e));
+    let mut found = end(start) || end(front.next(start));
     while !found {
         k += 1;
         if k == steps {
             return None;
         }
-        e = step(e);
-        found = end(if upstream { e } else { front.next(e) });
+        reached = step(reached);
+        found = end(reached);
     }
     let len_of = |x: EntryId| front.edge_len(mesh, x);
     let mut dist = 0.0;
