@@ -236,14 +236,8 @@ fn candidates(
     collapses.clear();
     corners.clear();
     for &q in quads.iter() {
-        // At four regular interior corners a collapse raises the deviation by 6 and a swap's
-        // bound is 0: when only a lowering step is wanted, nothing there can be one.
-        if max_gain < 0
-            && mesh
-                .quad(q)
-                .iter()
-                .all(|&n| !mesh.is_fixed(n) && mesh.quads_of(n).len() == 4)
-        {
+        // When only a lowering step is wanted (the last step of a move), most quads hold none.
+        if max_gain < 0 && !may_lower(mesh, ctx, mesh.quad(q), max_gain) {
             continue;
         }
         let c = ctx.corners(mesh, q);
@@ -256,6 +250,10 @@ fn candidates(
             }
         }
         corners.push(c);
+    }
+    // A doublet's quads are never left out: with none of them, nothing is left to find.
+    if corners.is_empty() {
+        return Best::new(max_gain);
     }
     collapses.sort_unstable_by_key(|&(key, _)| key);
     let mut best = Best::new(max_gain);
@@ -307,6 +305,32 @@ fn candidates(
         }
     }
     best
+}
+
+/// Whether the quad with corners `nodes` can hold a step (a swap of one of its edges, a
+/// collapse of a diagonal) that changes the deviation by at most `max_gain` (negative). A
+/// corner's excess is its quad count over its ideal one. Without an interior corner of at most
+/// two quads or a corner of excess 2 or more:
+/// - a swap's edge loses `1 − 2 excess` at each end ([`Ctx::corners`]), so its [`swap_bound`]
+///   is at least 0 unless an end is in excess, and at least −2 unless both are;
+/// - a collapse merges two interior corners of `qa` and `qc` quads, which changes their
+///   deviation by `2 (qa − 2) (qc − 2) − 4`: at least −2 for 3 or 4 quads each, at least 2 if
+///   one of them is in excess; the other two corners lose at least 1 each unless in excess.
+///
+/// So a step of −1 or less needs a corner in excess, and one of −3 or less (what is left to
+/// win after a move has risen by its slack) needs two.
+fn may_lower(mesh: &Mesh, ctx: &Ctx, nodes: [NodeId; 4], max_gain: i64) -> bool {
+    let mut over = 0;
+    for n in nodes {
+        let quads = mesh.quads_of(n).len() as i64;
+        let fixed = mesh.is_fixed(n);
+        let excess = quads - if fixed { ctx.ideal[n.idx()] as i64 } else { 4 };
+        if excess >= 2 || (!fixed && quads <= 2) {
+            return true;
+        }
+        over += i64::from(excess == 1);
+    }
+    over >= if max_gain <= -3 { 2 } else { 1 }
 }
 
 /// The lowest deviation change [`candidates`] expects of a swap of an edge whose ends'
@@ -524,39 +548,51 @@ mod tests {
 
     #[test]
     fn candidates_are_the_best_steps_around_in_enumeration_order() {
-        // The paver's 3-5 pairs offer collapses and swaps of equal changes.
-        let mesh = super::super::tests::paved("pit");
-        let ctx = Ctx::new(&mesh, &CleanupOptions::default());
-        let mut scratch = Scratch::default();
-        // Newest first, so that the quads are not met in id order.
-        // The irregular nodes, and regular ones too, where the best steps can be neutral.
-        let mut starts: Vec<NodeId> = mesh
-            .live_nodes()
-            .filter(|&n| !mesh.is_fixed(n) && !mesh.quads_of(n).is_empty())
-            .collect();
-        starts.reverse();
-        let mut collapses = 0;
-        for &s in &starts {
-            let mut around = mesh.neighbors(s);
-            around.push(s);
-            around.reverse();
-            for max_gain in [SLACK, 0, -1] {
-                let got: Vec<(i64, Step)> =
-                    candidates(&mesh, &ctx, &around, max_gain, &mut scratch)
+        // The paver's 3-5 pairs offer collapses and swaps of equal changes; the diamonds offer
+        // the lowering steps that end a move (a collapse between two 5s: −4).
+        let meshes = [
+            super::super::tests::paved("pit"),
+            super::super::collapse::tests::diamond_mesh().0,
+            pulled_apart_diamond().0,
+        ];
+        let (mut collapses, mut lowering) = (0, 0);
+        for mesh in &meshes {
+            let ctx = Ctx::new(mesh, &CleanupOptions::default());
+            let mut scratch = Scratch::default();
+            // Newest first, so that the quads are not met in id order.
+            // The irregular nodes, and regular ones too, where the best steps can be neutral.
+            let mut starts: Vec<NodeId> = mesh
+                .live_nodes()
+                .filter(|&n| !mesh.is_fixed(n) && !mesh.quads_of(n).is_empty())
+                .collect();
+            starts.reverse();
+            for &s in &starts {
+                let mut around = mesh.neighbors(s);
+                around.push(s);
+                around.reverse();
+                // −1 and −3: what the last step of a move may change after rising by 0 or by
+                // the slack (see `may_lower`).
+                for max_gain in [SLACK, 0, -1, -3] {
+                    let got: Vec<(i64, Step)> =
+                        candidates(mesh, &ctx, &around, max_gain, &mut scratch)
+                            .iter()
+                            .collect();
+                    collapses += got
                         .iter()
-                        .collect();
-                collapses += got
-                    .iter()
-                    .filter(|(_, s)| matches!(s, Step::Collapse(..)))
-                    .count();
-                assert_eq!(
-                    format!("{got:?}"),
-                    all_steps_best(&mesh, &ctx, &around, max_gain),
-                    "around {around:?}, max_gain {max_gain}"
-                );
+                        .filter(|(_, s)| matches!(s, Step::Collapse(..)))
+                        .count();
+                    if max_gain == -3 {
+                        lowering += got.len();
+                    }
+                    assert_eq!(
+                        format!("{got:?}"),
+                        all_steps_best(mesh, &ctx, &around, max_gain),
+                        "around {around:?}, max_gain {max_gain}"
+                    );
+                }
             }
         }
-        assert!(collapses > 0);
+        assert!(collapses > 0 && lowering > 0);
     }
 
     #[test]
