@@ -150,6 +150,11 @@ impl Mesh {
         id
     }
 
+    /// Make room for `additional` more quads at node `n` (for a node about to get many).
+    pub fn reserve_quads(&mut self, n: NodeId, additional: usize) {
+        self.node_quads[n.idx()].reserve(additional);
+    }
+
     /// Delete a node that no quad uses any more.
     pub fn remove_node(&mut self, n: NodeId) {
         debug_assert!(!self.is_fixed(n), "boundary node {n:?} removed");

@@ -136,17 +136,24 @@ pub(crate) fn apply(mesh: &mut Mesh, txn: &mut Txn, q: QuadId, k: usize) -> Opti
         (c, &[a])
     } else {
         let m = txn.add_node(mesh, mesh.pos(a).lerp(mesh.pos(c), 0.5));
+        // Room for the other quads of both at once (a move search makes and undoes many).
+        mesh.reserve_quads(m, mesh.quads_of(a).len() + mesh.quads_of(c).len() - 2);
         (m, &[a, c])
     };
     txn.remove_quad(mesh, q);
+    // The quads of `old` are gone through as they were (its list shrinks as they leave), in
+    // a buffer the transaction keeps for the next collapse.
+    let mut qs = std::mem::take(&mut txn.relinked);
     for &old in gone {
-        let qs: Vec<QuadId> = mesh.quads_of(old).to_vec();
-        for oq in qs {
+        qs.clear();
+        qs.extend_from_slice(mesh.quads_of(old));
+        for &oq in &qs {
             let nodes = mesh.quad(oq).map(|x| if x == old { m } else { x });
             txn.replace_quad(mesh, oq, nodes);
         }
         txn.doom(old);
     }
+    txn.relinked = qs;
     Some([m, b, d])
 }
 

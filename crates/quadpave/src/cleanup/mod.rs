@@ -638,6 +638,8 @@ pub(crate) struct Txn {
     region: Vec<QuadId>,
     /// Keep the change only if the worst element gets no worse ([`Txn::no_worse`]).
     no_worse: bool,
+    /// Scratch for [`collapse::apply`]: the quads of a merged node.
+    pub(crate) relinked: Vec<QuadId>,
 }
 
 impl Txn {
@@ -652,6 +654,7 @@ impl Txn {
             region,
             log: Vec::new(),
             no_worse: false,
+            relinked: Vec::new(),
         }
     }
     /// Judge strictly: the neighbourhood's worst element must not get worse at all, instead of
