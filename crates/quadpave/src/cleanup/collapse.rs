@@ -113,7 +113,7 @@ pub(crate) fn try_quad(mesh: &mut Mesh, ctx: &mut Ctx, q: QuadId) -> bool {
         return false;
     }
     let v = mesh.quad(q);
-    let mut txn = Txn::begin(mesh, &v);
+    let mut txn = Txn::begin(mesh, ctx, &v);
     match apply(mesh, &mut txn, q, k) {
         Some(seeds) => txn.finish(mesh, ctx, &seeds),
         None => false,

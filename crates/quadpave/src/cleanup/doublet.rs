@@ -46,7 +46,7 @@ pub(crate) fn try_at(mesh: &mut Mesh, ctx: &mut Ctx, n: NodeId) -> bool {
     }
     let mut seeds = mesh.neighbors(n);
     seeds.push(n);
-    let mut txn = Txn::begin(mesh, &seeds);
+    let mut txn = Txn::begin(mesh, ctx, &seeds);
     match apply(mesh, &mut txn, n) {
         Some(seeds) => txn.finish(mesh, ctx, &seeds),
         None => false,

@@ -532,27 +532,31 @@ pub(crate) fn quad_is_valid(p: [Point; 4]) -> bool {
     (0..4).all(|i| orient(p[(i + 3) % 4], p[i], p[(i + 1) % 4]) > 0.0)
 }
 
-/// The quads within one edge of the seed nodes.
-pub(crate) fn region_quads(mesh: &Mesh, seeds: &[NodeId]) -> Vec<QuadId> {
-    // Each seed once (a move's seeds repeat nodes that several of its steps changed).
-    let mut unique = seeds.to_vec();
-    unique.sort_unstable();
-    unique.dedup();
+/// The quads within one edge of the seed nodes, each once, in no particular order (what is
+/// read of them, a [`RegionScore`], does not depend on it). Leaves them marked in
+/// `ctx.quad_marks`.
+pub(crate) fn region_quads(mesh: &Mesh, ctx: &mut Ctx, seeds: &[NodeId]) -> Vec<QuadId> {
+    let (seen, quads_seen) = (&mut ctx.marks, &mut ctx.quad_marks);
+    seen.clear();
+    quads_seen.clear();
     let mut out = Vec::new();
     let mut around = Vec::new();
-    for &s in &unique {
-        if !mesh.node_alive(s) {
+    // Each seed once (a move's seeds repeat nodes that several of its steps changed).
+    for &s in seeds {
+        if !mesh.node_alive(s) || !seen.insert(s.idx()) {
             continue;
         }
-        out.extend_from_slice(mesh.quads_of(s));
         around.clear();
+        around.push(s);
         mesh.extend_neighbors(s, &mut around);
         for &t in &around {
-            out.extend_from_slice(mesh.quads_of(t));
+            for &q in mesh.quads_of(t) {
+                if quads_seen.insert(q.idx()) {
+                    out.push(q);
+                }
+            }
         }
     }
-    out.sort_unstable();
-    out.dedup();
     out
 }
 
@@ -644,8 +648,8 @@ pub(crate) struct Txn {
 
 impl Txn {
     /// Start a change around `seeds` (the nodes whose quads it edits).
-    pub(crate) fn begin(mesh: &Mesh, seeds: &[NodeId]) -> Self {
-        Txn::begin_over(region_quads(mesh, seeds))
+    pub(crate) fn begin(mesh: &Mesh, ctx: &mut Ctx, seeds: &[NodeId]) -> Self {
+        Txn::begin_over(region_quads(mesh, ctx, seeds))
     }
     /// Start a change judged over the quads `region` (the [`region_quads`] of its seeds).
     pub(crate) fn begin_over(region: Vec<QuadId>) -> Self {
@@ -789,10 +793,12 @@ impl Txn {
         } else {
             before.worst.max(badness_of_qeas(ctx.opts.max_qeas))
         };
-        let mut quads = region_quads(mesh, seeds);
-        quads.extend(self.region.iter().copied().filter(|&q| mesh.quad_alive(q)));
-        quads.sort_unstable();
-        quads.dedup();
+        let mut quads = region_quads(mesh, ctx, seeds);
+        for &q in &self.region {
+            if mesh.quad_alive(q) && ctx.quad_marks.insert(q.idx()) {
+                quads.push(q);
+            }
+        }
         let made: Vec<QuadId> = self
             .log
             .iter()
@@ -1046,7 +1052,7 @@ pub(crate) mod tests {
         let x = n(2);
         let mut ctx = Ctx::new(&mesh, &CleanupOptions::default());
         let seeds = [x, n(15), n(1), n(3), n(14), n(16)];
-        let mut txn = Txn::begin(&mesh, &seeds);
+        let mut txn = Txn::begin(&mesh, &mut ctx, &seeds);
         assert!(region_score(&mesh, &txn.region).invalid > 0);
         for q in mesh.edge_quads(x, n(15)).collect::<Vec<_>>() {
             txn.remove_quad(&mut mesh, q);
@@ -1059,11 +1065,11 @@ pub(crate) mod tests {
     }
 
     /// The judge as it was before it stopped early: the whole local smoothing, then every quad.
-    fn judged_in_full(txn: &mut Txn, mesh: &mut Mesh, ctx: &Ctx, seeds: &[NodeId]) -> bool {
+    fn judged_in_full(txn: &mut Txn, mesh: &mut Mesh, ctx: &mut Ctx, seeds: &[NodeId]) -> bool {
         let before = txn.score_before(mesh);
         let nodes = txn.nodes_to_smooth(mesh, seeds);
         smooth_nodes(mesh, &nodes, ctx.opts.local_smoothing);
-        let mut quads = region_quads(mesh, seeds);
+        let mut quads = region_quads(mesh, ctx, seeds);
         quads.extend(txn.region.iter().copied().filter(|&q| mesh.quad_alive(q)));
         quads.sort_unstable();
         quads.dedup();
@@ -1112,7 +1118,7 @@ pub(crate) mod tests {
                 let judge = |in_full: bool| {
                     let mut m = mesh.clone();
                     let mut ctx = Ctx::new(&m, &opts);
-                    let mut txn = Txn::begin(&m, &m.quad(q));
+                    let mut txn = Txn::begin(&m, &mut ctx, &m.quad(q));
                     if strict {
                         txn = txn.no_worse();
                     }
@@ -1121,7 +1127,7 @@ pub(crate) mod tests {
                     // Taken after the change, from what the log keeps.
                     assert_eq!(txn.score_before(&m), before);
                     let verdict = if in_full {
-                        judged_in_full(&mut txn, &mut m, &ctx, &seeds)
+                        judged_in_full(&mut txn, &mut m, &mut ctx, &seeds)
                     } else {
                         txn.smooth_and_judge(&mut m, &mut ctx, &seeds)
                     };
@@ -1182,7 +1188,7 @@ pub(crate) mod tests {
         let original = mesh.compact();
         let slots = mesh.quad_slots();
         let mut ctx = Ctx::new(&mesh, &CleanupOptions::default());
-        let mut txn = Txn::begin(&mesh, &[id[1][1], id[2][2]]);
+        let mut txn = Txn::begin(&mesh, &mut ctx, &[id[1][1], id[2][2]]);
         let q = mesh.quads_of(id[1][1])[0];
         let nodes = mesh.quad(q);
         txn.remove_quad(&mut mesh, q);

@@ -478,7 +478,7 @@ mod tests {
                 if g != 0 {
                     continue;
                 }
-                let mut txn = Txn::begin(&mesh, &[u, v]);
+                let mut txn = Txn::begin(&mesh, &mut ctx, &[u, v]);
                 swap::apply(&mut mesh, &mut txn, u, v, quads);
                 smooth(&mut mesh, &SmoothOptions::default());
                 let mut plain = mesh.clone();

@@ -101,7 +101,7 @@ pub(crate) fn try_quad(mesh: &mut Mesh, ctx: &mut Ctx, q: QuadId) -> bool {
     if gain >= 0 {
         return false;
     }
-    let mut txn = Txn::begin(mesh, &outer);
+    let mut txn = Txn::begin(mesh, ctx, &outer);
     txn.remove_quad(mesh, q);
     for t in traps {
         txn.remove_quad(mesh, t);

@@ -76,7 +76,7 @@ pub(crate) fn try_at(mesh: &mut Mesh, ctx: &mut Ctx, n: NodeId) -> bool {
         let pn = mesh.pos(n);
         let mut seeds = vec![n];
         seeds.extend_from_slice(&e);
-        let mut txn = Txn::begin(mesh, &seeds);
+        let mut txn = Txn::begin(mesh, ctx, &seeds);
         let n1 = txn.add_node(mesh, pn.lerp(centroid(mesh, &side1), 0.5));
         let n2 = txn.add_node(mesh, pn.lerp(centroid(mesh, &side2), 0.5));
         for (side, m) in [(&side1, n1), (&side2, n2)] {

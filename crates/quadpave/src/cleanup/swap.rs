@@ -193,7 +193,7 @@ pub(crate) fn try_edge(mesh: &mut Mesh, ctx: &mut Ctx, u: NodeId, v: NodeId) -> 
             return false;
         };
         let seeds = [u, v, p[0], p[1], p[2], p[3]];
-        let mut txn = Txn::begin(mesh, &seeds);
+        let mut txn = Txn::begin(mesh, ctx, &seeds);
         apply(mesh, &mut txn, u, v, quads);
         if txn.finish(mesh, ctx, &seeds) {
             return true;
@@ -241,8 +241,8 @@ mod tests {
         // The paver's mesh of a real domain, with doublets made by collapses (their nodes gain
         // the most from a new diagonal end).
         let mut mesh = super::super::tests::paved("pit");
-        let ctx = Ctx::new(&mesh, &super::super::CleanupOptions::default());
-        let mut txn = Txn::begin(&mesh, &[]);
+        let mut ctx = Ctx::new(&mesh, &super::super::CleanupOptions::default());
+        let mut txn = Txn::begin(&mesh, &mut ctx, &[]);
         let interior = |mesh: &Mesh, n: NodeId, quads: usize| {
             !mesh.is_fixed(n) && mesh.quads_of(n).len() == quads
         };

@@ -134,7 +134,7 @@ fn try_quad(mesh: &mut Mesh, ctx: &mut Ctx, q: QuadId) -> bool {
     }
     order.sort_unstable();
     let v = mesh.quad(q);
-    let mut txn = Txn::begin(mesh, &v).no_worse();
+    let mut txn = Txn::begin(mesh, ctx, &v).no_worse();
     txn.smooth_first(mesh, ctx, &v);
     if !tiny(mesh, q) {
         txn.abort(mesh);
