@@ -43,6 +43,9 @@ struct Entry {
     /// neighbours'), kept up to date by every edit that changes one of the three
     /// ([`Front::is_end`]).
     end: bool,
+    /// Whether this edge is a side of an element that reached a far corner, as
+    /// [`crate::generate::apply`] marks them ([`Front::is_far_side`]).
+    far_side: bool,
     /// Row depth: 0 on the permanent boundary, +1 per row.
     row: u32,
     /// Bumped whenever this entry's edge or the angles at its ends change, so queued
@@ -235,6 +238,7 @@ impl Front {
                     lp,
                     alive: true,
                     end: false,
+                    far_side: false,
                     row: 0,
                     stamp: 0,
                     cells: CellRange::default(),
@@ -513,6 +517,7 @@ impl Front {
         for w in chain.windows(2) {
             let (a, b) = (w[0], w[1]);
             self.unfile_edge(a);
+            self.entries.v[a.idx()].far_side = false;
             self.entries.v[a.idx()].next = b;
             self.entries.v[b.idx()].prev = a;
             self.file_edge(mesh, a);
@@ -522,6 +527,18 @@ impl Front {
         for &e in chain {
             self.classify(mesh, e);
         }
+    }
+
+    /// Whether edge `e` is a side of an element that reached a far corner (from the paving
+    /// edge's end to the far node), as [`Front::set_far_side`] marked it, since it was linked.
+    #[inline]
+    pub fn is_far_side(&self, e: EntryId) -> bool {
+        self.entries.v[e.idx()].far_side
+    }
+
+    /// Mark edge `e` as a side of an element that reached a far corner.
+    pub fn set_far_side(&mut self, e: EntryId) {
+        self.entries.v[e.idx()].far_side = true;
     }
 
     /// Work out whether `e` is an end node now (see [`Front::is_end`]).
@@ -569,6 +586,7 @@ impl Front {
             lp,
             alive: true,
             end: false,
+            far_side: false,
             row,
             stamp: 0,
             // A self-loop edge of zero length is filed nowhere until linked.

@@ -71,7 +71,8 @@ impl Default for GenParams {
 /// telling whether `x` is the left end (`i`) or the right end (`j`); `l` is the edge's
 /// reference length L of eq. (1) ([`size::reference_l`], the same for both ends). A side
 /// node deep in a paved row goes along its row's averaged normal by its row's averaged L0
-/// ([`row_average`]) instead of its own bisector and edges.
+/// ([`row_average`]) instead of its own bisector and edges. `cap` bounds the projection's
+/// length, which it is given as (`f64::INFINITY`: none).
 pub fn project(
     front: &Front,
     mesh: &Mesh,
@@ -79,6 +80,7 @@ pub fn project(
     x: EntryId,
     left: bool,
     params: &GenParams,
+    cap: f64,
 ) -> Point {
     let alpha = front.angle(mesh, x);
     let class = NodeClass::of_angle(alpha);
@@ -99,7 +101,10 @@ pub fn project(
             size::reference_l0(front, mesh, x),
         )
     });
-    let h = size::combine(l, l0) * params.growth;
+    let mut h = size::combine(l, l0) * params.growth;
+    if h > cap {
+        h = cap;
+    }
     let dist = if theta < std::f64::consts::FRAC_PI_2 {
         h / theta.sin().max(0.5)
     } else {
@@ -701,8 +706,9 @@ fn exhaustive() -> bool {
 /// Find the best element for edge `e`, or `None` when no valid element exists there now.
 /// `size_cap` gives the largest element size the domain's sizes allow at the edge (the size
 /// field, 1.5× for the ratio rule; `f64::INFINITY`: none): a far corner's free reach is
-/// measured by it as well as by the edges around. It is asked only when an element other
-/// than the preferred one is looked for.
+/// measured by it as well as by the edges around, and so is a projection beside the side
+/// of an earlier element that reached a far corner. It is asked only where one of them
+/// needs it.
 pub fn best_candidate(
     front: &mut Front,
     mesh: &Mesh,
@@ -713,8 +719,33 @@ pub fn best_candidate(
     let c = Ctx::of(front, mesh, e);
     let (ei, ej) = (c.ei, c.ej);
     let l = size::reference_l(front, mesh, e);
-    let new_l = project(front, mesh, l, ei, true, params);
-    let new_r = project(front, mesh, l, ej, false, params);
+    // Asked at most once, and only where needed.
+    let (mut ask, mut known) = (Some(size_cap), None);
+    let mut size_cap = || *known.get_or_insert_with(|| ask.take().map_or(f64::INFINITY, |f| f()));
+    // Beside the side of an element that reached a far corner (as long as the gap it
+    // spanned) and longer than the size field allows, L0 and eq. (1)'s L measure that
+    // side: a new node projected by them lands across the opposing front, and the next
+    // element reaches further still (fronts meeting at an acute angle zipped up with ever
+    // longer blades). There the projection is capped by the size field, or by the other
+    // edge there, 1.5× as the ratio rule allows, where the rows run larger than the field.
+    let mut cap_at = |x: EntryId| {
+        let sides = [front.prev(x), x];
+        if !sides.iter().any(|&s| front.is_far_side(s)) {
+            return f64::INFINITY;
+        }
+        let len = sides.map(|s| front.edge_len(mesh, s));
+        let far = [0, 1].map(|k| {
+            front.is_far_side(sides[k]) && len[k] > FAR_REACH * len[1 - k] && len[k] > size_cap()
+        });
+        match far {
+            [false, false] => f64::INFINITY,
+            [true, true] => size_cap(),
+            _ => size_cap().max(size::RATIO_LIMIT * len[usize::from(far[0])]),
+        }
+    };
+    let (cap_l, cap_r) = (cap_at(ei), cap_at(ej));
+    let new_l = project(front, mesh, l, ei, true, params, cap_l);
+    let new_r = project(front, mesh, l, ej, false, params, cap_r);
     let h = 0.5 * (new_l.dist(c.p_i) + new_r.dist(c.p_j));
     let want_l = preferred_state(front, mesh, ei, true, new_r);
     let want_r = preferred_state(front, mesh, ej, false, new_l);
@@ -884,6 +915,8 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate, touched: &mut
             };
             front.link(mesh, ei, fl);
             front.link(mesh, fr, ej);
+            front.set_far_side(ei);
+            front.set_far_side(fr);
             touched.extend([fl, fr]);
             if other == lp {
                 front.resolve_split(lp, fl, fr, len_a, old_len);
@@ -913,6 +946,9 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate, touched: &mut
             front.link(mesh, f, ej);
             front.link(mesh, start, copy);
             front.link(mesh, copy, nf);
+            // Its side f → j is not marked as a far side ([`Front::set_far_side`]): capping
+            // projections beside it too changed three_circles (max aspect ratio 5.4 → 6.3)
+            // for less than the rest gains at scale.
             if matches!(l, Corner::Adjacent) {
                 front.kill(ei);
             }
@@ -948,6 +984,7 @@ pub fn apply(front: &mut Front, mesh: &mut Mesh, cand: &Candidate, touched: &mut
             front.link(mesh, ei, copy);
             front.link(mesh, copy, nf);
             front.link(mesh, f, end);
+            front.set_far_side(ei);
             if matches!(r, Corner::Adjacent) {
                 front.kill(ej);
             }
@@ -1104,7 +1141,7 @@ mod tests {
             let e = at(front, x);
             let edge = if left { e } else { front.prev(e) };
             let l = crate::size::reference_l(front, &mesh, edge);
-            project(front, &mesh, l, e, left, &params)
+            project(front, &mesh, l, e, left, &params, f64::INFINITY)
         };
         // Side node: along the bisector, one edge length.
         assert!(near(proj(&front, p(1., 0.), true), p(1., 1.)));
@@ -1203,6 +1240,43 @@ mod tests {
             (capped.score - free.score - paid).abs() < 1e-9,
             "free {free:?}, capped {capped:?}, penalty {paid}"
         );
+    }
+
+    /// A box whose bottom side has unit edges up to (5, 0), then one edge 7 long: the node
+    /// (5, 0) is a side node between a unit edge and that long one. Projected from there,
+    /// the element on the edge from (4, 0) goes as high as its L0 and L say (over 2), unless
+    /// the long edge is the side of an element that reached a far corner: then at most
+    /// 1.5× the other edge (the size cap asked being smaller), as the ratio rule allows.
+    #[test]
+    fn a_projection_beside_a_long_far_corner_side_is_capped() {
+        use super::{best_candidate, Corner, GenParams};
+        use crate::front::{EntryId, Front};
+        use crate::mesh::Mesh;
+        let p = Point::new;
+        let mut pts: Vec<Point> = (0..6).map(|i| p(i as f64, 0.0)).collect();
+        pts.extend((0..12).map(|k| p(12.0, k as f64)));
+        pts.extend((0..12).map(|k| p(12.0 - k as f64, 12.0)));
+        pts.extend((0..12).map(|k| p(0.0, 12.0 - k as f64)));
+        assert_eq!(pts.len() % 2, 0);
+        let d = Domain::from_loops("box", vec![pts]);
+        let mesh = Mesh::from_domain(&d);
+        let mut front = Front::from_boundary(&mesh, &[d.loops[0].len()]);
+        let e = (0..front.entry_slots() as u32)
+            .map(EntryId)
+            .find(|&e| mesh.pos(front.node(e)) == p(4.0, 0.0))
+            .unwrap();
+        let j = front.next(e);
+        let height = |front: &mut Front| {
+            let c = best_candidate(front, &mesh, e, &GenParams::default(), || 1.0).unwrap();
+            let Corner::New(r) = c.right else {
+                panic!("no new node at (5, 0): {c:?}")
+            };
+            r.dist(p(5.0, 0.0))
+        };
+        let free = height(&mut front);
+        front.set_far_side(j);
+        let capped = height(&mut front);
+        assert!(free > 2.0 && (capped - 1.5).abs() < 1e-9, "{free} {capped}");
     }
 
     /// §3.1.3 on the paving edge from x = (0, 0) to (1, 0), whose new node on the right
