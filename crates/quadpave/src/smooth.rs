@@ -677,7 +677,7 @@ impl Ring {
     }
 
     /// [`Ring::push`] of a quad whose far corner's badness `bad_b` is known.
-    #[inline(always)] // into smooth's copies (see has_avx)
+    #[inline]
     fn push_known(&mut self, a: Point, b: Point, c: Point, bad_b: f64) -> bool {
         if self.len == MAX_RING {
             return false;
@@ -712,13 +712,12 @@ impl Ring {
 
     /// Score of the ring with the node at `p` (only corners that depend on `p`); validity
     /// decided exactly.
-    #[inline(always)] // into smooth's copies (see has_avx)
+    #[inline]
     pub(crate) fn score(&self, p: Point) -> Score {
         self.score_with::<true>(p)
     }
 
     /// Number of quads of the ring that are invalid with the node at `p` (exact).
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn invalid_at(&self, p: Point) -> u32 {
         self.quads()
             .filter(|&[a, b, c]| {
@@ -730,7 +729,6 @@ impl Ring {
     /// `Some(x)` if `x` is not `p` and, decided exactly, no more quads of the ring are invalid
     /// with the node at `x` than `invalid` (the exact count at `p`): [`accept_exact`], with
     /// the exact score of `x` left in [`Ring::scored`] when it says yes.
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn accept_scored(&self, p: Point, x: Point, invalid: u32) -> Option<Point> {
         let more = |s: &Score| s.invalid > invalid;
         (x != p
@@ -743,7 +741,7 @@ impl Ring {
     /// [`Ring::score`], with validity from the sign of the floating-point cross products when
     /// `EXACT` is false (for the many trial positions of a search; the chosen one is then
     /// checked with [`Ring::invalid_at`]).
-    #[inline(always)] // into smooth's copies (see has_avx)
+    #[inline]
     fn score_with<const EXACT: bool>(&self, p: Point) -> Score {
         match self.score_until::<EXACT, false, true>(p, None, |_| false) {
             Some(s) => s,
@@ -950,7 +948,7 @@ impl Ring {
     }
 
     /// Mean length of the edges at the node.
-    #[inline(always)] // into smooth's copies (see has_avx)
+    #[inline]
     fn mean_edge(&self, p: Point) -> f64 {
         let n = self.len.max(1) as f64;
         // sqrt of the dot product: hypot's care for overflow is not needed here and costs.
@@ -964,7 +962,6 @@ impl Ring {
     }
 
     /// Where the Laplacian step would put the node.
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn laplace_target(&self, p: Point, kind: LaplaceKind) -> Point {
         let n = self.len as f64;
         let mut acc = Point::new(0.0, 0.0);
@@ -1042,7 +1039,6 @@ impl Ring {
 /// new position, if a full, half or quarter step is acceptable. Returns the move length
 /// relative to the mean edge length too. With `CAPTURE`, the ring's [`Ring::scored`] corners
 /// are then those of the new position.
-#[inline(always)] // into smooth's copies (see has_avx)
 fn laplace_step<const CAPTURE: bool>(
     ring: &Ring,
     p: Point,
@@ -1095,7 +1091,6 @@ fn accept_exact(ring: &Ring, p: Point, x: Point) -> Option<Point> {
 /// The pattern search from `p`, whose ring scores `start` ([`Ring::score_with`] of the same
 /// exactness), with its result checked by [`accept_exact`].
 #[allow(clippy::too_many_arguments)] // the search's parameters, each used once
-#[inline(always)] // into smooth's copies (see has_avx)
 fn search<const EXACT: bool>(
     ring: &Ring,
     p: Point,
@@ -1230,7 +1225,7 @@ fn search_to<const EXACT: bool>(
 
 /// Whether a move from `p` to `q` is longer than the smoothing tolerance (relative to the
 /// node's mean edge length).
-#[inline(always)] // into smooth's copies (see has_avx)
+#[inline]
 fn significant(ring: &Ring, p: Point, q: Point, opts: &SmoothOptions) -> bool {
     q.dist(p) >= opts.tolerance * ring.mean_edge(p)
 }
@@ -1309,7 +1304,7 @@ impl Work {
     /// ([`Ring::score_with`] of the same exactness, from the corner cache: the same values,
     /// added in the same order; without `SUMS` as [`Ring::score_until`] gives it without);
     /// `None` if the ring does not fit.
-    #[inline(always)] // into smooth's copies (see has_avx)
+    #[inline]
     fn gather<const EXACT: bool, const SUMS: bool>(
         &mut self,
         v: usize,
@@ -1340,7 +1335,6 @@ impl Work {
     }
 
     /// Mark the movable nodes of the quads around `v` (including `v`).
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn mark_around(&self, v: usize, mark: &mut [bool]) {
         for &e in &self.inc[self.start[v] as usize..self.start[v + 1] as usize] {
             for &n in &self.quads[(e >> 2) as usize] {
@@ -1355,7 +1349,7 @@ impl Work {
 
     /// Move node `v` (every move goes through here or [`Work::set_pos_scored`], so that
     /// [`Work::quad_corners`] stays true).
-    #[inline(always)] // into smooth's copies (see has_avx)
+    #[inline]
     fn set_pos(&mut self, v: usize, p: Point) {
         self.pos[v] = p;
         for &e in &self.inc[self.start[v] as usize..self.start[v + 1] as usize] {
@@ -1371,7 +1365,7 @@ impl Work {
     /// computed: a move changes only the three corners of each quad that it scores (the far
     /// corner's neighbours are not the node), and a corner's value depends only on its
     /// three points, so they are the values a recomputation would give.
-    #[inline(always)] // into smooth's copies (see has_avx)
+    #[inline]
     fn set_pos_scored(&mut self, v: usize, p: Point, ring: &Ring) {
         self.pos[v] = p;
         let range = self.start[v] as usize..self.start[v + 1] as usize;
@@ -1393,7 +1387,6 @@ impl Work {
     /// which then goes through [`Work::set_pos_scored`]. `SUMS` says whether the search reads
     /// the start score's sums. Returns the old position with the search's answer. A phase
     /// with another search starts with [`Work::unsettle`].
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn search_node<const EXACT: bool, const SUMS: bool, T>(
         &mut self,
         v: usize,
@@ -1423,7 +1416,6 @@ impl Work {
     /// with the exact count where the node is from the start score or the corner cache and
     /// the count at the new position from an exact score, whose corners the move then keeps
     /// (no quad of the ring needs a [`Work::refresh`] after it).
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn pattern_search_node<const EXACT: bool>(
         &mut self,
         v: usize,
@@ -1435,22 +1427,16 @@ impl Work {
         }
         // An exact start score has the exact count.
         let invalid = (!EXACT).then(|| self.invalid_around(v));
-        self.search_node::<EXACT, true, ()>(
-            v,
-            ring,
-            #[inline(always)]
-            |ring, p, start| {
-                let x = search(ring, p, start);
-                ring.accept_scored(p, x, invalid.unwrap_or(start.invalid))
-                    .map(|x| (x, ()))
-            },
-        )
+        self.search_node::<EXACT, true, ()>(v, ring, |ring, p, start| {
+            let x = search(ring, p, start);
+            ring.accept_scored(p, x, invalid.unwrap_or(start.invalid))
+                .map(|x| (x, ()))
+        })
         .map(|(old, p, ())| (old, p))
     }
 
     /// Number of quads around `v` invalid at a corner that moves with `v` (the exact count of
     /// [`Ring::invalid_at`] where `v` is), from the corner cache.
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn invalid_around(&mut self, v: usize) -> u32 {
         let mut n = 0;
         for i in self.start[v] as usize..self.start[v + 1] as usize {
@@ -1492,7 +1478,7 @@ impl Work {
     }
 
     /// [`quad_badness`] of quad `q`, from the corner cache.
-    #[inline(always)] // into smooth's copies (see has_avx)
+    #[inline]
     fn quad_state(&mut self, q: usize) -> (f64, bool) {
         let (bad, convex) = self.quad_corners(q);
         (bad.iter().fold(0.0, |w: f64, &b| w.max(b)), *convex == 15)
@@ -1503,7 +1489,6 @@ impl Work {
     /// `nbad == 0`, which the guarded search cannot improve (a ring's score counts a quad
     /// outside the bin when a corner that moves with the node is not convex or any corner is
     /// at or above [`GOOD`]; a fixed corner below it is convex beyond doubt).
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn all_in_best_bin(&mut self, v: usize) -> bool {
         (self.start[v] as usize..self.start[v + 1] as usize).all(|i| {
             let (worst, valid) = self.quad_state((self.inc[i] >> 2) as usize);
@@ -1511,7 +1496,6 @@ impl Work {
         })
     }
 
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn invalid_quads(&mut self) -> Vec<usize> {
         (0..self.quads.len())
             .filter(|&q| !self.quad_state(q).1)
@@ -1519,7 +1503,6 @@ impl Work {
     }
 
     /// Movable nodes of the given quads, each once, with (for `grow`) their edge neighbours.
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn nodes_of(&self, quads: &[usize], grow: bool, mark: &mut [bool]) -> Vec<usize> {
         let mut out = Vec::new();
         let mut add = |n: usize, out: &mut Vec<usize>| {
@@ -1560,12 +1543,9 @@ impl Work {
             }
             let nodes = self.nodes_of(&bad, pass > 0, &mut mark);
             for v in nodes {
-                let found = self.pattern_search_node::<true>(
-                    v,
-                    ring,
-                    #[inline(always)]
-                    |ring, p, start| search_to::<true>(ring, p, start, pattern, &MinMax),
-                );
+                let found = self.pattern_search_node::<true>(v, ring, |ring, p, start| {
+                    search_to::<true>(ring, p, start, pattern, &MinMax)
+                });
                 stats.optimized_moves += usize::from(found.is_some());
             }
         }
@@ -1712,7 +1692,6 @@ impl Work {
     }
 
     #[allow(clippy::needless_range_loop)] // `v` indexes several per-node arrays
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn laplace(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         let free_bad = badness_of_qeas(opts.free_qeas);
         let guard = opts.guard();
@@ -1730,12 +1709,9 @@ impl Work {
                 if !active[v] {
                     continue;
                 }
-                let found = self.search_node::<true, false, _>(
-                    v,
-                    ring,
-                    #[inline(always)]
-                    |ring, p, old| laplace_step::<true>(ring, p, old, opts, free_bad, guard),
-                );
+                let found = self.search_node::<true, false, _>(v, ring, |ring, p, old| {
+                    laplace_step::<true>(ring, p, old, opts, free_bad, guard)
+                });
                 if let Some((_, _, rel)) = found {
                     stats.laplace_moves += 1;
                     if rel >= opts.tolerance {
@@ -1752,7 +1728,6 @@ impl Work {
         }
     }
 
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn optimize(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         let pattern = Pattern::new(opts.laplace, 15, 0.08, 0.125);
         let thr = badness_of_qeas(opts.optimize_above_qeas);
@@ -1777,12 +1752,9 @@ impl Work {
             let quads: Vec<usize> = worst.into_iter().map(|(_, q)| q).collect();
             let mut moved = 0;
             for v in self.nodes_of(&quads, false, &mut mark) {
-                let found = self.pattern_search_node::<false>(
-                    v,
-                    ring,
-                    #[inline(always)]
-                    |ring, p, start| search_to::<false>(ring, p, start, pattern, &guard),
-                );
+                let found = self.pattern_search_node::<false>(v, ring, |ring, p, start| {
+                    search_to::<false>(ring, p, start, pattern, &guard)
+                });
                 if let Some((old, p)) = found {
                     // Another pass only for moves that matter (not the last 1e-9).
                     moved += usize::from(significant(ring, old, p, opts));
@@ -1799,7 +1771,6 @@ impl Work {
     /// neighbours get plain min–max optimization (worst corner first, best-bin quads no
     /// longer protected), since one element near 90° of skew is worse for a solver than a few
     /// elements just outside the best bin.
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn rescue(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         let pattern = Pattern::minmax(opts.laplace, 20);
         let thr = badness_of_qeas(opts.rescue_above_qeas);
@@ -1814,12 +1785,9 @@ impl Work {
             }
             let mut moved = 0;
             for v in self.nodes_of(&bad, true, &mut mark) {
-                let found = self.pattern_search_node::<true>(
-                    v,
-                    ring,
-                    #[inline(always)]
-                    |ring, p, start| search_to::<true>(ring, p, start, pattern, &MinMax),
-                );
+                let found = self.pattern_search_node::<true>(v, ring, |ring, p, start| {
+                    search_to::<true>(ring, p, start, pattern, &MinMax)
+                });
                 if let Some((old, p)) = found {
                     moved += usize::from(significant(ring, old, p, opts));
                     stats.optimized_moves += 1;
@@ -1835,7 +1803,6 @@ impl Work {
     /// next to one that moved.
     // `v` indexes several per-node arrays and is handed to `gather`: a range loop is clearest.
     #[allow(clippy::needless_range_loop)]
-    #[inline(always)] // into smooth's copies (see has_avx)
     fn optimize_all(&mut self, opts: &SmoothOptions, ring: &mut Ring, stats: &mut SmoothStats) {
         // The nodes are near their optimum after the Laplacian sweeps: small steps first, and
         // a stop at a fiftieth of an edge (finer moves rarely change a bin).
@@ -1855,12 +1822,9 @@ impl Work {
                     self.settled[v] = true;
                     continue;
                 }
-                let found = self.pattern_search_node::<false>(
-                    v,
-                    ring,
-                    #[inline(always)]
-                    |ring, p, start| search_to::<false>(ring, p, start, pattern, &guard),
-                );
+                let found = self.pattern_search_node::<false>(v, ring, |ring, p, start| {
+                    search_to::<false>(ring, p, start, pattern, &guard)
+                });
                 if let Some((old, p)) = found {
                     // Tiny moves do not wake the neighbours: passes end instead of polishing
                     // the last digits.
@@ -1892,22 +1856,6 @@ impl Work {
 /// Smooth all interior nodes: untangle, constrained Laplacian, then optimization around the
 /// worst quads. Never moves fixed nodes; never makes a valid quad invalid.
 pub fn smooth(mesh: &mut Mesh, opts: &SmoothOptions) -> SmoothStats {
-    #[cfg(target_arch = "x86_64")]
-    if has_avx() {
-        /// [`smooth_here`] compiled for AVX (see [`has_avx`]).
-        #[target_feature(enable = "avx")]
-        unsafe fn avx(mesh: &mut Mesh, opts: &SmoothOptions) -> SmoothStats {
-            smooth_here(mesh, opts)
-        }
-        // SAFETY: the CPU has AVX.
-        return unsafe { avx(mesh, opts) };
-    }
-    smooth_here(mesh, opts)
-}
-
-/// [`smooth`] itself, inlined into the copy [`has_avx`] chooses.
-#[inline(always)]
-fn smooth_here(mesh: &mut Mesh, opts: &SmoothOptions) -> SmoothStats {
     let mut w = Work::new(mesh);
     let mut ring = Ring::new();
     let mut stats = SmoothStats {
@@ -2063,7 +2011,6 @@ fn polish(mesh: &mut Mesh, nodes: &[NodeId]) {
 }
 
 /// Fill `ring` with the quads around `n` straight from the mesh; false if it does not fit.
-#[inline(always)] // into smooth's copies (see has_avx)
 fn gather_mesh(mesh: &Mesh, n: NodeId, ring: &mut Ring) -> bool {
     ring.clear();
     for &q in mesh.quads_of(n) {
@@ -2096,32 +2043,6 @@ pub(crate) fn smooth_nodes_until(
     nodes: &[NodeId],
     iterations: usize,
     // One function for both callers: as a generic, its searches were no longer inlined.
-    go_on: &mut dyn FnMut(&Mesh, usize) -> bool,
-) -> usize {
-    #[cfg(target_arch = "x86_64")]
-    if has_avx() {
-        /// [`smooth_nodes_here`] compiled for AVX (see [`has_avx`]).
-        #[target_feature(enable = "avx")]
-        unsafe fn avx(
-            mesh: &mut Mesh,
-            nodes: &[NodeId],
-            iterations: usize,
-            go_on: &mut dyn FnMut(&Mesh, usize) -> bool,
-        ) -> usize {
-            smooth_nodes_here(mesh, nodes, iterations, go_on)
-        }
-        // SAFETY: the CPU has AVX.
-        return unsafe { avx(mesh, nodes, iterations, go_on) };
-    }
-    smooth_nodes_here(mesh, nodes, iterations, go_on)
-}
-
-/// [`smooth_nodes_until`] itself, inlined into the copy [`has_avx`] chooses.
-#[inline(always)]
-fn smooth_nodes_here(
-    mesh: &mut Mesh,
-    nodes: &[NodeId],
-    iterations: usize,
     go_on: &mut dyn FnMut(&Mesh, usize) -> bool,
 ) -> usize {
     let opts = SmoothOptions::default();
@@ -2174,19 +2095,6 @@ fn smooth_nodes_here(
         }
     }
     moves
-}
-
-/// Whether the CPU has AVX: then [`smooth`] and [`smooth_nodes_until`] run in copies of
-/// their code compiled for it (what they call is inlined into the copies, hence the
-/// `#[inline(always)]` down their call tree). The same IEEE operations on the same values
-/// (AVX alone fuses no multiply-add), so the same bits, with fewer instructions: the
-/// three-operand forms need none of the register copies of SSE2's two-operand ones
-/// (three_circles: smoothing 87.4M -> 76.9M instructions, the clean-up's local smoothing
-/// 30.6M -> 26.0M; same meshes).
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-fn has_avx() -> bool {
-    std::arch::is_x86_feature_detected!("avx")
 }
 
 /// Two floats computed as one ([`Ring::pair`]): each operation is the same IEEE operation
@@ -3353,48 +3261,6 @@ mod tests {
     /// loses a best-bin quad (QEAS < 0.1) and never raises the worst QEAS above
     /// max(before, cap) (the unguarded Laplacian this replaced took three_circles' raw paving
     /// from 90 % to 79 % best-bin quads).
-    #[test]
-    fn the_avx_copies_move_every_node_as_the_plain_code_does() {
-        // `smooth` and `smooth_nodes_until` run their AVX copies where the CPU has AVX (and
-        // this test compares the plain code with itself where it does not); the test's own
-        // calls of `smooth_here` and `smooth_nodes_here` are compiled without AVX.
-        let positions = |mesh: &Mesh| -> Vec<(u64, u64)> {
-            let qm = mesh.compact();
-            qm.points
-                .iter()
-                .map(|p| (p.x.to_bits(), p.y.to_bits()))
-                .collect()
-        };
-        let mut meshes = Vec::new();
-        let mut rng = Lcg(7);
-        for amp in [0.1, 0.4] {
-            let (mut mesh, _, _) = grid(14, 11);
-            jiggle(&mut mesh, &mut rng, amp);
-            meshes.push(mesh);
-        }
-        let (mut mesh, _, id) = grid(12, 12);
-        crumple(&mut mesh, &id);
-        meshes.push(mesh);
-        let d = crate::testing::shared_domain("pit");
-        let mut paved = crate::pave::pave(&d, &crate::MeshOptions::default()).expect("pit paves");
-        crate::cleanup::cleanup(&mut paved);
-        meshes.push(paved);
-        for (i, mesh) in meshes.into_iter().enumerate() {
-            let opts = SmoothOptions::default();
-            let (mut dispatched, mut plain) = (mesh.clone(), mesh.clone());
-            let stats = smooth(&mut dispatched, &opts);
-            assert_eq!(stats, smooth_here(&mut plain, &opts), "mesh {i}");
-            assert_eq!(positions(&dispatched), positions(&plain), "mesh {i}");
-            let nodes: Vec<NodeId> = mesh.live_nodes().filter(|n| n.0 % 3 == 0).collect();
-            let (mut dispatched, mut plain) = (mesh.clone(), mesh);
-            let moves = smooth_nodes_until(&mut dispatched, &nodes, 8, &mut |_, _| true);
-            let plain_moves = smooth_nodes_here(&mut plain, &nodes, 8, &mut |_, _| true);
-            assert!(moves > 0, "mesh {i}");
-            assert_eq!(moves, plain_moves, "mesh {i}");
-            assert_eq!(positions(&dispatched), positions(&plain), "mesh {i}");
-        }
-    }
-
     #[test]
     fn smoothing_a_paved_mesh_keeps_its_best_bin_quads() {
         for name in ["pit", "three_circles"] {
