@@ -173,16 +173,11 @@ const GRID_CELL_EDGES: f64 = 3.0;
 /// [`Front::parent`] of a node that was not projected.
 const NO_PARENT: NodeId = NodeId(u32::MAX);
 
-/// The cell range of an edge not in the grid (empty).
-const NOT_FILED: CellRange = CellRange {
-    x0: 1,
-    y0: 1,
-    x1: 0,
-    y1: 0,
-};
+/// The cell range of an edge not in the grid: none, so that a loop's extent
+/// ([`LoopInfo::may_reach`]) holds it whatever it is.
+const NOT_FILED: CellRange = CellRange::NONE;
 
 /// The paving front.
-
 pub struct Front {
     entries: Entries,
     loops: Vec<LoopInfo>,

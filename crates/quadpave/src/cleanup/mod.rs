@@ -368,15 +368,20 @@ impl Ctx {
         }
     }
 
-    /// Valence deviation of node `n` if it had `quads` quads.
+    /// The quad count node `n` should have: its ideal one on the boundary (`fixed`), else 4.
     #[inline]
-    pub(crate) fn dev(&self, mesh: &Mesh, n: NodeId, quads: usize) -> i64 {
-        let want = if mesh.is_fixed(n) {
+    pub(crate) fn want(&self, n: NodeId, fixed: bool) -> i64 {
+        if fixed {
             self.ideal[n.idx()] as i64
         } else {
             4
-        };
-        (quads as i64 - want).pow(2)
+        }
+    }
+
+    /// Valence deviation of node `n` if it had `quads` quads.
+    #[inline]
+    pub(crate) fn dev(&self, mesh: &Mesh, n: NodeId, quads: usize) -> i64 {
+        (quads as i64 - self.want(n, mesh.is_fixed(n))).pow(2)
     }
 
     /// The corners of quad `q` with their quad counts and deviation changes on losing and
@@ -396,8 +401,7 @@ impl Ctx {
             let fixed = mesh.is_fixed(n);
             // Ctx::dev_change's values, with the ideal count looked up once: `(q ± 1 − w)² −
             // (q − w)²` is `1 ± 2 (q − w)`, and a node without quads cannot lose one.
-            let want = if fixed { self.ideal[n.idx()] as i64 } else { 4 };
-            let excess = quads as i64 - want;
+            let excess = quads as i64 - self.want(n, fixed);
             c.quads[i] = quads;
             c.fixed[i] = fixed;
             c.lose[i] = if quads == 0 { 0 } else { 1 - 2 * excess };

@@ -324,7 +324,7 @@ fn may_lower(mesh: &Mesh, ctx: &Ctx, nodes: [NodeId; 4], max_gain: i64) -> bool 
     for n in nodes {
         let quads = mesh.quads_of(n).len() as i64;
         let fixed = mesh.is_fixed(n);
-        let excess = quads - if fixed { ctx.ideal[n.idx()] as i64 } else { 4 };
+        let excess = quads - ctx.want(n, fixed);
         if excess >= 2 || (!fixed && quads <= 2) {
             return true;
         }
