@@ -2,12 +2,16 @@
 //! failures, invalid meshes, times and the worst quality.
 //!
 //! `cargo run --release -p quadpave --example soak -- [--n 10000] [--start SEED]
-//!  [--timeout SECONDS] [--out DIR] [--quiet] [--keep] [--check]`
+//!  [--timeout SECONDS] [--out DIR] [--quiet] [--keep] [--check] [--table FILE]`
 //!
 //! Every failing domain is written to `DIR/seed_N.json` (default `target/soak-failures`),
 //! in the `shared/domains` format, so it can be replayed with the CLI or `pave_domains`; the
 //! file of a seed that now meshes is removed, unless `--keep` asks for every domain (to look
 //! at the worst-quality seeds the summary names).
+//! `--table FILE` writes one tab-separated row of quality figures per meshed seed, for
+//! `scripts/soak_compare.py`, which compares two such tables seed by seed (the quality gate
+//! of a change that alters meshes: per-domain figures move by noise, means over a thousand
+//! domains do not).
 //! `--check` checks the front's invariants after every paving step
 //! ([`MeshOptions::check_front`]); that needs a debug build (`cargo run` without
 //! `--release`), about ten times slower.
@@ -19,6 +23,7 @@ use quadpave::testing::{
 };
 use quadpave::{mesh::check_mesh, quality, Domain, Error, MeshOptions};
 use std::collections::BTreeMap;
+use std::io::Write;
 use std::path::PathBuf;
 use std::sync::{mpsc, Mutex};
 use std::time::{Duration, Instant};
@@ -33,11 +38,13 @@ struct Args {
     keep: bool,
     /// Check the front's invariants after every paving step (debug builds).
     check: bool,
+    /// Per-seed quality figures, tab-separated.
+    table: Option<PathBuf>,
 }
 
 fn usage() -> ! {
     eprintln!(
-        "usage: soak [--n N] [--start SEED] [--timeout SECONDS] [--out DIR] [--quiet] [--keep] [--check]"
+        "usage: soak [--n N] [--start SEED] [--timeout SECONDS] [--out DIR] [--quiet] [--keep] [--check] [--table FILE]"
     );
     std::process::exit(2)
 }
@@ -54,6 +61,7 @@ fn parse_args() -> Args {
         quiet: false,
         keep: false,
         check: false,
+        table: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -69,6 +77,7 @@ fn parse_args() -> Args {
             "--quiet" => a.quiet = true,
             "--keep" => a.keep = true,
             "--check" => a.check = true,
+            "--table" => a.table = Some(value().into()),
             _ => usage(),
         }
     }
@@ -79,15 +88,9 @@ fn parse_args() -> Args {
 enum Outcome {
     /// Meshed and independently re-checked.
     Ok {
-        quads: usize,
         /// Paving strategies the pipeline needed (`Stats::attempts`).
         attempts: u32,
-        max_qeas: f64,
-        /// Smallest and largest angle of the mesh, degrees.
-        angles: (f64, f64),
-        max_aspect: f64,
-        /// Quads with an aspect ratio above `quality::STRETCHED_ASPECT`.
-        stretched: usize,
+        report: Box<quality::QualityReport>,
     },
     /// `Ok` from the mesher but `check_mesh` rejects it: a bug.
     Invalid(String),
@@ -114,17 +117,10 @@ fn run_one(d: Domain, timeout: Duration, check: bool) -> (Outcome, Duration) {
         let _ = tx.send(r);
     });
     let outcome = match rx.recv_timeout(timeout * 2 + Duration::from_secs(1)) {
-        Ok(Ok(((m, attempts), Ok(())))) => {
-            let r = quality::report(&m.points, &m.quads);
-            Outcome::Ok {
-                quads: m.quads.len(),
-                attempts,
-                max_qeas: r.max_qeas,
-                angles: (r.min_angle, r.max_angle),
-                max_aspect: r.max_aspect_ratio,
-                stretched: r.stretched_elements,
-            }
-        }
+        Ok(Ok(((m, attempts), Ok(())))) => Outcome::Ok {
+            attempts,
+            report: Box::new(quality::report(&m.points, &m.quads)),
+        },
         Ok(Ok((_, Err(defects)))) => Outcome::Invalid(defects.to_string()),
         Ok(Err(e)) => Outcome::Failed(e),
         Err(mpsc::RecvTimeoutError::Disconnected) => {
@@ -153,6 +149,24 @@ fn take_panic() -> String {
         .lock()
         .map(|mut p| std::mem::take(&mut *p))
         .unwrap_or_default()
+}
+
+const TABLE_HEADER: &str =
+    "seed\tquads\tbest_bin_pct\tmean_qeas\tmax_qeas\tmin_sj\tmax_aspect\tirregular_pct\tms";
+
+/// One row of `--table`: the figures of [`TABLE_HEADER`].
+fn table_row(seed: u64, r: &quality::QualityReport, time: Duration) -> String {
+    format!(
+        "{seed}\t{}\t{:.4}\t{:.6}\t{:.6}\t{:.6}\t{:.4}\t{:.4}\t{:.3}",
+        r.elements,
+        r.qeas_histogram[0].percent,
+        r.mean_qeas,
+        r.max_qeas,
+        r.min_scaled_jacobian,
+        r.max_aspect_ratio,
+        r.irregular_percent,
+        time.as_secs_f64() * 1e3
+    )
 }
 
 /// QEAS from which the summary lists a mesh as poor (a corner under 9° or over 171°).
@@ -225,6 +239,12 @@ fn main() {
     quiet_panics();
     let opts = RandomDomainOptions::default();
     let mut t = Tally::default();
+    let mut table = args.table.as_ref().map(|p| {
+        let mut f = std::fs::File::create(p)
+            .unwrap_or_else(|e| panic!("cannot write {}: {e}", p.display()));
+        writeln!(f, "{TABLE_HEADER}").expect("write the table");
+        f
+    });
     for seed in args.start..args.start + args.n {
         let d = random_domain(seed, &opts);
         let (outcome, time) = run_one(d.clone(), args.timeout, args.check);
@@ -235,14 +255,15 @@ fn main() {
             kind.0 += 1;
         }
         match outcome {
-            Outcome::Ok {
-                quads,
-                attempts,
-                max_qeas,
-                angles,
-                max_aspect,
-                stretched,
-            } => {
+            Outcome::Ok { attempts, report } => {
+                if let Some(f) = &mut table {
+                    writeln!(f, "{}", table_row(seed, &report, time)).expect("write the table");
+                }
+                let quads = report.elements;
+                let max_qeas = report.max_qeas;
+                let angles = (report.min_angle, report.max_angle);
+                let max_aspect = report.max_aspect_ratio;
+                let stretched = report.stretched_elements;
                 if attempts > 1 {
                     t.retried.push(seed);
                 }
