@@ -72,7 +72,7 @@ fn score_quads_lenient(
         if crate::geom::signed_area(p) <= 0.0 {
             return None;
         }
-        if q.iter().all(|n| n.map_or(false, |n| mesh.is_fixed(n))) && !is_strictly_convex(p) {
+        if q.iter().all(|n| n.is_some_and(|n| mesh.is_fixed(n))) && !is_strictly_convex(p) {
             return None;
         }
         if front_node_inside(front, mesh, p, q) {
@@ -279,13 +279,12 @@ pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, mode: CloseMo
             let pos = four.map(|n| mesh.pos(n));
             match score_quads(front, mesh, &[q], &[pos]) {
                 Some(s) if force || s <= TEMPLATE_MAX_QEAS => plans.push((s, Plan::of(vec![four]))),
-                None if lenient => {
-                    if crate::geom::signed_area(&pos) > 0.0
-                        && !front_node_inside(front, mesh, &pos, &q)
-                        && four.iter().any(|&n| !mesh.is_fixed(n))
-                    {
-                        plans.push((1.0, Plan::of(vec![four])));
-                    }
+                None if lenient
+                    && crate::geom::signed_area(&pos) > 0.0
+                    && !front_node_inside(front, mesh, &pos, &q)
+                    && four.iter().any(|&n| !mesh.is_fixed(n)) =>
+                {
+                    plans.push((1.0, Plan::of(vec![four])));
                 }
                 _ => {}
             }
@@ -311,7 +310,7 @@ pub fn close_small(front: &mut Front, mesh: &mut Mesh, lp: LoopId, mode: CloseMo
                 // Each new node is an irregular node: more of them only when clearly better.
                 let flat = flat_fixed_corner(mesh, &qs, &ps);
                 let s = s + 0.1 * plan.inner.len() as f64 + if flat { FLAT_PENALTY } else { 0.0 };
-                if flat_best.map_or(true, |b| s < b.0) {
+                if flat_best.is_none_or(|b| s < b.0) {
                     flat_best = Some((s, flat));
                 }
                 plans.push((s, plan));
@@ -397,7 +396,7 @@ const RING_OFFSETS: [f64; 4] = [0.35, 0.18, 0.09, 0.045];
 pub fn ring(front: &mut Front, mesh: &mut Mesh, lp: LoopId) -> bool {
     let ents = front.loop_entries(lp);
     let n = ents.len();
-    if n < 4 || n > 400 {
+    if !(4..=400).contains(&n) {
         return false;
     }
     let p: Vec<Point> = ents.iter().map(|&e| mesh.pos(front.node(e))).collect();
@@ -663,7 +662,7 @@ fn farthest_inside(p: &[Point], edge_dist: impl Fn(Point) -> f64) -> Option<Poin
             );
             if crate::geom::point_in_polygon(c, p) {
                 let d = edge_dist(c);
-                if best.map_or(true, |(b, _)| d > b) {
+                if best.is_none_or(|(b, _)| d > b) {
                     best = Some((d, c));
                 }
             }
@@ -801,7 +800,7 @@ fn ladder_place(p: &[Point], t: usize) -> Option<(f64, Point, Point)> {
         };
         // Whether a placement whose worst QEAS is (so far) `w` is still wanted: the worst
         // only grows, so the first quad that fails it settles the placement.
-        let wanted = |w: f64| w <= limit && best.map_or(true, |b| w < b.0);
+        let wanted = |w: f64| w <= limit && best.is_none_or(|b| w < b.0);
         let mut worst: f64 = 0.0;
         for q in ladder_quads(t) {
             let qp = q.map(pos);
@@ -1006,7 +1005,7 @@ pub fn split_by_chord(
                 let len = mesh.pos(front.node(a)).dist(mesh.pos(front.node(b)));
                 let span = k.min(n - k) as f64;
                 let score = len / (span * mean);
-                if best.map_or(false, |c| score >= c.score) {
+                if best.is_some_and(|c| score >= c.score) {
                     continue;
                 }
                 if chord_ok(front, mesh, a, b, limits)

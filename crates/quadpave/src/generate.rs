@@ -670,7 +670,7 @@ pub fn bridge_candidate(
                 |_| false,
             );
             if let Some(s) = score {
-                if best.map_or(true, |b| s < b.score) {
+                if best.is_none_or(|b| s < b.score) {
                     best = Some(Candidate {
                         e,
                         left: Corner::Far(fl),
@@ -830,7 +830,7 @@ pub fn best_candidate(
         };
         if let Some(s) = score {
             let s = s + extra + fan_l + fan_r;
-            if best.map_or(true, |b| s < b.score) {
+            if best.is_none_or(|b| s < b.score) {
                 best = Some(Candidate {
                     e,
                     left: l,

@@ -136,10 +136,13 @@ pub fn segments_intersect(a: Point, b: Point, c: Point, d: Point) -> bool {
     let o2 = orient_sign(a, b, d);
     let o3 = orient_sign(c, d, a);
     let o4 = orient_sign(c, d, b);
-    if o1 != o2 && o3 != o4 && o1 * o2 <= 0 && o3 * o4 <= 0 {
-        if o1 != 0 || o2 != 0 || o3 != 0 || o4 != 0 {
-            return true;
-        }
+    if o1 != o2
+        && o3 != o4
+        && o1 * o2 <= 0
+        && o3 * o4 <= 0
+        && (o1 != 0 || o2 != 0 || o3 != 0 || o4 != 0)
+    {
+        return true;
     }
     if o1 == 0 && o2 == 0 {
         // Collinear: overlap of the projections.

@@ -634,10 +634,11 @@ pub fn pave_with(
             loops.sort();
             loops.dedup();
             for &l in &loops {
-                if front.loop_info(l).alive && front.loop_len(l) <= 6 {
-                    if close_strict(&mut front, &mut mesh, l, &mut unclosed) {
-                        trace.event("close", serde_json::json!({"loop": l.0}), &front, &mesh);
-                    }
+                if front.loop_info(l).alive
+                    && front.loop_len(l) <= 6
+                    && close_strict(&mut front, &mut mesh, l, &mut unclosed)
+                {
+                    trace.event("close", serde_json::json!({"loop": l.0}), &front, &mesh);
                 }
             }
             touched.retain(|&x| front.alive(x));
@@ -673,7 +674,7 @@ pub fn pave_with(
             let mut best: Option<generate::Candidate> = None;
             for e in front.loop_entries(lp) {
                 if let Some(c) = generate::bridge_candidate(&mut front, &mesh, e, diag) {
-                    if best.map_or(true, |b| c.score < b.score) {
+                    if best.is_none_or(|b| c.score < b.score) {
                         best = Some(c);
                     }
                 }
@@ -693,11 +694,10 @@ pub fn pave_with(
                 if front.alive(e)
                     && front.loop_len(front.loop_of(e)) > 4
                     && seam::wants_seam(&front, &mesh, e)
+                    && seam::try_seam(&mut front, &mut mesh, e, f64::INFINITY).is_some()
                 {
-                    if seam::try_seam(&mut front, &mut mesh, e, f64::INFINITY).is_some() {
-                        trace.event("seam", serde_json::json!({"entry": e.0}), &front, &mesh);
-                        bridged = true;
-                    }
+                    trace.event("seam", serde_json::json!({"entry": e.0}), &front, &mesh);
+                    bridged = true;
                 }
             }
         }

@@ -375,12 +375,17 @@ mod tests {
     /// The spreading as first written: Dijkstra from the stamped cells.
     fn spread_by_dijkstra(f: &mut SizeField) {
         use std::cmp::Reverse;
-        #[derive(PartialEq, PartialOrd)]
+        #[derive(PartialEq)]
         struct Key(f64);
         impl Eq for Key {}
         impl Ord for Key {
             fn cmp(&self, o: &Self) -> std::cmp::Ordering {
                 self.0.total_cmp(&o.0)
+            }
+        }
+        impl PartialOrd for Key {
+            fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+                Some(self.cmp(o))
             }
         }
         let (nx, ny) = (f.nx, f.ny);
