@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# The quality gate of a change that alters meshes: the working tree against a base revision.
+#
+#   scripts/gate.sh [BASE_REV] [--n N] [--start SEED]      (default: main, 1000 seeds from 4500)
+#
+# Builds BASE_REV in a temporary worktree (its own target dir) and the working tree (the
+# usual target dir), runs the soak with `--table` on both, compares the tables seed by seed
+# (scripts/soak_compare.py: paired means with 95 % intervals and tolerances) and prints the
+# shared domains' figures side by side. Exit status: that of soak_compare.py. Takes a few
+# minutes (two release builds, two soaks). See docs/robustness.md.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+base=main
+n=1000
+start=4500
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --n) n=$2; shift 2 ;;
+    --start) start=$2; shift 2 ;;
+    -*) echo "usage: scripts/gate.sh [BASE_REV] [--n N] [--start SEED]" >&2; exit 2 ;;
+    *) base=$1; shift ;;
+  esac
+done
+here=$(pwd)
+work=$(mktemp -d "${TMPDIR:-/tmp}/quadpave-gate.XXXXXX")
+cleanup() {
+  git worktree remove --force "$work/base" >/dev/null 2>&1 || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+git worktree add --detach -q "$work/base" "$base"
+
+build() { # dir target
+  (cd "$1" && CARGO_TARGET_DIR="$2" cargo build --release -q -p quadpave --example soak --example pave_domains)
+}
+echo "building $base and the working tree ..." >&2
+build "$work/base" "$work/target"
+new_target=${CARGO_TARGET_DIR:-$here/target}
+build "$here" "$new_target"
+
+domains=()
+for d in pit transition three_circles complex perforated sliver scale_1e3 scale_1e4 scale_1e5; do
+  f="$here/../shared/domains/$d.json"
+  [ -e "$f" ] && domains+=("$f")
+done
+run() { # label examples-dir
+  echo "soak $1: seeds $start..$((start + n)) ..." >&2
+  RAYON_NUM_THREADS=1 "$2/soak" --n "$n" --start "$start" --timeout 30 --quiet \
+    --out "$work/failures-$1" --table "$work/$1.tsv" >"$work/$1.soak" 2>&1 || true
+  if [ ! -s "$work/$1.tsv" ]; then
+    echo "the $1 soak wrote no table (a revision before soak --table?):" >&2
+    tail -3 "$work/$1.soak" >&2
+    exit 2
+  fi
+  if [ ${#domains[@]} -gt 0 ]; then
+    RAYON_NUM_THREADS=1 "$2/pave_domains" "${domains[@]}" | grep " quads " >"$work/$1.dom"
+  else
+    : >"$work/$1.dom"
+  fi
+}
+run base "$work/target/release/examples"
+run new "$new_target/release/examples"
+
+for w in base new; do
+  echo "== soak, $w"
+  grep -E "succeeded|failed|invalid|poor|stretched|worst" "$work/$w.soak" | cut -c1-110 || true
+done
+echo "== shared domains (name, quads, QEAS<0.1, max QEAS, min scaled Jacobian, max aspect)"
+fig() {
+  sed -E 's/^([a-z0-9_]+) +quads +([0-9]+).*QEAS<0.1 ([0-9.]+) %.*max QEAS ([0-9.]+).*Jacobian ([0-9.]+), max aspect ratio ([0-9.]+).*/\1 \2 \3 \4 \5 \6/' "$1"
+}
+paste -d' ' <(fig "$work/base.dom") <(fig "$work/new.dom") |
+  awk '{printf "%-14s base %6s %6s %s %s %4s | new %6s %6s %s %s %4s\n", $1, $2, $3, $4, $5, $6, $8, $9, $10, $11, $12}'
+echo "== seed by seed (new - base)"
+python3 scripts/soak_compare.py "$work/base.tsv" "$work/new.tsv"
