@@ -347,8 +347,8 @@ impl Front {
             .range_of(Point::new(p.x - m, p.y - m), Point::new(p.x + m, p.y + m))
     }
 
-    /// The live loops, in no particular order (cheaper than [`Front::loop_ids`], which
-    /// passes every loop ever made).
+    /// The live loops, in no particular order (cheaper than [`Front::loop_ids`], which sorts
+    /// them).
     pub fn live_loops(&self) -> impl Iterator<Item = LoopId> + '_ {
         self.live.iter().copied()
     }
@@ -362,10 +362,12 @@ impl Front {
     pub fn loop_len(&self, l: LoopId) -> usize {
         self.loops[l.idx()].len
     }
-    pub fn loop_ids(&self) -> impl Iterator<Item = LoopId> + '_ {
-        (0..self.loops.len() as u32)
-            .map(LoopId)
-            .filter(|l| self.loops[l.idx()].alive)
+    /// The live loops in id order (the order the paver's requeues and closure rounds
+    /// depend on), from the live list rather than a pass over every loop ever made.
+    pub fn loop_ids(&self) -> impl Iterator<Item = LoopId> {
+        let mut ids = self.live.clone();
+        ids.sort_unstable();
+        ids.into_iter()
     }
     /// A count that grows with every edit of the front: each edge filed or unfiled, which
     /// every change of a link, an entry's node or a front node's position goes through.
@@ -668,8 +670,8 @@ impl Front {
             debug_assert!(n <= self.entries.v.len(), "broken front loop");
         }
         let info = &mut self.loops[lp.idx()];
+        debug_assert!(info.alive, "loop {} claimed dead", lp.0);
         info.head = start;
-        info.alive = true;
         info.area2 += area2;
         info.area_abs += area_abs;
         info.area_err += (n + 1) as f64 * ROUNDING * area_abs;
@@ -977,6 +979,12 @@ impl Front {
     /// entry in the loop it claims, and no two front edges crossing (exact test). O(n·k).
     pub fn sanity_check(&mut self, mesh: &Mesh) -> Result<(), String> {
         let ids: Vec<LoopId> = self.loop_ids().collect();
+        let alive = (0..self.loops.len() as u32)
+            .map(LoopId)
+            .filter(|l| self.loops[l.idx()].alive);
+        if !ids.iter().copied().eq(alive) {
+            return Err("the live-loop list is not the set of live loops".to_string());
+        }
         for l in ids {
             let info = self.loops[l.idx()].clone();
             let mut e = info.head;
@@ -1161,6 +1169,36 @@ pub fn pos(front: &Front, mesh: &Mesh, e: EntryId) -> Point {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The live-loop list, which `loop_ids` sorts, is checked against the loops' own flags:
+    /// a loop buried without leaving the list, or alive without being on it, is reported.
+    #[test]
+    fn the_live_loop_list_is_checked_against_the_loops() {
+        let p = Point::new;
+        let outer = vec![p(0., 0.), p(4., 0.), p(4., 4.), p(0., 4.)];
+        let hole = vec![p(1., 1.), p(1., 2.), p(2., 2.), p(2., 1.)];
+        let d = crate::Domain::from_loops("holed", vec![outer, hole]);
+        let mesh = Mesh::from_domain(&d);
+        let fresh = || Front::from_boundary(&mesh, &[4, 4]);
+        let mut front = fresh();
+        assert_eq!(front.loop_ids().collect::<Vec<_>>(), [LoopId(0), LoopId(1)]);
+        assert_eq!(front.sanity_check(&mesh), Ok(()));
+        // The live list is in no order; loop_ids still gives id order.
+        front.live.reverse();
+        assert_eq!(front.loop_ids().collect::<Vec<_>>(), [LoopId(0), LoopId(1)]);
+        assert_eq!(front.sanity_check(&mesh), Ok(()));
+        front.live.pop();
+        assert!(front
+            .sanity_check(&mesh)
+            .unwrap_err()
+            .contains("live-loop list"));
+        let mut front = fresh();
+        front.loops[1].alive = false;
+        assert!(front
+            .sanity_check(&mesh)
+            .unwrap_err()
+            .contains("live-loop list"));
+    }
 
     /// A front that folds over elements at a node is reported: the unit square's corner
     /// (0, 0) keeps its 90° front angle while three quads of 100° each at it overlap the

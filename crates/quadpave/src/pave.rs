@@ -154,8 +154,6 @@ fn requeue(front: &mut Front, mesh: &Mesh, q: &mut Queue, entries: &[EntryId]) {
 fn requeue_all(front: &mut Front, mesh: &Mesh, q: &mut Queue) {
     let all: Vec<EntryId> = front
         .loop_ids()
-        .collect::<Vec<_>>()
-        .into_iter()
         .flat_map(|l| front.loop_entries(l))
         .collect();
     requeue(front, mesh, q, &all);
@@ -486,12 +484,7 @@ pub fn pave_with(
                 }
                 if opts.progress.is_some() {
                     // The unmeshed area: every live loop's signed area (holes negative).
-                    let left: f64 = front
-                        .loop_ids()
-                        .collect::<Vec<_>>()
-                        .into_iter()
-                        .map(|l| front.loop_area(&mesh, l))
-                        .sum();
+                    let left: f64 = front.loop_ids().map(|l| front.loop_area(&mesh, l)).sum();
                     let done = (1.0 - left / domain_area).clamp(0.0, 1.0);
                     opts.report(crate::Progress::Fraction(crate::Stage::Pave, done));
                 }

@@ -10,7 +10,7 @@
 
 use std::io::Write;
 
-use crate::front::{Front, LoopId};
+use crate::front::Front;
 use crate::mesh::Mesh;
 
 /// Front points a step may add to the trace (see the module text).
@@ -119,8 +119,6 @@ fn corners(mesh: &Mesh, q: crate::mesh::QuadId) -> [[f64; 2]; 4] {
 fn loops(front: &Front, mesh: &Mesh) -> Vec<serde_json::Value> {
     front
         .loop_ids()
-        .collect::<Vec<LoopId>>()
-        .into_iter()
         .map(|l| {
             let pts: Vec<[f64; 2]> = front
                 .loop_entries(l)
