@@ -259,11 +259,7 @@ fn main() {
                 if let Some(f) = &mut table {
                     writeln!(f, "{}", table_row(seed, &report, time)).expect("write the table");
                 }
-                let quads = report.elements;
-                let max_qeas = report.max_qeas;
-                let angles = (report.min_angle, report.max_angle);
-                let max_aspect = report.max_aspect_ratio;
-                let stretched = report.stretched_elements;
+                let (max_qeas, max_aspect) = (report.max_qeas, report.max_aspect_ratio);
                 if attempts > 1 {
                     t.retried.push(seed);
                 }
@@ -274,14 +270,14 @@ fn main() {
                     let _ = std::fs::remove_file(args.out.join(format!("seed_{seed}.json")));
                 }
                 t.ok += 1;
-                t.quads.push(quads);
+                t.quads.push(report.elements);
                 if t.worst_qeas.is_none_or(|(q, _, _)| max_qeas > q) {
-                    t.worst_qeas = Some((max_qeas, seed, angles));
+                    t.worst_qeas = Some((max_qeas, seed, (report.min_angle, report.max_angle)));
                 }
                 if t.worst_aspect.is_none_or(|(a, _)| max_aspect > a) {
                     t.worst_aspect = Some((max_aspect, seed));
                 }
-                if stretched > 0 {
+                if report.stretched_elements > 0 {
                     t.stretched.push(seed);
                 }
                 if max_qeas >= POOR_QEAS && max_qeas > forced_qeas(&d) + 0.05 {

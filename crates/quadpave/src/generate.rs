@@ -714,21 +714,21 @@ pub fn best_candidate(
     mesh: &Mesh,
     e: EntryId,
     params: &GenParams,
-    size_cap: impl FnOnce() -> f64,
+    size_cap: impl Fn() -> f64,
 ) -> Option<Candidate> {
     let c = Ctx::of(front, mesh, e);
     let (ei, ej) = (c.ei, c.ej);
     let l = size::reference_l(front, mesh, e);
     // Asked at most once, and only where needed.
-    let (mut ask, mut known) = (Some(size_cap), None);
-    let mut size_cap = || *known.get_or_insert_with(|| ask.take().map_or(f64::INFINITY, |f| f()));
+    let known = std::cell::OnceCell::new();
+    let size_cap = || *known.get_or_init(&size_cap);
     // Beside the side of an element that reached a far corner (as long as the gap it
     // spanned) and longer than the size field allows, L0 and eq. (1)'s L measure that
     // side: a new node projected by them lands across the opposing front, and the next
     // element reaches further still (fronts meeting at an acute angle zipped up with ever
     // longer blades). There the projection is capped by the size field, or by the other
     // edge there, 1.5× as the ratio rule allows, where the rows run larger than the field.
-    let mut cap_at = |x: EntryId| {
+    let cap_at = |x: EntryId| {
         let sides = [front.prev(x), x];
         if !sides.iter().any(|&s| front.is_far_side(s)) {
             return f64::INFINITY;
