@@ -400,6 +400,13 @@ impl Front {
         angle
     }
 
+    /// The middle of edge `e`.
+    #[inline]
+    pub fn edge_mid(&self, mesh: &Mesh, e: EntryId) -> Point {
+        let (u, v) = self.entries.edge_nodes(e);
+        mesh.pos(u).lerp(mesh.pos(v), 0.5)
+    }
+
     /// Length of edge `e`, kept by the edits that file it instead of worked out again (the
     /// walks of [`crate::size::reference_l`] sum up to 80 per element). Checked against the
     /// computation in debug builds.

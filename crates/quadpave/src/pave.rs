@@ -175,9 +175,7 @@ impl Pause {
             lp,
             mine: front.loop_info(lp).avg_size(),
             len: front.edge_len(mesh, e),
-            mid: mesh
-                .pos(front.node(e))
-                .lerp(mesh.pos(front.node(front.next(e))), 0.5),
+            mid: front.edge_mid(mesh, e),
         }
     }
 }
@@ -554,7 +552,7 @@ pub fn pave_with(
             }
             // The size field caps a far corner's free reach (two fronts meeting at an acute
             // angle otherwise zip up with ever longer blades).
-            let mid = (mesh.pos(front.node(e)) + mesh.pos(front.node(front.next(e)))) * 0.5;
+            let mid = front.edge_mid(&mesh, e);
             let Some(cand) = generate::best_candidate(&mut front, &mesh, e, &params, || {
                 RATIO_LIMIT * field.at(mid)
             }) else {
