@@ -21,28 +21,9 @@ while [ $# -gt 0 ]; do
     *) base=$1; shift ;;
   esac
 done
-here=$(pwd)
-work=$(mktemp -d "${TMPDIR:-/tmp}/quadpave-gate.XXXXXX")
-cleanup() {
-  git worktree remove --force "$work/base" >/dev/null 2>&1 || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
-git worktree add --detach -q "$work/base" "$base"
-
-build() { # dir target
-  (cd "$1" && CARGO_TARGET_DIR="$2" cargo build --release -q -p quadpave --example soak --example pave_domains)
-}
-echo "building $base and the working tree ..." >&2
-build "$work/base" "$work/target"
-new_target=${CARGO_TARGET_DIR:-$here/target}
-build "$here" "$new_target"
-
-domains=()
-for d in pit transition three_circles complex perforated sliver scale_1e3 scale_1e4 scale_1e5; do
-  f="$here/../shared/domains/$d.json"
-  [ -e "$f" ] && domains+=("$f")
-done
+. scripts/two_builds.sh
+two_builds "$base"
+domains=("${shared_domains[@]}")
 run() { # label examples-dir
   echo "soak $1: seeds $start..$((start + n)) ..." >&2
   RAYON_NUM_THREADS=1 "$2/soak" --n "$n" --start "$start" --timeout 30 --quiet \
@@ -58,8 +39,8 @@ run() { # label examples-dir
     : >"$work/$1.dom"
   fi
 }
-run base "$work/target/release/examples"
-run new "$new_target/release/examples"
+run base "$base_examples"
+run new "$new_examples"
 
 for w in base new; do
   echo "== soak, $w"

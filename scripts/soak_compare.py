@@ -5,6 +5,11 @@
     (apply the change, rebuild)
     cargo run --release -p quadpave --example soak -- --n 1000 --start 4500 --table new.tsv
     python3 scripts/soak_compare.py old.tsv new.tsv
+    python3 scripts/soak_compare.py --same old.tsv new.tsv
+
+`--same` checks a change meant to leave every mesh as it was (a speed-up, a refactoring):
+the same seeds meshed, and every figure but the time equal, digit for digit; the seeds that
+differ are listed.
 
 One domain's figures move by noise under any change (a different node placement anywhere
 shifts the worst quad and the bin counts), so a per-domain gate rejects neutral changes as
@@ -71,7 +76,30 @@ def main(old_path, new_path):
     return 1 if failed else 0
 
 
+def same(old_path, new_path):
+    old, new = read(old_path), read(new_path)
+    differ = []
+    for seed in sorted(old.keys() | new.keys()):
+        a, b = old.get(seed), new.get(seed)
+        if a is None or b is None:
+            differ.append((seed, "meshed in " + ("new" if a is None else "old") + " only"))
+            continue
+        names = [k for k in a if k != "ms" and a[k] != b.get(k)]
+        if names:
+            differ.append((seed, ", ".join(f"{k} {a[k]} -> {b.get(k)}" for k in names)))
+    for seed, what in differ[:20]:
+        print(f"seed {seed}: {what}")
+    if len(differ) > 20:
+        print(f"... and {len(differ) - 20} more")
+    print(f"{len(old)} seeds old, {len(new)} new: "
+          + (f"DIFFERENT on {len(differ)}" if differ else "SAME on every figure but ms"))
+    return 1 if differ else 0
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
+    args = sys.argv[1:]
+    if len(args) == 3 and args[0] == "--same":
+        sys.exit(same(args[1], args[2]))
+    if len(args) != 2:
         sys.exit(__doc__)
-    sys.exit(main(sys.argv[1], sys.argv[2]))
+    sys.exit(main(args[0], args[1]))

@@ -18,10 +18,10 @@ def row(seed, best=70.0, max_qeas=0.4, aspect=5.0):
     return (seed, 800, best, 0.14, max_qeas, 0.7, aspect, 5.0, 30.0)
 
 
-def compare(tmp_path, old, new):
+def compare(tmp_path, old, new, *flags):
     a = table(tmp_path / "old.tsv", old)
     b = table(tmp_path / "new.tsv", new)
-    return subprocess.run([sys.executable, str(SCRIPT), str(a), str(b)],
+    return subprocess.run([sys.executable, str(SCRIPT), *flags, str(a), str(b)],
                           capture_output=True, text=True)
 
 
@@ -50,3 +50,27 @@ def test_a_seed_that_no_longer_meshes_fails(tmp_path):
     r = compare(tmp_path, old, old[:-1])
     assert r.returncode == 1
     assert "meshed before, not now: [9]" in r.stdout
+
+
+def test_same_ignores_the_time_only(tmp_path):
+    old = [row(s) for s in range(10)]
+    slower = [r[:-1] + (r[-1] + 7.0,) for r in old]
+    r = compare(tmp_path, old, slower, "--same")
+    assert r.returncode == 0, r.stdout
+    assert r.stdout.strip().endswith("SAME on every figure but ms")
+
+
+def test_same_lists_a_seed_whose_figure_moved_in_the_last_digit(tmp_path):
+    old = [row(s) for s in range(10)]
+    new = [row(s, max_qeas=0.4001 if s == 3 else 0.4) for s in range(10)]
+    r = compare(tmp_path, old, new, "--same")
+    assert r.returncode == 1
+    assert "seed 3: max_qeas 0.4 -> 0.4001" in r.stdout
+    assert r.stdout.strip().endswith("DIFFERENT on 1")
+
+
+def test_same_fails_on_a_seed_meshed_by_one_side_only(tmp_path):
+    old = [row(s) for s in range(10)]
+    r = compare(tmp_path, old[:-1], old, "--same")
+    assert r.returncode == 1
+    assert "seed 9: meshed in new only" in r.stdout
