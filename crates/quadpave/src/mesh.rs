@@ -284,10 +284,10 @@ impl Mesh {
     pub fn compact(&self) -> QuadMesh {
         let mut map = vec![u32::MAX; self.pos.len()];
         let mut points = Vec::with_capacity(self.pos.len());
-        for i in 0..self.pos.len() {
+        for (i, slot) in map.iter_mut().enumerate() {
             let used = i < self.n_fixed as usize || !self.node_quads[i].is_empty();
             if self.node_alive[i] && used {
-                map[i] = points.len() as u32;
+                *slot = points.len() as u32;
                 points.push(self.pos[i]);
             }
         }

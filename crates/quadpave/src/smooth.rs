@@ -1170,7 +1170,7 @@ fn search_to<const EXACT: bool>(
     let first = ring.quads().next().map_or(p, |q| q[0]);
     let (fx, fy) = (first.x - p.x, first.y - p.y);
     let len = fx.hypot(fy);
-    if !(len > 0.0) {
+    if len.is_nan() || len <= 0.0 {
         return x;
     }
     let (ux, uy) = (fx / len, fy / len);
@@ -2280,6 +2280,7 @@ mod plain_lanes {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // grid nodes read best by their coordinates
 pub(crate) mod test_meshes {
     //! Small hand-built meshes shared by the smoothing and clean-up tests.
     use crate::domain::Domain;
@@ -2369,6 +2370,7 @@ pub(crate) mod test_meshes {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // grid nodes read best by their coordinates
 mod tests {
     use super::test_meshes::*;
     use super::*;
@@ -3065,8 +3067,10 @@ mod tests {
             let (mut mesh, domain, _) = grid(8, 8);
             let mut rng = Lcg(11);
             jiggle(&mut mesh, &mut rng, 0.25);
-            let mut opts = SmoothOptions::default();
-            opts.laplace = kind;
+            let opts = SmoothOptions {
+                laplace: kind,
+                ..SmoothOptions::default()
+            };
             smooth(&mut mesh, &opts);
             let r = report(&mesh);
             // Every kind gets all quads back into Table 1's best bin.

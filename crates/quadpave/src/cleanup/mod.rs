@@ -1384,9 +1384,11 @@ mod paper_domains {
             let d = domain(name);
             let mut worst = Vec::new();
             for (cleanup, smooth) in [(false, false), (false, true), (true, true)] {
-                let mut o = MeshOptions::default();
-                o.cleanup = cleanup;
-                o.smooth = smooth;
+                let o = MeshOptions {
+                    cleanup,
+                    smooth,
+                    ..MeshOptions::default()
+                };
                 let t = std::time::Instant::now();
                 match crate::mesh_with_stats(&d, &o) {
                     Ok((m, st)) => {

@@ -142,6 +142,7 @@ fn try_from(mesh: &mut Mesh, ctx: &mut Ctx, s: NodeId, scratch: &mut Scratch) ->
 /// `seeds[around]`. `seeds` holds the start, then the nodes each step so far changed (what
 /// the judge smooths around). On success the mesh holds the accepted move (not yet
 /// committed).
+#[allow(clippy::too_many_arguments)] // the search's state, handed down the recursion
 fn search(
     mesh: &mut Mesh,
     ctx: &mut Ctx,
