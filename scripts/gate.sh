@@ -10,29 +10,12 @@
 # minutes (two release builds, two soaks). See docs/robustness.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-base=main
-n=1000
-start=4500
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --n) n=$2; shift 2 ;;
-    --start) start=$2; shift 2 ;;
-    -*) echo "usage: scripts/gate.sh [BASE_REV] [--n N] [--start SEED]" >&2; exit 2 ;;
-    *) base=$1; shift ;;
-  esac
-done
-. scripts/two_builds.sh
+. scripts/compare_common.sh
+soak_options "scripts/gate.sh [BASE_REV] [--n N] [--start SEED]" "$@"
 two_builds "$base"
 domains=("${shared_domains[@]}")
 run() { # label examples-dir
-  echo "soak $1: seeds $start..$((start + n)) ..." >&2
-  RAYON_NUM_THREADS=1 "$2/soak" --n "$n" --start "$start" --timeout 30 --quiet \
-    --out "$work/failures-$1" --table "$work/$1.tsv" >"$work/$1.soak" 2>&1 || true
-  if [ ! -s "$work/$1.tsv" ]; then
-    echo "the $1 soak wrote no table (a revision before soak --table?):" >&2
-    tail -3 "$work/$1.soak" >&2
-    exit 2
-  fi
+  soak_table "$1" "$2"
   if [ ${#domains[@]} -gt 0 ]; then
     RAYON_NUM_THREADS=1 "$2/pave_domains" "${domains[@]}" | grep " quads " >"$work/$1.dom"
   else

@@ -12,18 +12,8 @@
 # change that does alter meshes, scripts/gate.sh judges it instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-base=main
-n=1000
-start=4500
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --n) n=$2; shift 2 ;;
-    --start) start=$2; shift 2 ;;
-    -*) echo "usage: scripts/same_meshes.sh [BASE_REV] [--n N] [--start SEED]" >&2; exit 2 ;;
-    *) base=$1; shift ;;
-  esac
-done
-. scripts/two_builds.sh
+. scripts/compare_common.sh
+soak_options "scripts/same_meshes.sh [BASE_REV] [--n N] [--start SEED]" "$@"
 two_builds "$base"
 differ=0
 if [ ${#shared_domains[@]} -gt 0 ]; then
@@ -45,17 +35,7 @@ if [ ${#shared_domains[@]} -gt 0 ]; then
   done
   [ $differ = 0 ] && echo "same meshes: ${#shared_domains[@]} shared domains, full and raw"
 fi
-for w in base new; do
-  ex=$base_examples
-  [ $w = new ] && ex=$new_examples
-  echo "soak $w: seeds $start..$((start + n)) ..." >&2
-  RAYON_NUM_THREADS=1 "$ex/soak" --n "$n" --start "$start" --timeout 30 --quiet \
-    --out "$work/failures-$w" --table "$work/$w.tsv" >"$work/$w.soak" 2>&1 || true
-  if [ ! -s "$work/$w.tsv" ]; then
-    echo "the $w soak wrote no table (a revision before soak --table?):" >&2
-    tail -3 "$work/$w.soak" >&2
-    exit 2
-  fi
-done
+soak_table base "$base_examples"
+soak_table new "$new_examples"
 python3 scripts/soak_compare.py --same "$work/base.tsv" "$work/new.tsv" || differ=1
 exit $differ

@@ -39,7 +39,7 @@ for d in "${names[@]}"; do
   [ -e "$f" ] || { echo "no domain $d (neither a file nor ../shared/domains/$d.json)" >&2; exit 2; }
   files+=("$(cd "$(dirname "$f")" && pwd)/$(basename "$f")")
 done
-. scripts/two_builds.sh
+. scripts/compare_common.sh
 two_builds "$base"
 
 # One run: "pave clean-up smooth total" in ms.

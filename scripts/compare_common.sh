@@ -1,4 +1,13 @@
-# Sourced by gate.sh, same_meshes.sh and speed.sh (from the repository root):
+# Sourced by gate.sh, same_meshes.sh and speed.sh (from the repository root).
+#
+#   soak_options USAGE "$@"
+# reads [BASE_REV] [--n N] [--start SEED] into `base` (default main), `n` (1000) and `start`
+# (4500); prints USAGE and exits 2 on anything else.
+#
+#   soak_table LABEL EXAMPLES_DIR
+# soaks seeds start..start+n with that build's `soak --table` into $work/LABEL.tsv (its
+# summary in $work/LABEL.soak); exits 2 if it wrote no table (a revision before --table).
+#
 #   two_builds BASE_REV
 # builds the examples `soak` and `pave_domains` of BASE_REV in a temporary worktree (with its
 # own target dir, never shared with another tree) and of the working tree (its usual target
@@ -25,4 +34,31 @@ two_builds() {
     [ -e "$f" ] && shared_domains+=("$f")
   done
   return 0
+}
+
+soak_options() {
+  local usage=$1
+  shift
+  base=main
+  n=1000
+  start=4500
+  while [ $# -gt 0 ]; do
+    case "$1" in
+      --n) n=$2; shift 2 ;;
+      --start) start=$2; shift 2 ;;
+      -*) echo "usage: $usage" >&2; exit 2 ;;
+      *) base=$1; shift ;;
+    esac
+  done
+}
+
+soak_table() {
+  echo "soak $1: seeds $start..$((start + n)) ..." >&2
+  RAYON_NUM_THREADS=1 "$2/soak" --n "$n" --start "$start" --timeout 30 --quiet \
+    --out "$work/failures-$1" --table "$work/$1.tsv" >"$work/$1.soak" 2>&1 || true
+  if [ ! -s "$work/$1.tsv" ]; then
+    echo "the $1 soak wrote no table (a revision before soak --table?):" >&2
+    tail -3 "$work/$1.soak" >&2
+    exit 2
+  fi
 }
