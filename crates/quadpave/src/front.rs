@@ -990,9 +990,12 @@ impl Front {
             .map(LoopId)
             .filter(|l| self.loops[l.idx()].alive);
         if !ids.iter().copied().eq(alive) {
-            return Err("the live-loop list is not the set of live loops".to_string());
+            return Err(format!(
+                "the live-loop list {:?} is not the set of live loops",
+                self.live
+            ));
         }
-        for l in ids {
+        for &l in &ids {
             let info = self.loops[l.idx()].clone();
             let mut e = info.head;
             for _ in 0..info.len {
@@ -1041,11 +1044,6 @@ impl Front {
             ));
         }
         // The bounds of the shortcut in `crate::pave`'s pause test hold.
-        let mut live: Vec<LoopId> = self.live.clone();
-        live.sort();
-        if live != self.loop_ids().collect::<Vec<_>>() {
-            return Err(format!("the live loops are listed as {:?}", self.live));
-        }
         if let Some(x) = self.entries.v.iter().find(|x| {
             let info = &self.loops[x.lp.idx()];
             x.alive && (x.len < info.shortest || info.extent.union(x.cells) != info.extent)
@@ -1061,7 +1059,6 @@ impl Front {
         }
         // Every face (a counter-clockwise loop and the clockwise loops inside it) is even.
         if !self.odd.is_empty() {
-            let ids: Vec<LoopId> = self.loop_ids().collect();
             for &l in &ids {
                 if self.loop_sign(mesh, l) <= 0 {
                     continue;
