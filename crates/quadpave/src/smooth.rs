@@ -1884,10 +1884,15 @@ pub fn smooth(mesh: &mut Mesh, opts: &SmoothOptions) -> SmoothStats {
 /// returns the number of quads still inverted or not convex. For the clean-up, which wants
 /// valid quads to judge its operations by.
 pub fn untangle(mesh: &mut Mesh) -> usize {
-    let mut w = Work::new(mesh);
-    if w.invalid_quads().is_empty() {
+    // Nearly every paved mesh is valid: the exact test alone, without the work arrays and
+    // the corners' badness (an eighth of the clean-up of a million quads otherwise).
+    if mesh
+        .live_quads()
+        .all(|q| crate::geom::is_strictly_convex(&mesh.quad_points(q)))
+    {
         return 0;
     }
+    let mut w = Work::new(mesh);
     let mut ring = Ring::new();
     let mut stats = SmoothStats::default();
     w.untangle_all(&SmoothOptions::default(), &mut ring, &mut stats);

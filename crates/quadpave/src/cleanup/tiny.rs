@@ -13,7 +13,6 @@
 
 use super::{collapse, quad_live, Ctx, Op, Txn};
 use crate::mesh::{Mesh, NodeId, QuadId};
-use std::cell::RefCell;
 
 /// A quad is tiny when its shorter diagonal is below the mean edge length of the quads
 /// around it divided by this. A square among equal squares has a ratio of √2; a 3-3 diamond
@@ -22,11 +21,12 @@ const TINY_RATIO: f64 = 4.0;
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
     let mut done = 0;
-    // The scan reads every quad's edges from each of its corners' quads.
-    let measured = Measured::new(mesh);
+    // The longest edge around a quad's corners nearly always shows that it is not tiny,
+    // without the mean of the edges around it.
+    let longest = longest_edges(mesh);
     let cands = ctx.work(mesh, Op::Tiny, true, |mesh, q| {
         let q = QuadId(q);
-        mesh.quad_alive(q) && tiny_with(mesh, q, |o| measured.edges(mesh, o))
+        mesh.quad_alive(q) && may_be_tiny(mesh, q, &longest) && tiny(mesh, q)
     });
     for q in cands {
         if !quad_live(mesh, q) {
@@ -42,37 +42,47 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
     done
 }
 
-/// Whether quad `q` is tiny.
-fn tiny(mesh: &Mesh, q: QuadId) -> bool {
-    tiny_with(mesh, q, |o| edge_lengths(mesh, o))
-}
-
 /// The lengths of quad `o`'s edges, from its first corner on.
 fn edge_lengths(mesh: &Mesh, o: QuadId) -> [f64; 4] {
     let p = mesh.quad_points(o);
     std::array::from_fn(|i| (p[(i + 1) % 4] - p[i]).norm())
 }
 
-/// The [`edge_lengths`] of a mesh's quads, each measured once, for a scan that does not
-/// change the mesh.
-struct Measured(RefCell<Vec<[f64; 4]>>);
-
-impl Measured {
-    fn new(mesh: &Mesh) -> Self {
-        // NaN: not measured yet.
-        Measured(RefCell::new(vec![[f64::NAN; 4]; mesh.quad_slots()]))
-    }
-    fn edges(&self, mesh: &Mesh, o: QuadId) -> [f64; 4] {
-        let mut m = self.0.borrow_mut();
-        if m[o.idx()][0].is_nan() {
-            m[o.idx()] = edge_lengths(mesh, o);
+/// For each node, the square of the longest edge of its quads.
+fn longest_edges(mesh: &Mesh) -> Vec<f64> {
+    let mut longest = vec![0.0f64; mesh.node_slots()];
+    for q in mesh.live_quads() {
+        let p = mesh.quad_points(q);
+        let l2 = (0..4)
+            .map(|i| {
+                let d = p[(i + 1) % 4] - p[i];
+                d.dot(d)
+            })
+            .fold(0.0, f64::max);
+        for n in mesh.quad(q) {
+            longest[n.idx()] = longest[n.idx()].max(l2);
         }
-        m[o.idx()]
     }
+    longest
 }
 
-/// [`tiny`], with the edge lengths of a quad from `edges` (which must be [`edge_lengths`]).
-fn tiny_with(mesh: &Mesh, q: QuadId, edges: impl Fn(QuadId) -> [f64; 4]) -> bool {
+/// False only if quad `q` is surely not [`tiny`]: the mean edge length around it is at most
+/// the longest edge around its corners (`longest`, squared, from [`longest_edges`]); the
+/// margin covers the rounding of the mean. NaN coordinates give true (the exact test decides).
+fn may_be_tiny(mesh: &Mesh, q: QuadId, longest: &[f64]) -> bool {
+    let p = mesh.quad_points(q);
+    let (d0, d1) = (p[2] - p[0], p[3] - p[1]);
+    let short2 = d0.dot(d0).min(d1.dot(d1));
+    let bound2 = mesh
+        .quad(q)
+        .iter()
+        .map(|n| longest[n.idx()])
+        .fold(0.0, f64::max);
+    !(short2 * TINY_RATIO * TINY_RATIO >= bound2 * (1.0 + 1e-9))
+}
+
+/// Whether quad `q` is tiny.
+fn tiny(mesh: &Mesh, q: QuadId) -> bool {
     let p = mesh.quad_points(q);
     let short2 = [p[2] - p[0], p[3] - p[1]]
         .map(|d| d.dot(d))
@@ -84,7 +94,7 @@ fn tiny_with(mesh: &Mesh, q: QuadId, edges: impl Fn(QuadId) -> [f64; 4]) -> bool
             if o == q {
                 continue;
             }
-            for l in edges(o) {
+            for l in edge_lengths(mesh, o) {
                 sum += l;
             }
             count += 4;
@@ -178,19 +188,27 @@ mod tests {
     }
 
     #[test]
-    fn the_scan_with_measured_edges_finds_what_tiny_finds() {
-        for (mesh, tiny_ones) in [(fan_patch().0, 1), (paved("pit"), 0)] {
-            let measured = Measured::new(&mesh);
-            let mut found = 0;
+    fn the_longest_edge_bound_keeps_every_tiny_quad() {
+        for (mesh, tiny_ones) in [
+            (fan_patch().0, 1),
+            (paved("pit"), 0),
+            (paved("transition"), 2),
+        ] {
+            let longest = longest_edges(&mesh);
+            let (mut found, mut kept) = (0, 0);
             for q in mesh.live_quads() {
-                let scanned = tiny_with(&mesh, q, |o| measured.edges(&mesh, o));
-                assert_eq!(scanned, tiny(&mesh, q), "{q:?}");
-                found += usize::from(scanned);
+                let may = may_be_tiny(&mesh, q, &longest);
+                assert!(may || !tiny(&mesh, q), "{q:?} is tiny but was dismissed");
+                kept += usize::from(may);
+                found += usize::from(tiny(&mesh, q));
             }
             assert_eq!(found, tiny_ones);
-            for o in mesh.live_quads() {
-                assert_eq!(measured.edges(&mesh, o), edge_lengths(&mesh, o));
-            }
+            // The bound is what makes the scan cheap: it dismisses nearly every quad.
+            assert!(
+                kept * 20 < mesh.quad_count(),
+                "{kept} of {} kept",
+                mesh.quad_count()
+            );
         }
     }
 
