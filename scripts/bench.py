@@ -308,40 +308,53 @@ def quality_of(mesh: str | None) -> dict | None:
     return json.loads(proc.stdout)
 
 
-def runs_for(domain: str, runs: int) -> int:
-    """Fewer repetitions on the big domains so a full run stays within minutes."""
-    if domain == "scale_1e6":
+def runs_for(domain: str, runs: int, tool: str) -> int:
+    """Fewer repetitions on the big domains so a full run stays within minutes: Gmsh takes
+    about half a minute per run on scale_1e5 and times out on scale_1e6, the others take
+    seconds."""
+    if domain == "scale_1e6" and tool == "gmsh":
         return 1
-    if domain == "scale_1e5":
+    if domain in ("scale_1e5", "scale_1e6"):
         return min(runs, 3)
     return runs
 
 
 def bench_domain(path: Path, args) -> dict:
     name = path.stem
-    runs = runs_for(name, args.runs)
     res: dict = {"domain": name}
     with tempfile.TemporaryDirectory(prefix=f"bench_{name}_") as tmp:
         work = Path(tmp)
+        runs = runs_for(name, args.runs, "quadpave")
         qp = run_quadpave(path, runs, args.timeout, work) if QUADPAVE.exists() else {
             "error": f"{QUADPAVE} not built"}
         if "error" not in qp:
             qp["quality"] = quality_of(qp["mesh"])
         res["quadpave"] = qp
+
+        def triangle_runs(quads: int | None) -> None:
+            runs = runs_for(name, args.runs, "triangle")
+            tri = run_worker("triangle", path, runs, args.timeout * runs + 60, work, quads=quads)
+            if "error" in tri:
+                res["triangle"] = res["triangle_matched"] = tri
+            else:
+                res["triangle"] = tri["plain"]
+                res["triangle_matched"] = tri.get("matched", {"skipped": "no quad mesh to match"})
+
+        # Triangle right after quadpave: the machine's speed drifts (by a third within an
+        # hour here), and Gmsh may take minutes in between. Where quadpave failed, Triangle
+        # is matched to Gmsh's quad count, so it runs after Gmsh.
+        if quad_count(qp):
+            triangle_runs(quad_count(qp))
         if args.quick and name in QUICK_SKIP_GMSH:
             res["gmsh"] = {"skipped": "--quick"}
         else:
+            runs = runs_for(name, args.runs, "gmsh")
             g = run_worker("gmsh", path, runs, args.timeout * runs + 60, work)
             if "error" not in g:
                 g["quality"] = quality_of(g.get("mesh"))
             res["gmsh"] = g
-        tri = run_worker("triangle", path, runs, args.timeout * runs + 60, work,
-                         quads=quad_count(qp) or quad_count(res["gmsh"]))
-        if "error" in tri:
-            res["triangle"] = res["triangle_matched"] = tri
-        else:
-            res["triangle"] = tri["plain"]
-            res["triangle_matched"] = tri.get("matched", {"skipped": "no quad mesh to match"})
+        if not quad_count(qp):
+            triangle_runs(quad_count(res["gmsh"]))
     for tool in TOOLS:
         res[tool].pop("mesh", None)
         print(f"  {name:14s} {tool:9s} {summary(res[tool])}", flush=True)
@@ -395,7 +408,15 @@ def overview_table(results: list[dict]) -> list[str]:
     """One line per domain: times and element counts side by side; details follow."""
     out = ["| domain | quadpave ms | Gmsh ms | Triangle ms (`pq30Y` / area-matched) "
            "| quadpave quads | Gmsh quads + tris | Triangle tris (`pq30Y` / area-matched) "
-           "| quadpave max QEAS | Gmsh max QEAS |", "|" + "---|" * 9]
+           "| quadpave max QEAS | Gmsh max QEAS | Gmsh time / quadpave time "
+           "| Triangle tris/s / quadpave quads/s (area-matched) |", "|" + "---|" * 11]
+
+    def per_s(tool: str, r: dict) -> float | None:
+        n, t = elements(tool, r), r.get("time_s")
+        return n / t if n and t else None
+
+    def ratio(a: float | None, b: float | None) -> str:
+        return f"{a / b:.1f}" if a and b else "–"
 
     def ms(r):
         return f"{1e3 * r['time_s']:.1f}"
@@ -413,6 +434,9 @@ def overview_table(results: list[dict]) -> list[str]:
             cell(gm, lambda r: f"{r['quads']} + {r['triangles']}"),
             cell(tr, lambda r: str(r["triangles"])) + " / " + cell(tm, lambda r: str(r["triangles"])),
             cell(qp, maxq), cell(gm, maxq),
+            ratio(gm.get("time_s"), qp.get("time_s")),
+            ratio(per_s("triangle_matched", tm) if "time_s" in tm else None,
+                  per_s("quadpave", qp) if "time_s" in qp else None),
         ]) + " |")
     return out + [""]
 
@@ -579,7 +603,8 @@ def write_report(results: list[dict], args, out: Path) -> None:
         "elements grow away from a fine boundary; Gmsh interpolates the point sizes; Triangle "
         "only bounds angles), so element counts differ: compare elements/s and quality as well "
         "as time.",
-        f"- Runs per domain: {args.runs} (3 on scale_1e5, 1 on scale_1e6); time-out "
+        f"- Runs per domain: {args.runs} (3 on scale_1e5 and scale_1e6, where Gmsh runs once); "
+        "Triangle runs right after quadpave, Gmsh last; time-out "
         f"{args.timeout:.0f} s per run." + (" `--quick`: Gmsh skipped on scale_1e5 and "
                                              "scale_1e6." if args.quick else ""),
         "",
