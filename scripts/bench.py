@@ -121,7 +121,8 @@ def run_quadpave(domain: Path, runs: int, timeout: float, workdir: Path) -> dict
             return {"error": first_line(proc.stderr) or f"exit code {proc.returncode}"}
         report = json.loads(rep.read_text())
         walls.append(wall)
-        totals.append(report["timings_s"]["total"])
+        # The pipeline ends with the quality evaluation, which the CLI times apart.
+        totals.append(report["timings_s"]["total"] + report["timings_s"]["quality"])
     return {
         "time_s": statistics.median(totals),
         "wall_s": statistics.median(walls),
@@ -581,7 +582,8 @@ def write_report(results: list[dict], args, out: Path) -> None:
         "with `RAYON_NUM_THREADS=1` (one core, like the other two; the output is the same on "
         "any number of threads); "
         "the time is the in-process total from the JSON report (validation, paving, clean-up, "
-        "smoothing, final check); the wall time of the whole process (start-up, reading, "
+        "smoothing, final check) plus its quality evaluation (QEAS and the rest of the report); "
+        "the wall time of the whole process (start-up, reading, "
         "writing) is in the notes.",
         "- **Gmsh**: Python API, built-in kernel; one point per boundary node with the mesh size "
         "set to the mean length of its two boundary edges, one line per boundary segment made "

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use quadpave::io::{mesh_to_string, write_atomically, OutputFormat};
 use quadpave::quality::{report, QualityReport};
@@ -35,7 +35,8 @@ enum Content {
     JsonReport,
 }
 
-/// Stage timings in seconds, for the JSON report.
+/// Stage timings in seconds, for the JSON report: `total` is the meshing pipeline (the
+/// stages before it), `quality` the evaluation of the quality report after it.
 #[derive(Serialize)]
 struct Timings {
     validate: f64,
@@ -44,10 +45,11 @@ struct Timings {
     smooth: f64,
     check: f64,
     total: f64,
+    quality: f64,
 }
 
-impl From<&Stats> for Timings {
-    fn from(s: &Stats) -> Self {
+impl Timings {
+    fn new(s: &Stats, quality: Duration) -> Self {
         Timings {
             validate: s.validate.as_secs_f64(),
             pave: s.pave.as_secs_f64(),
@@ -55,6 +57,7 @@ impl From<&Stats> for Timings {
             smooth: s.smooth.as_secs_f64(),
             check: s.check.as_secs_f64(),
             total: s.total.as_secs_f64(),
+            quality: quality.as_secs_f64(),
         }
     }
 }
@@ -133,16 +136,17 @@ fn write_all(files: &[(PathBuf, String)]) -> Result<()> {
     Ok(())
 }
 
-fn timings_line(s: &Stats) -> String {
+fn timings_line(s: &Stats, quality: Duration) -> String {
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
     format!(
-        "timings (ms): validate {:.1}, pave {:.1}, cleanup {:.1}, smooth {:.1}, check {:.1}, total {:.1}",
+        "timings (ms): validate {:.1}, pave {:.1}, cleanup {:.1}, smooth {:.1}, check {:.1}, total {:.1}; quality report {:.1}",
         ms(s.validate),
         ms(s.pave),
         ms(s.cleanup),
         ms(s.smooth),
         ms(s.check),
-        ms(s.total)
+        ms(s.total),
+        ms(quality)
     )
 }
 
@@ -153,6 +157,7 @@ fn render(
     stats: &Stats,
     domain: &str,
     quality: Option<&QualityReport>,
+    quality_time: Duration,
     plan: &[(PathBuf, Content)],
 ) -> Result<Vec<(PathBuf, String)>> {
     let mut files = Vec::with_capacity(plan.len());
@@ -164,7 +169,7 @@ fn render(
                 domain,
                 cleanup: job.cleanup,
                 smooth: job.smooth,
-                timings_s: Timings::from(stats),
+                timings_s: Timings::new(stats, quality_time),
                 quality,
             })
             .map_err(|e| Error::Internal(format!("JSON report: {e}")))?,
@@ -219,8 +224,18 @@ pub fn run(job: &MeshJob) -> Result<()> {
     let (mesh, stats) = result?;
 
     let wants_quality = job.report || job.json_report.is_some();
+    let started = Instant::now();
     let quality = wants_quality.then(|| report(&mesh.points, &mesh.quads));
-    let files = render(job, &mesh, &stats, &domain.name, quality.as_ref(), &plan)?;
+    let quality_time = started.elapsed();
+    let files = render(
+        job,
+        &mesh,
+        &stats,
+        &domain.name,
+        quality.as_ref(),
+        quality_time,
+        &plan,
+    )?;
     write_all(&files)?;
 
     if !job.quiet {
@@ -239,7 +254,7 @@ pub fn run(job: &MeshJob) -> Result<()> {
         if let Some(q) = &quality {
             print!("{q}");
         }
-        println!("{}", timings_line(&stats));
+        println!("{}", timings_line(&stats, quality_time));
     }
     Ok(())
 }

@@ -298,6 +298,7 @@ fn mesh_writes_every_output_and_the_report() {
     let quads = r["quality"]["elements"].as_u64().unwrap();
     assert!(quads > 0);
     assert!(r["timings_s"]["total"].as_f64().unwrap() > 0.0);
+    assert!(r["timings_s"]["quality"].as_f64().unwrap() > 0.0);
     assert_eq!(r["quality"]["invalid_elements"], 0);
     // The whole boundary is kept: 146 boundary nodes.
     assert_eq!(r["quality"]["boundary_nodes"], 146);
