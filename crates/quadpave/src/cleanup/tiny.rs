@@ -68,7 +68,8 @@ fn longest_edges(mesh: &Mesh) -> Vec<f64> {
 
 /// False only if quad `q` is surely not [`tiny`]: the mean edge length around it is at most
 /// the longest edge around its corners (`longest`, squared, from [`longest_edges`]); the
-/// margin covers the rounding of the mean. NaN coordinates give true (the exact test decides).
+/// margin covers the rounding of the mean. A NaN diagonal gives true (the exact test decides;
+/// `longest` holds no NaN, `f64::max` skips them).
 fn may_be_tiny(mesh: &Mesh, q: QuadId, longest: &[f64]) -> bool {
     let p = mesh.quad_points(q);
     let (d0, d1) = (p[2] - p[0], p[3] - p[1]);
@@ -78,7 +79,7 @@ fn may_be_tiny(mesh: &Mesh, q: QuadId, longest: &[f64]) -> bool {
         .iter()
         .map(|n| longest[n.idx()])
         .fold(0.0, f64::max);
-    !(short2 * TINY_RATIO * TINY_RATIO >= bound2 * (1.0 + 1e-9))
+    short2.is_nan() || short2 * TINY_RATIO * TINY_RATIO < bound2 * (1.0 + 1e-9)
 }
 
 /// Whether quad `q` is tiny.
