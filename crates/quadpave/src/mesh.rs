@@ -136,6 +136,12 @@ impl Mesh {
         let [a, b, c, d] = self.quads[q.idx()];
         [self.pos(a), self.pos(b), self.pos(c), self.pos(d)]
     }
+    /// Whether quad `q` is valid: strictly convex, decided exactly
+    /// ([`crate::geom::is_strictly_convex`]).
+    #[inline]
+    pub fn quad_convex(&self, q: QuadId) -> bool {
+        crate::geom::is_strictly_convex(&self.quad_points(q))
+    }
     /// Quads using node `n`.
     #[inline]
     pub fn quads_of(&self, n: NodeId) -> &[QuadId] {

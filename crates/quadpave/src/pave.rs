@@ -773,9 +773,9 @@ pub fn pave_with(
                 )));
             };
             let range = (before, mesh.quad_slots() as u32);
-            let tangled = (range.0..range.1).map(crate::mesh::QuadId).any(|q| {
-                mesh.quad_alive(q) && !crate::geom::is_strictly_convex(&mesh.quad_points(q))
-            });
+            let tangled = (range.0..range.1)
+                .map(crate::mesh::QuadId)
+                .any(|q| mesh.quad_alive(q) && !mesh.quad_convex(q));
             if tangled {
                 lenient.push(range);
             }
@@ -858,7 +858,7 @@ mod tests {
     fn tangled_quads(d: &Domain) -> Vec<[crate::mesh::NodeId; 4]> {
         let mesh = pave(d, &MeshOptions::default()).unwrap();
         mesh.live_quads()
-            .filter(|&q| !crate::geom::is_strictly_convex(&mesh.quad_points(q)))
+            .filter(|&q| !mesh.quad_convex(q))
             .map(|q| mesh.quad(q))
             .collect()
     }

@@ -1886,10 +1886,7 @@ pub fn smooth(mesh: &mut Mesh, opts: &SmoothOptions) -> SmoothStats {
 pub fn untangle(mesh: &mut Mesh) -> usize {
     // Nearly every paved mesh is valid: the exact test alone, without the work arrays and
     // the corners' badness (an eighth of the clean-up of a million quads otherwise).
-    if mesh
-        .live_quads()
-        .all(|q| crate::geom::is_strictly_convex(&mesh.quad_points(q)))
-    {
+    if mesh.live_quads().all(|q| mesh.quad_convex(q)) {
         return 0;
     }
     let mut w = Work::new(mesh);
@@ -1916,8 +1913,7 @@ pub fn untangle_near(
     frozen: impl Fn(NodeId) -> bool,
 ) -> bool {
     use crate::mesh::QuadId;
-    let convex = |mesh: &Mesh, q: QuadId| crate::geom::is_strictly_convex(&mesh.quad_points(q));
-    let untangled = |mesh: &Mesh| seeds.iter().all(|&q| convex(mesh, q));
+    let untangled = |mesh: &Mesh| seeds.iter().all(|&q| mesh.quad_convex(q));
     let can_move = |mesh: &Mesh, n: NodeId| !mesh.is_fixed(n) && !frozen(n);
     let mut own: Vec<NodeId> = seeds.iter().flat_map(|&q| mesh.quad(q)).collect();
     own.sort();
@@ -1960,7 +1956,7 @@ pub fn untangle_near(
     ids.dedup();
     let local = |n: NodeId| ids.binary_search(&n).expect("node of a patch quad") as u32;
     let local_quads: Vec<[u32; 4]> = quads.iter().map(|&q| mesh.quad(q).map(local)).collect();
-    let was_convex: Vec<bool> = quads.iter().map(|&q| convex(mesh, q)).collect();
+    let was_convex: Vec<bool> = quads.iter().map(|&q| mesh.quad_convex(q)).collect();
     let saved: Vec<Point> = ids.iter().map(|&n| mesh.pos(n)).collect();
     let mut w = Work::build(saved.clone(), local_quads, |i| {
         nodes.binary_search(&ids[i]).is_ok()
@@ -1979,7 +1975,7 @@ pub fn untangle_near(
     let broke = quads
         .iter()
         .zip(&was_convex)
-        .any(|(&q, &was)| was && !convex(mesh, q));
+        .any(|(&q, &was)| was && !mesh.quad_convex(q));
     if broke || !untangled(mesh) {
         for (v, &n) in ids.iter().enumerate() {
             if w.movable[v] {
@@ -1997,18 +1993,16 @@ pub fn untangle_near(
 /// A few constrained Laplacian sweeps over `nodes` ([`smooth_nodes`]), taken back if a quad
 /// around them that was strictly convex stops being so.
 fn polish(mesh: &mut Mesh, nodes: &[NodeId]) {
-    let convex =
-        |mesh: &Mesh, q: crate::mesh::QuadId| crate::geom::is_strictly_convex(&mesh.quad_points(q));
     let mut around: Vec<crate::mesh::QuadId> = nodes
         .iter()
         .flat_map(|&n| mesh.quads_of(n).iter().copied())
         .collect();
     around.sort();
     around.dedup();
-    around.retain(|&q| convex(mesh, q));
+    around.retain(|&q| mesh.quad_convex(q));
     let saved: Vec<Point> = nodes.iter().map(|&n| mesh.pos(n)).collect();
     smooth_nodes(mesh, nodes, 8);
-    if around.iter().any(|&q| !convex(mesh, q)) {
+    if around.iter().any(|&q| !mesh.quad_convex(q)) {
         for (&n, &p) in nodes.iter().zip(&saved) {
             mesh.set_pos(n, p);
         }

@@ -68,27 +68,30 @@ fn longest_edges(mesh: &Mesh) -> Vec<f64> {
 
 /// False only if quad `q` is surely not [`tiny`]: the mean edge length around it is at most
 /// the longest edge around its corners (`longest`, squared, from [`longest_edges`]); the
-/// margin covers the rounding of the mean. A NaN diagonal gives true (the exact test decides;
-/// `longest` holds no NaN, `f64::max` skips them).
+/// margin covers the rounding of the mean. Neither side is NaN (`f64::min` and `f64::max`
+/// skip them), and a quad whose diagonals are both NaN is not tiny either way.
 fn may_be_tiny(mesh: &Mesh, q: QuadId, longest: &[f64]) -> bool {
-    let p = mesh.quad_points(q);
-    let (d0, d1) = (p[2] - p[0], p[3] - p[1]);
-    let short2 = d0.dot(d0).min(d1.dot(d1));
+    let short2 = shorter_diagonal2(mesh, q);
     let bound2 = mesh
         .quad(q)
         .iter()
         .map(|n| longest[n.idx()])
         .fold(0.0, f64::max);
-    short2.is_nan() || short2 * TINY_RATIO * TINY_RATIO < bound2 * (1.0 + 1e-9)
+    short2 * TINY_RATIO * TINY_RATIO < bound2 * (1.0 + 1e-9)
+}
+
+/// The square of quad `q`'s shorter diagonal (infinite if both are NaN).
+fn shorter_diagonal2(mesh: &Mesh, q: QuadId) -> f64 {
+    let p = mesh.quad_points(q);
+    [p[2] - p[0], p[3] - p[1]]
+        .map(|d| d.dot(d))
+        .into_iter()
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Whether quad `q` is tiny.
 fn tiny(mesh: &Mesh, q: QuadId) -> bool {
-    let p = mesh.quad_points(q);
-    let short2 = [p[2] - p[0], p[3] - p[1]]
-        .map(|d| d.dot(d))
-        .into_iter()
-        .fold(f64::INFINITY, f64::min);
+    let short2 = shorter_diagonal2(mesh, q);
     let (mut sum, mut count) = (0.0, 0usize);
     for n in mesh.quad(q) {
         for &o in mesh.quads_of(n) {
