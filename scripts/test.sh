@@ -5,7 +5,8 @@
 #   2. the Python package built and installed into it (once its pyproject.toml exists),
 #   3. cargo test for the Rust workspace (the Python extension crate excluded: it is tested
 #      through Python),
-#   4. pytest tests/python.
+#   4. rustfmt and clippy (each counted as one test),
+#   5. pytest tests/python.
 # It exits non-zero if anything failed and ends with a line "total: N passed, M failed, K skipped".
 #
 # Environment: PYTHON (interpreter for the venv, default python3.11 or python3),
@@ -149,7 +150,37 @@ run_cargo_tests() {
     fi
 }
 
-# ---- 4. Python tests ------------------------------------------------------------------------
+# ---- 4. lints -------------------------------------------------------------------------------
+# rustfmt and clippy (warnings are errors) over every crate and target, each one test of the
+# count: a lint that slips in fails the run like a test. Skipped, with a notice, on a toolchain
+# without the component.
+run_lints() {
+    step "cargo fmt --check; cargo clippy --workspace --all-targets -D warnings"
+    local log="$LOGDIR/lints.log" name
+    : >"$log"
+    for name in fmt clippy; do
+        if ! cargo "$name" --version >/dev/null 2>&1; then
+            echo "cargo $name is not installed: skipped"
+            skipped=$((skipped + 1))
+            continue
+        fi
+        local ok=0
+        case $name in
+        fmt) cargo fmt --all -- --check >>"$log" 2>&1 && ok=1 ;;
+        clippy) cargo clippy -q --workspace --all-targets "${CARGO_PROFILE_FLAGS[@]}" -- -D warnings >>"$log" 2>&1 && ok=1 ;;
+        esac
+        if [ "$ok" = 1 ]; then
+            passed=$((passed + 1))
+            echo "cargo $name: clean"
+        else
+            failed=$((failed + 1))
+            tail -n 40 "$log"
+            problem "cargo $name (log: ${log#"$ROOT"/})"
+        fi
+    done
+}
+
+# ---- 5. Python tests ------------------------------------------------------------------------
 run_pytest() {
     step "pytest tests/python"
     local xml="$LOGDIR/pytest.xml"
@@ -196,6 +227,9 @@ if setup_venv; then
     t_rust=$SECONDS
     run_cargo_tests
     echo "(cargo test took $((SECONDS - t_rust)) s)"
+    t_lint=$SECONDS
+    run_lints
+    echo "(lints took $((SECONDS - t_lint)) s)"
     # Make sure the CLI binary exists for the Python CLI tests even if a test target failed.
     cargo build -q -p quadpave-cli "${CARGO_PROFILE_FLAGS[@]}" ||
         { problem "building the quadpave CLI"; failed=$((failed + 1)); }
