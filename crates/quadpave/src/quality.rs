@@ -29,11 +29,10 @@ pub fn quad_quality(p: [Point; 4]) -> QuadQuality {
     // i is edge i − 1 reversed: its length (hypot ignores signs) is computed once.
     let d = [p[1] - p[0], p[2] - p[1], p[3] - p[2], p[0] - p[3]];
     let len = d.map(|v| v.norm());
-    let mut min_a = f64::INFINITY;
-    let mut max_a = f64::NEG_INFINITY;
     let mut sj = f64::INFINITY;
     let mut lmin = f64::INFINITY;
     let mut lmax: f64 = 0.0;
+    let (mut cross, mut dot) = ([0.0; 4], [0.0; 4]);
     for i in 0..4 {
         let u = d[i];
         // Not −d[i − 1]: that differs from `prev − cur` in the sign of a zero.
@@ -41,21 +40,15 @@ pub fn quad_quality(p: [Point; 4]) -> QuadQuality {
         let (lu, lv) = (len[i], len[(i + 3) % 4]);
         lmin = lmin.min(lu);
         lmax = lmax.max(lu);
-        let cross = u.cross(v);
+        (cross[i], dot[i]) = (u.cross(v), u.dot(v));
         let j = if lu > 0.0 && lv > 0.0 {
-            cross / (lu * lv)
+            cross[i] / (lu * lv)
         } else {
             -1.0
         };
         sj = sj.min(j);
-        // Interior angle in (0, 360): reflex corners of non-convex quads count as > 180.
-        let mut a = cross.atan2(u.dot(v)).to_degrees();
-        if a < 0.0 {
-            a += 360.0;
-        }
-        min_a = min_a.min(a);
-        max_a = max_a.max(a);
     }
+    let (min_a, max_a) = angle_extremes(&cross, &dot);
     let qeas = ((max_a - 90.0) / 90.0)
         .max((90.0 - min_a) / 90.0)
         .clamp(0.0, 1.0);
@@ -71,6 +64,71 @@ pub fn quad_quality(p: [Point; 4]) -> QuadQuality {
         },
     }
 }
+
+/// Interior angle (degrees, in (0, 360): a reflex corner of a non-convex quad counts as
+/// more than 180) of a corner whose edges' cross and dot products are `cross` and `dot`.
+#[inline]
+fn corner_angle(cross: f64, dot: f64) -> f64 {
+    let a = cross.atan2(dot).to_degrees();
+    if a < 0.0 {
+        a + 360.0
+    } else {
+        a
+    }
+}
+
+/// The smallest and the largest [`corner_angle`] of four corners, with an arctangent only at
+/// the corners that can hold them. When every corner turns left (`cross > 0`, all finite),
+/// `dot / (|dot| + cross)` falls strictly with the angle, at a rate between 1/2 and 1 per
+/// radian, and is within a few ulps of its value: a corner more than [`ANGLE_MARGIN`] from
+/// the extreme value of it is more than 1e-12 radians from the extreme angle, far beyond
+/// the error of the arctangents (an ulp or two of 3), so the extremes over the corners within the margin are those over
+/// all four, bit for bit. Anything else (a reflex or degenerate corner, a signed zero that
+/// decides `atan2`, a NaN) takes the arctangent of every corner.
+#[inline]
+fn angle_extremes(cross: &[f64; 4], dot: &[f64; 4]) -> (f64, f64) {
+    let all = || {
+        (0..4)
+            .map(|k| corner_angle(cross[k], dot[k]))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), a| {
+                (lo.min(a), hi.max(a))
+            })
+    };
+    // `den` is finite only if both products are (a NaN or an infinity fails the test).
+    let den = [0, 1, 2, 3].map(|k| dot[k].abs() + cross[k]);
+    let turns_left = (0..4).fold(true, |ok, k| {
+        ok & (cross[k] > 0.0) & (den[k] < f64::INFINITY)
+    });
+    if !turns_left {
+        return all();
+    }
+    let pseudo = [0, 1, 2, 3].map(|k| dot[k] / den[k]);
+    let (small, large) = pseudo
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(s, l), &x| {
+            (s.min(x), l.max(x))
+        });
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for k in 0..4 {
+        // The largest angle has the smallest pseudo-angle, and the other way round.
+        let near_max = pseudo[k] <= small + ANGLE_MARGIN;
+        let near_min = pseudo[k] >= large - ANGLE_MARGIN;
+        if near_max || near_min {
+            let a = corner_angle(cross[k], dot[k]);
+            if near_min {
+                lo = lo.min(a);
+            }
+            if near_max {
+                hi = hi.max(a);
+            }
+        }
+    }
+    (lo, hi)
+}
+
+/// How close (in [`angle_extremes`]'s pseudo-angle) a corner must be to the extreme one to
+/// have its arctangent taken: a thousand times its rounding error and more.
+const ANGLE_MARGIN: f64 = 1e-12;
 
 /// Upper edges of the QEAS histogram bins of the paper's Table 1: 0–0.1, 0.1–0.2, 0.2–0.3,
 /// 0.3–0.4, 0.4–0.5, 0.5–1. A value on an edge goes to the upper bin (0.1 is in 0.1–0.2).
@@ -585,6 +643,98 @@ mod tests {
         ] {
             assert_eq!(bits(quad_quality(q)), bits(reference_quality(q)), "{q:?}");
         }
+    }
+
+    #[test]
+    fn angle_extremes_from_a_few_arctangents_change_no_bit() {
+        // Convex quads, where the arctangents are taken at the extreme corners only: squares
+        // and rectangles turned and moved, their corners shaken by 1e-3 down to below an ulp
+        // (angles that differ by about the margin or less), and corners on a circle.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut quads = Vec::new();
+        for k in 0..40_000 {
+            let shake = [0.0, 1e-16, 1e-14, 1e-12, 1e-10, 1e-6, 1e-3][k % 7];
+            let (w, h) = (1.0 + rnd().abs() * 3.0, 1.0);
+            let (c, s) = if k % 2 == 0 {
+                (1.0, 0.0)
+            } else {
+                let t: f64 = rnd() * 3.2;
+                (t.cos(), t.sin())
+            };
+            let o = Point::new(rnd() * 1e3, rnd() * 1e3);
+            let mut q = [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)].map(|(x, y)| {
+                let (x, y) = (x + rnd() * shake, y + rnd() * shake);
+                Point::new(o.x + c * x - s * y, o.y + s * x + c * y)
+            });
+            if k % 5 == 0 {
+                // On a circle, counter-clockwise: convex, angles anywhere in (0, 180).
+                let mut t = [(); 4].map(|_| (rnd() + 1.0) * std::f64::consts::PI);
+                t.sort_by(f64::total_cmp);
+                q = t.map(|t| Point::new(o.x + t.cos(), o.y + t.sin()));
+            }
+            quads.push(q);
+        }
+        let mut fast = 0;
+        for q in quads {
+            let got = quad_quality(q);
+            assert_eq!(bits(got), bits(reference_quality(q)), "{q:?}");
+            fast += usize::from(got.max_angle < 180.0 && got.scaled_jacobian > 0.0);
+        }
+        assert!(fast > 35_000, "{fast} convex quads");
+    }
+
+    #[test]
+    fn angle_extremes_hold_for_corners_a_rounding_apart() {
+        // Four corners at angles within a few ulps of each other (and of 90°, 45°, 135°),
+        // given by products of very different sizes: where the pseudo-angle and the
+        // arctangent may round into different orders. The extremes must be those of all
+        // four arctangents.
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let reference = |cross: &[f64; 4], dot: &[f64; 4]| {
+            (0..4)
+                .map(|k| corner_angle(cross[k], dot[k]))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), a| {
+                    (lo.min(a), hi.max(a))
+                })
+        };
+        let mut disagree = 0;
+        for k in 0..200_000 {
+            let base = [0.25, 0.5, 0.75][k % 3] * std::f64::consts::PI;
+            let (mut cross, mut dot) = ([0.0; 4], [0.0; 4]);
+            for i in 0..4 {
+                let t = base * (1.0 + (rnd() - 0.5) * 1e-15);
+                let r = 10f64.powf(rnd() * 12.0 - 6.0);
+                (cross[i], dot[i]) = (r * t.sin(), r * t.cos());
+            }
+            let (want, got) = (reference(&cross, &dot), angle_extremes(&cross, &dot));
+            assert_eq!(
+                [got.0, got.1].map(f64::to_bits),
+                [want.0, want.1].map(f64::to_bits),
+                "{cross:?} {dot:?}"
+            );
+            // How often the pseudo-angle's order is not the arctangents' (the margin's work).
+            let pseudo = |i: usize| dot[i] / (dot[i].abs() + cross[i]);
+            let angle = |i: usize| corner_angle(cross[i], dot[i]);
+            disagree += usize::from(
+                (0..4).any(|i| (0..4).any(|j| pseudo(i) < pseudo(j) && angle(i) < angle(j))),
+            );
+        }
+        assert!(
+            disagree > 0,
+            "no corners whose orders differ: the test shows nothing"
+        );
     }
 
     #[test]
