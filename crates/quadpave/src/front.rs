@@ -49,8 +49,13 @@ struct Entry {
     /// Row depth: 0 on the permanent boundary, +1 per row.
     row: u32,
     /// Bumped whenever this entry's edge or the angles at its ends change, so queued
-    /// priorities can be recognised as stale.
+    /// priorities can be recognised as stale; it keeps rising when the slot is reused, so
+    /// that nothing queued for an earlier entry in the slot is taken for the new one.
     stamp: u32,
+    /// The order in which entries were made (slots are reused: ids are not in that order).
+    serial: u32,
+    /// How often the paver let this edge wait (§3.1.2's pause).
+    pauses: u8,
     cells: CellRange,
     /// This edge's length as filed ([`Front::edge_len`]).
     len: f64,
@@ -194,6 +199,12 @@ pub struct Front {
     live: Vec<LoopId>,
     /// Edges filed and unfiled so far ([`Front::edits`]).
     edits: u64,
+    /// Entries made so far (the next [`Entry::serial`]).
+    made: u32,
+    /// Slots of dead entries, free for new ones ([`Front::recycle`]).
+    free: Vec<EntryId>,
+    /// Entries killed since the last [`Front::recycle`]: an edit may still hold them.
+    dying: Vec<EntryId>,
 }
 
 impl Front {
@@ -219,6 +230,9 @@ impl Front {
             angles: vec![std::cell::Cell::new(AngleMemo::EMPTY); n],
             live: Vec::new(),
             edits: 0,
+            made: n as u32,
+            free: Vec::new(),
+            dying: Vec::new(),
         };
         let mut base = 0u32;
         for &m in loop_lens {
@@ -236,6 +250,8 @@ impl Front {
                     far_side: false,
                     row: 0,
                     stamp: 0,
+                    serial: id,
+                    pauses: 0,
                     cells: CellRange::default(),
                     len: 0.0,
                     cross: 0.0,
@@ -325,6 +341,8 @@ impl Front {
         let s = &mut self.entries.v[e.idx()].stamp;
         *s = s.wrapping_add(1);
     }
+    /// Slots of entries, live or dead: every id is below it (slots of dead entries are reused,
+    /// so it stays near the largest front, not the number of entries made).
     pub fn entry_slots(&self) -> usize {
         self.entries.v.len()
     }
@@ -575,15 +593,17 @@ impl Front {
         end
     }
 
-    /// A new entry for `node` in loop `lp` (not linked yet: link it right after).
+    /// A new entry for `node` in loop `lp` (not linked yet: link it right after), in the slot
+    /// of a dead entry if one is free.
     pub fn new_entry(&mut self, node: NodeId, lp: LoopId, row: u32) -> EntryId {
-        let id = EntryId(self.entries.v.len() as u32);
-        self.angles.push(std::cell::Cell::new(AngleMemo::EMPTY));
         if self.per_node.len() <= node.idx() {
             self.per_node.resize(node.idx() + 1, 0);
         }
         self.per_node[node.idx()] += 1;
-        self.entries.v.push(Entry {
+        let reused = self.free.pop();
+        let id = reused.unwrap_or(EntryId(self.entries.v.len() as u32));
+        let stamp = reused.map_or(0, |r| self.entries.v[r.idx()].stamp.wrapping_add(1));
+        let entry = Entry {
             node,
             prev: id,
             next: id,
@@ -592,14 +612,53 @@ impl Front {
             end: false,
             far_side: false,
             row,
-            stamp: 0,
+            stamp,
+            serial: self.made,
+            pauses: 0,
             // A self-loop edge of zero length is filed nowhere until linked.
             cells: NOT_FILED,
             len: 0.0,
             cross: 0.0,
             cross_abs: 0.0,
-        });
+        };
+        if reused.is_some() {
+            self.entries.v[id.idx()] = entry;
+            self.angles[id.idx()].set(AngleMemo::EMPTY);
+        } else {
+            self.entries.v.push(entry);
+            self.angles.push(std::cell::Cell::new(AngleMemo::EMPTY));
+        }
+        self.made += 1;
         id
+    }
+
+    /// Make the slots of the entries killed since the last call free for new entries. Call
+    /// it only where no edit is under way (the paver does before taking the next edge): an
+    /// edit may still read the entries it killed, and what the queue holds of a dead entry
+    /// is told stale by its stamp, which a reused slot keeps raising.
+    pub fn recycle(&mut self) {
+        self.free.append(&mut self.dying);
+    }
+
+    /// The order in which entry `e` was made among all entries (ids of reused slots are not
+    /// in that order): what ties between entries are broken by, so that they do not depend
+    /// on which slots were free.
+    #[inline]
+    pub fn serial(&self, e: EntryId) -> u32 {
+        self.entries.v[e.idx()].serial
+    }
+
+    /// How often the paver let edge `e` wait.
+    #[inline]
+    pub fn pauses(&self, e: EntryId) -> u8 {
+        self.entries.v[e.idx()].pauses
+    }
+
+    /// Count one more wait of edge `e`.
+    #[inline]
+    pub fn add_pause(&mut self, e: EntryId) {
+        let p = &mut self.entries.v[e.idx()].pauses;
+        *p = p.saturating_add(1);
     }
 
     /// Unlink and kill an entry whose neighbours are relinked by the caller.
@@ -610,6 +669,7 @@ impl Front {
         let x = &mut self.entries.v[e.idx()];
         x.alive = false;
         x.stamp = x.stamp.wrapping_add(1);
+        self.dying.push(e);
     }
 
     /// Number of live front entries at a mesh node (0 for nodes off the front).
@@ -1279,6 +1339,54 @@ mod tests {
     /// Every kind of edit the paving makes changes [`Front::edits`] (the driver skips a
     /// strict closure that failed on a front with the same count): an element, a new node
     /// moved and refiled, an entry pointed at another node, a loop retired.
+    /// The slots of killed entries are taken by new ones only after [`Front::recycle`] (an
+    /// edit may still read what it killed), with a stamp above the dead entry's (a queued
+    /// priority of the dead entry stays stale), a fresh pause count and the next serial.
+    #[test]
+    fn dead_slots_are_reused_after_recycling_with_rising_stamps() {
+        use crate::generate::{apply, best_candidate, GenParams};
+        let d = crate::testing::shared_domain("pit");
+        let mut mesh = Mesh::from_domain(&d);
+        let lens: Vec<usize> = d.loops.iter().map(|l| l.len()).collect();
+        let mut front = Front::from_boundary(&mesh, &lens);
+        let mut touched = Vec::new();
+        let mut dead = Vec::new();
+        // Elements along the front until one kills entries.
+        for e in (0..lens[0] as u32).map(EntryId) {
+            if !front.alive(e) {
+                continue;
+            }
+            let c = best_candidate(&mut front, &mesh, e, &GenParams::default(), || {
+                f64::INFINITY
+            });
+            apply(&mut front, &mut mesh, &c.unwrap(), &mut touched);
+            dead = (0..front.entry_slots() as u32)
+                .map(EntryId)
+                .filter(|&x| !front.alive(x))
+                .map(|x| (x, front.stamp(x)))
+                .collect();
+            if !dead.is_empty() {
+                break;
+            }
+        }
+        assert!(!dead.is_empty(), "no element killed an entry");
+        let lp = front.loop_of(*touched.iter().find(|&&x| front.alive(x)).unwrap());
+        let slots = front.entry_slots();
+        let fresh = front.new_entry(NodeId(0), lp, 1);
+        assert_eq!((fresh.idx(), front.entry_slots()), (slots, slots + 1));
+        front.add_pause(fresh);
+        front.recycle();
+        let reused = front.new_entry(NodeId(0), lp, 1);
+        let &(_, stamp) = dead
+            .iter()
+            .find(|&&(x, _)| x == reused)
+            .expect("a dead slot");
+        assert_eq!(front.entry_slots(), slots + 1);
+        assert!(front.alive(reused) && front.stamp(reused) > stamp);
+        assert_eq!(front.serial(reused), front.serial(fresh) + 1);
+        assert_eq!((front.pauses(fresh), front.pauses(reused)), (1, 0));
+    }
+
     #[test]
     fn every_edit_changes_the_edit_count() {
         use crate::generate::{apply, best_candidate, GenParams};

@@ -793,7 +793,8 @@ pub fn best_candidate(
                 }
             }
         }
-        near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let order = |e: EntryId| front.serial(e);
+        near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(order(a.1).cmp(&order(b.1))));
         n_far[side] = near.len().min(FAR_CORNERS);
         for (slot, &(_, y)) in far[side].iter_mut().zip(&near) {
             *slot = y;

@@ -453,7 +453,6 @@ pub fn pave_with(
     let max_quads = 2 * (n0 as u64 + est_quads) + 1000;
 
     let mut steps: u64 = 0;
-    let mut deferred: Vec<u8> = Vec::new();
     let mut unclosed: Vec<u64> = Vec::new();
     let mut near = Vec::new();
     // Buffers of each element's step: the entries it touched and their loops.
@@ -464,7 +463,11 @@ pub fn pave_with(
     let mut tiny = 0u32;
     let mut reopened = 0u32;
     loop {
-        while let Some(e) = q.pop(&front) {
+        // Between two steps no edit holds a dead entry: their slots can be reused.
+        while let Some(e) = {
+            front.recycle();
+            q.pop(&front)
+        } {
             steps += 1;
             if steps > max_steps {
                 return Err(Error::Internal(format!(
@@ -492,26 +495,23 @@ pub fn pave_with(
                 trace.event("close", serde_json::json!({"loop": lp.0}), &front, &mesh);
                 continue;
             }
-            if deferred.len() < front.entry_slots() {
-                deferred.resize(front.entry_slots(), 0);
-            }
             let ahead = Ahead::of(&front, &mesh, e);
             let len = ahead.len;
             // The size field's pause (§3.1.2 with the boundary's sizes): an edge 1.5×
             // coarser than the field allows ahead of it waits for the finer front.
-            if strategy == Strategy::Patient && deferred[e.idx()] < FIELD_PAUSES {
+            if strategy == Strategy::Patient && front.pauses(e) < FIELD_PAUSES {
                 let p = ahead.at(1.0);
                 if len > RATIO_LIMIT * field.at(p) {
-                    if deferred[e.idx()] == 0 {
+                    if front.pauses(e) == 0 {
                         field.mark_coarse(p, transition::NEAR_FACTOR * len);
                     }
                     // Each wait is one row longer: the finer front's rows are thinner.
-                    deferred[e.idx()] += 1;
-                    q.push(&front, &mesh, e, u32::from(deferred[e.idx()]));
+                    front.add_pause(e);
+                    q.push(&front, &mesh, e, u32::from(front.pauses(e)));
                     continue;
                 }
             }
-            if deferred[e.idx()] < strategy.max_pauses()
+            if front.pauses(e) < strategy.max_pauses()
                 && paused(
                     &mut front,
                     &mesh,
@@ -520,10 +520,10 @@ pub fn pave_with(
                     &mut near,
                 )
             {
-                if deferred[e.idx()] == 0 {
+                if front.pauses(e) == 0 {
                     field.mark_coarse(ahead.at(0.5), transition::NEAR_FACTOR * len);
                 }
-                deferred[e.idx()] += 1;
+                front.add_pause(e);
                 q.push(&front, &mesh, e, 1);
                 continue;
             }
