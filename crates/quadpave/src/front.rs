@@ -663,6 +663,7 @@ impl Front {
 
     /// Unlink and kill an entry whose neighbours are relinked by the caller.
     pub fn kill(&mut self, e: EntryId) {
+        debug_assert!(self.alive(e), "entry {} killed twice", e.0);
         self.unfile_edge(e);
         let node = self.entries.v[e.idx()].node;
         self.per_node[node.idx()] -= 1;
@@ -1103,6 +1104,25 @@ impl Front {
                 self.odd
             ));
         }
+        // Every dead slot waits for reuse exactly once, and no live one does: a slot handed out
+        // twice would make two entries one.
+        let mut waiting = vec![0u8; self.entries.v.len()];
+        for &e in self.free.iter().chain(&self.dying) {
+            waiting[e.idx()] = waiting[e.idx()].saturating_add(1);
+        }
+        if let Some(i) =
+            (0..waiting.len()).find(|&i| waiting[i] != u8::from(!self.entries.v[i].alive))
+        {
+            return Err(format!(
+                "entry slot {i} ({}) is waiting for reuse {} times",
+                if self.entries.v[i].alive {
+                    "live"
+                } else {
+                    "dead"
+                },
+                waiting[i]
+            ));
+        }
         // The bounds of the shortcut in `crate::pave`'s pause test hold.
         if let Some(x) = self.entries.v.iter().find(|x| {
             let info = &self.loops[x.lp.idx()];
@@ -1385,6 +1405,15 @@ mod tests {
         assert!(front.alive(reused) && front.stamp(reused) > stamp);
         assert_eq!(front.serial(reused), front.serial(fresh) + 1);
         assert_eq!((front.pauses(fresh), front.pauses(reused)), (1, 0));
+        // A slot waiting twice, or a live one waiting, is reported.
+        front.kill(fresh);
+        front.free.push(fresh);
+        let err = front.sanity_check(&mesh).unwrap_err();
+        assert!(err.contains("(dead) is waiting for reuse 2 times"), "{err}");
+        front.free.pop();
+        front.free.push(reused);
+        let err = front.sanity_check(&mesh).unwrap_err();
+        assert!(err.contains("(live) is waiting for reuse 1 times"), "{err}");
     }
 
     #[test]
