@@ -620,13 +620,8 @@ mod tests {
 
     #[test]
     fn shared_edge_lengths_change_no_bit() {
-        let mut seed = 0x853c_49e6_748f_ea9bu64;
-        let mut rnd = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rng = crate::testing::Rng::new(0x853c_49e6_748f_ea9bu64);
+        let mut rnd = || rng.range(-1.0, 1.0);
         for k in 0..20_000 {
             let s = if k % 3 == 0 { 1e-7 } else { 1e3 };
             let q = [(); 4].map(|_| Point::new(rnd() * s + 5.0, rnd() * s - 3.0));
@@ -650,13 +645,8 @@ mod tests {
         // Convex quads, where the arctangents are taken at the extreme corners only: squares
         // and rectangles turned and moved, their corners shaken by 1e-3 down to below an ulp
         // (angles that differ by about the margin or less), and corners on a circle.
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rng = crate::testing::Rng::new(0x2545_f491_4f6c_dd1du64);
+        let mut rnd = || rng.range(-1.0, 1.0);
         let mut quads = Vec::new();
         for k in 0..40_000 {
             let shake = [0.0, 1e-16, 1e-14, 1e-12, 1e-10, 1e-6, 1e-3][k % 7];
@@ -695,13 +685,8 @@ mod tests {
         // given by products of very different sizes: where the pseudo-angle and the
         // arctangent may round into different orders. The extremes must be those of all
         // four arctangents.
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rnd = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::testing::Rng::new(0x9e37_79b9_7f4a_7c15);
+        let mut rnd = || rng.f64();
         let reference = |cross: &[f64; 4], dot: &[f64; 4]| {
             (0..4)
                 .map(|k| corner_angle(cross[k], dot[k]))
