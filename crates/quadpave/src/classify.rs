@@ -186,13 +186,8 @@ mod tests {
     #[test]
     fn fast_class_agrees_with_atan2() {
         let b = Point::new(0.3, -0.7);
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rnd = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::testing::Rng::new(0x9e37_79b9_7f4a_7c15);
+        let mut rnd = || rng.f64();
         let mut checked = 0;
         let mut angles: Vec<f64> = (0..=3600).map(|k| (k as f64 * 0.1).to_radians()).collect();
         for t in [0.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0, 360.0] {

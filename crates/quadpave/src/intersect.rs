@@ -493,13 +493,8 @@ mod tests {
     #[test]
     fn grid_queries_agree_with_a_plain_scan() {
         let (mesh, mut front, n) = setup();
-        let mut seed = 0x5851_f42d_4c95_7f2du64;
-        let mut rnd = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::testing::Rng::new(0x5851_f42d_4c95_7f2d);
+        let mut rnd = || rng.f64();
         let mut counts = [0usize; 6];
         for k in 0..3000 {
             // Endpoints: a front node or a random point; lengths from tiny to across.

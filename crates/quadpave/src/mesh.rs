@@ -768,13 +768,8 @@ mod tests {
     fn linear_check_agrees_with_the_hash_map_reference() {
         let (d, points, quads) = grid_mesh(7, 5);
         assert_eq!(check_mesh(&points, &quads, Some(&d)), Ok(()));
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = |n: usize| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed % n as u64) as usize
-        };
+        let mut rng = crate::testing::Rng::new(0x2545_f491_4f6c_dd1d);
+        let mut rnd = |n: usize| rng.below(n);
         let mut failing = 0;
         for round in 0..400 {
             let (mut pts, mut qs) = (points.clone(), quads.clone());

@@ -817,13 +817,8 @@ mod tests {
         // The plain list: (level, rank, push order, entry, stamp).
         let mut list: Vec<(u32, u8, usize, EntryId, u32)> = Vec::new();
         let mut ranks = [0usize; 3];
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rnd = |n: u64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed % n
-        };
+        let mut rng = crate::testing::Rng::new(0x9e37_79b9_7f4a_7c15);
+        let mut rnd = |n: u64| rng.below(n as usize) as u64;
         for k in 0..4000 {
             // Phases of mostly pushes and mostly pops: the queue drains, then refills.
             let pushing = if (k / 100) % 2 == 0 {

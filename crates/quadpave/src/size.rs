@@ -491,13 +491,8 @@ mod tests {
     fn the_one_classification_per_edge_walk_matches_the_reference() {
         // Star-shaped loops with random radii: every node class occurs, and long runs of
         // side nodes on the straight stretches (a regular polygon part) make long walks.
-        let mut seed = 0x0123_4567_89ab_cdefu64;
-        let mut rnd = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::testing::Rng::new(0x0123_4567_89ab_cdef);
+        let mut rnd = || rng.f64();
         let mut found = [0usize; 2];
         for m in [6usize, 20, 64, 200] {
             let pts: Vec<Point> = (0..m)

@@ -1337,13 +1337,9 @@ mod tests {
     }
 
     /// Deterministic pseudo-random numbers in [0, 1).
-    fn xorshift(mut seed: u64) -> impl FnMut() -> f64 {
-        move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        }
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut rng = crate::testing::Rng::new(seed);
+        move || rng.f64()
     }
 
     /// Random star-shaped polygon, `max_ratio`, and per-side sizing (`fixed_side`: which side,
@@ -1397,7 +1393,7 @@ mod tests {
 
     #[test]
     fn smoothing_holds_at_every_join_of_random_free_loops() {
-        let mut rnd = xorshift(0x2545_f491_4f6c_dd1d);
+        let mut rnd = uniform(0x2545_f491_4f6c_dd1d);
         for case in 0..400 {
             let (pts, max_ratio, curves) = random_loop(&mut rnd, false);
             let d = discretize(&one_loop(curves.clone()).with_max_ratio(max_ratio)).unwrap();
@@ -1413,7 +1409,7 @@ mod tests {
 
     #[test]
     fn smoothing_next_to_a_fixed_count_grades_the_free_side() {
-        let mut rnd = xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut rnd = uniform(0x9e37_79b9_7f4a_7c15);
         let mut checked = 0;
         for case in 0..400 {
             let (pts, max_ratio, curves) = random_loop(&mut rnd, true);
