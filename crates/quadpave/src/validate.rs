@@ -919,13 +919,8 @@ mod tests {
     /// when an all-pairs check finds one (the grid never misses a pair).
     #[test]
     fn self_intersection_matches_all_pairs_check() {
-        let mut state = 12345u64;
-        let mut rnd = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::testing::Rng::new(12345);
+        let mut rnd = || rng.f64();
         let (mut crossing, mut simple) = (0, 0);
         for case in 0..300 {
             let n = 6 + (case % 7) * 9;

@@ -1342,13 +1342,8 @@ mod tests {
     /// Truncated and corrupted files give errors, never panics (nor huge allocations).
     #[test]
     fn corrupted_files_never_panic() {
-        let mut state = 99u64;
-        let mut rnd = |n: usize| {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((state >> 33) as usize) % n
-        };
+        let mut rng = crate::testing::Rng::new(99);
+        let mut rnd = |n: usize| rng.below(n);
         let junk = [b'0', b'7', b'-', b' ', b'\n', b'$', b'"', b'x', b'9', b'.'];
         for name in [
             "gmsh_boundary_v22.msh",

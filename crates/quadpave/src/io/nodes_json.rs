@@ -682,13 +682,8 @@ mod tests {
     /// Truncated and corrupted files give errors, never panics.
     #[test]
     fn corrupted_files_never_panic() {
-        let mut state = 17u64;
-        let mut rnd = |n: usize| {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((state >> 33) as usize) % n
-        };
+        let mut rng = crate::testing::Rng::new(17);
+        let mut rnd = |n: usize| rng.below(n);
         let junk = [
             b'0', b'[', b']', b',', b' ', b'\n', b'"', b'\\', b'e', b'-', b'{', b'}',
         ];

@@ -273,21 +273,13 @@ mod tests {
         v
     }
 
-    /// Tiny deterministic generator (no external randomness in tests).
-    fn lcg(state: &mut u64) -> f64 {
-        *state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (*state >> 11) as f64 / (1u64 << 53) as f64
-    }
-
     #[test]
     fn grid_candidates_include_every_touching_segment() {
-        let mut s = 7u64;
+        let mut s = crate::testing::Rng::new(7);
         let mut segs = Vec::new();
         for _ in 0..400 {
-            let a = Point::new(lcg(&mut s) * 100.0, lcg(&mut s) * 100.0);
-            let d = Point::new(lcg(&mut s) - 0.5, lcg(&mut s) - 0.5) * 6.0;
+            let a = Point::new(s.f64() * 100.0, s.f64() * 100.0);
+            let d = Point::new(s.f64() - 0.5, s.f64() - 0.5) * 6.0;
             segs.push([a, a + d]);
         }
         // Shared end points and axis-parallel segments on cell boundaries.
@@ -307,14 +299,14 @@ mod tests {
     fn first_conflict_matches_brute_force_on_dense_clusters() {
         // A dense cluster of short segments in a tiny region of a large box, plus long
         // segments: exercises the recursive refinement.
-        let mut s = 11u64;
+        let mut s = crate::testing::Rng::new(11);
         let mut segs = vec![
             [Point::new(0.0, 0.0), Point::new(1000.0, 0.0)],
             [Point::new(1000.0, 0.0), Point::new(1000.0, 1000.0)],
         ];
         for _ in 0..300 {
-            let a = Point::new(500.0 + lcg(&mut s), 500.0 + lcg(&mut s));
-            let d = Point::new(lcg(&mut s) - 0.5, lcg(&mut s) - 0.5) * 0.02;
+            let a = Point::new(500.0 + s.f64(), 500.0 + s.f64());
+            let d = Point::new(s.f64() - 0.5, s.f64() - 0.5) * 0.02;
             segs.push([a, a + d]);
         }
         let expected = brute(&segs);
