@@ -1356,9 +1356,6 @@ mod tests {
         front.sanity_check(&mesh).unwrap();
     }
 
-    /// Every kind of edit the paving makes changes [`Front::edits`] (the driver skips a
-    /// strict closure that failed on a front with the same count): an element, a new node
-    /// moved and refiled, an entry pointed at another node, a loop retired.
     /// The slots of killed entries are taken by new ones only after [`Front::recycle`] (an
     /// edit may still read what it killed), with a stamp above the dead entry's (a queued
     /// priority of the dead entry stays stale), a fresh pause count and the next serial.
@@ -1416,6 +1413,9 @@ mod tests {
         assert!(err.contains("(live) is waiting for reuse 1 times"), "{err}");
     }
 
+    /// Every kind of edit the paving makes changes [`Front::edits`] (the driver skips a
+    /// strict closure that failed on a front with the same count): an element, a new node
+    /// moved and refiled, an entry pointed at another node, a loop retired.
     #[test]
     fn every_edit_changes_the_edit_count() {
         use crate::generate::{apply, best_candidate, GenParams};

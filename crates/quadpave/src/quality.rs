@@ -77,37 +77,35 @@ fn corner_angle(cross: f64, dot: f64) -> f64 {
     }
 }
 
-/// The smallest and the largest [`corner_angle`] of four corners, with an arctangent only at
-/// the corners that can hold them. When every corner turns left (`cross > 0`, all finite),
+/// The smallest and the largest of `values`, each taken in turn with `min` and `max`.
+#[inline]
+fn min_max(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+        (lo.min(x), hi.max(x))
+    })
+}
+
+/// The [`min_max`] of the [`corner_angle`]s of four corners, with an arctangent only at the
+/// corners that can hold them. When every corner turns left (`cross > 0`, all finite),
 /// `dot / (|dot| + cross)` falls strictly with the angle, at a rate between 1/2 and 1 per
 /// radian, and is within a few ulps of its value: a corner more than [`ANGLE_MARGIN`] from
 /// the extreme value of it is more than 1e-12 radians from the extreme angle, far beyond
-/// the error of the arctangents (an ulp or two of 3), so the extremes over the corners within the margin are those over
-/// all four, bit for bit. Anything else (a reflex or degenerate corner, a signed zero that
-/// decides `atan2`, a NaN) takes the arctangent of every corner.
+/// the error of the arctangents (an ulp or two of 3), so the extremes over the corners
+/// within the margin are those over all four, bit for bit. Anything else (a reflex or
+/// degenerate corner, a signed zero that decides `atan2`, a NaN) takes the arctangent of
+/// every corner.
 #[inline]
 fn angle_extremes(cross: &[f64; 4], dot: &[f64; 4]) -> (f64, f64) {
-    let all = || {
-        (0..4)
-            .map(|k| corner_angle(cross[k], dot[k]))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), a| {
-                (lo.min(a), hi.max(a))
-            })
-    };
     // `den` is finite only if both products are (a NaN or an infinity fails the test).
     let den = [0, 1, 2, 3].map(|k| dot[k].abs() + cross[k]);
     let turns_left = (0..4).fold(true, |ok, k| {
         ok & (cross[k] > 0.0) & (den[k] < f64::INFINITY)
     });
     if !turns_left {
-        return all();
+        return min_max((0..4).map(|k| corner_angle(cross[k], dot[k])));
     }
     let pseudo = [0, 1, 2, 3].map(|k| dot[k] / den[k]);
-    let (small, large) = pseudo
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(s, l), &x| {
-            (s.min(x), l.max(x))
-        });
+    let (small, large) = min_max(pseudo.into_iter());
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for k in 0..4 {
         // The largest angle has the smallest pseudo-angle, and the other way round.
@@ -688,11 +686,7 @@ mod tests {
         let mut rng = crate::testing::Rng::new(0x9e37_79b9_7f4a_7c15);
         let mut rnd = || rng.f64();
         let reference = |cross: &[f64; 4], dot: &[f64; 4]| {
-            (0..4)
-                .map(|k| corner_angle(cross[k], dot[k]))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), a| {
-                    (lo.min(a), hi.max(a))
-                })
+            min_max((0..4).map(|k| corner_angle(cross[k], dot[k])))
         };
         let mut disagree = 0;
         for k in 0..200_000 {
