@@ -29,8 +29,6 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
         }
         if ctx.must_try(mesh, Op::Collapse, true, q) && try_quad(mesh, ctx, QuadId(q)) {
             done += 1;
-        } else {
-            ctx.keep(Op::Collapse, q);
         }
     }
     ctx.stats.collapses += done;

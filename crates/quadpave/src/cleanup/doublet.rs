@@ -27,8 +27,6 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
             }
             if ctx.must_try(mesh, Op::Doublet, false, n) && try_at(mesh, ctx, NodeId(n)) {
                 done += 1;
-            } else {
-                ctx.keep(Op::Doublet, n);
             }
         }
         if done == before {

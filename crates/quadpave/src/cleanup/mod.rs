@@ -184,14 +184,18 @@ pub(crate) enum Op {
 }
 
 /// What a single operation still has to look at. Its first run scans the whole mesh; a later
-/// run looks at the candidates that failed before and the ones near a change since, and
-/// tries only those near a change since they were last tried: a try that reads nothing
-/// changed fails again.
+/// run looks only at the candidates near a change since its last run, and tries those near a
+/// change since they were last tried: a try that reads nothing changed fails again.
+///
+/// Why the candidates away from every change need no look: each was looked at in an earlier
+/// run ([`Ctx::must_try`]) and left with its last try stamped after every change near it
+/// then. A later change near it stamps its nodes and logs them (`Ctx::mark_near`), so that
+/// the next run finds it among the quads (or nodes) of the log; without one, `must_try`
+/// would still refuse it. (Keeping the failed candidates and walking them every run, as
+/// before, cost about 10 ms per pass on `scale_1e6`, all refused.)
 #[derive(Default)]
 struct Worklist {
     started: bool,
-    /// Candidates that failed (or were skipped) in the last run.
-    pending: Vec<u32>,
     /// How much of `Ctx::near_change_log` the last run took in.
     consumed: usize,
     /// For each candidate: one more than the clock when it was last tried (0: never).
@@ -235,8 +239,7 @@ impl Ctx {
 
     /// The candidates (node ids, or quad ids for `quads`) that operation `op` has to look at
     /// now, in id order, each satisfying `wanted`: all of them on its first run, afterwards
-    /// the ones pending from its last run and those near a change since. Go through them
-    /// with [`Ctx::must_try`] and hand the ones that were not done to [`Ctx::keep`].
+    /// those near a change since (see [`Worklist`]). Go through them with [`Ctx::must_try`].
     pub(crate) fn work(
         &mut self,
         mesh: &Mesh,
@@ -246,20 +249,18 @@ impl Ctx {
     ) -> Vec<u32> {
         let log_len = self.near_change_log.len();
         let list = &mut self.lists[op as usize];
-        let mut out = if !list.started {
+        let slots = if quads {
+            mesh.quad_slots()
+        } else {
+            mesh.node_slots()
+        };
+        let out = if !list.started {
             list.started = true;
-            let slots = if quads {
-                mesh.quad_slots()
-            } else {
-                mesh.node_slots()
-            };
             (0..slots as u32).filter(|&x| wanted(mesh, x)).collect()
         } else {
             // Each candidate once (the log repeats nodes), then in id order.
-            let mut out = std::mem::take(&mut list.pending);
             let seen = &mut self.marks;
             seen.clear();
-            out.retain(|&x| seen.insert(x as usize));
             let nodes = &mut self.quad_marks;
             nodes.clear();
             let mut near = Vec::new();
@@ -278,26 +279,31 @@ impl Ctx {
                     near.push(n.0);
                 }
             }
-            // Ids past the end were dropped (see `Mesh::trim_dead_tail`).
-            let slots = if quads {
-                mesh.quad_slots()
-            } else {
-                mesh.node_slots()
-            };
-            let keep = |&x: &u32| (x as usize) < slots && wanted(mesh, x);
-            out.retain(keep);
-            near.retain(keep);
+            near.retain(|&x| wanted(mesh, x));
             near.sort_unstable();
-            merge_sorted(out, near)
+            near
         };
         list.consumed = log_len;
-        out.shrink_to_fit();
         out
     }
 
     /// Whether candidate `x` of `op` (from [`Ctx::work`]) has to be tried: on the first run
     /// always, later only if something it reads changed since its last try. Records the try.
     pub(crate) fn must_try(&mut self, mesh: &Mesh, op: Op, quads: bool, x: u32) -> bool {
+        if !self.changed_since_try(mesh, op, quads, x) {
+            return false;
+        }
+        let list = &mut self.lists[op as usize];
+        let i = x as usize;
+        if list.tried_at.len() <= i {
+            list.tried_at.resize(i + 1, 0);
+        }
+        list.tried_at[i] = self.clock + 1;
+        true
+    }
+
+    /// Whether candidate `x` of `op` was never tried, or something it reads changed since.
+    fn changed_since_try(&self, mesh: &Mesh, op: Op, quads: bool, x: u32) -> bool {
         let changed = if quads {
             mesh.quad(QuadId(x))
                 .iter()
@@ -307,22 +313,12 @@ impl Ctx {
         } else {
             self.near_change_at.get(x as usize).copied().unwrap_or(0)
         };
-        let list = &mut self.lists[op as usize];
-        let i = x as usize;
-        if list.tried_at.len() <= i {
-            list.tried_at.resize(i + 1, 0);
-        }
-        let last = list.tried_at[i];
-        if last != 0 && changed < last {
-            return false;
-        }
-        list.tried_at[i] = self.clock + 1;
-        true
-    }
-
-    /// Candidate `x` of `op` was not done (failed or skipped): look at it on the next run.
-    pub(crate) fn keep(&mut self, op: Op, x: u32) {
-        self.lists[op as usize].pending.push(x);
+        let last = self.lists[op as usize]
+            .tried_at
+            .get(x as usize)
+            .copied()
+            .unwrap_or(0);
+        last == 0 || changed >= last
     }
 
     /// Stamp the nodes within [`READ_RADIUS`] quads of `touched` with the current clock.
@@ -914,61 +910,11 @@ impl Txn {
     }
 }
 
-/// The ids of `a` and `b` (disjoint) in increasing order. The pending list of [`Ctx::work`]
-/// comes back in the order it was handed out, already sorted: it is merged with the few ids
-/// near changes, not sorted again (a full sort of every pending candidate after every pass
-/// was 2 % of the clean-up of `scale_1e6`). Anything else is sorted.
-fn merge_sorted(mut a: Vec<u32>, b: Vec<u32>) -> Vec<u32> {
-    if !a.is_sorted() {
-        a.extend(b);
-        a.sort_unstable();
-        return a;
-    }
-    if b.is_empty() {
-        return a;
-    }
-    let mut out = Vec::with_capacity(a.len() + b.len());
-    let (mut i, mut j) = (0, 0);
-    while i < a.len() && j < b.len() {
-        if a[i] < b[j] {
-            out.push(a[i]);
-            i += 1;
-        } else {
-            out.push(b[j]);
-            j += 1;
-        }
-    }
-    out.extend_from_slice(&a[i..]);
-    out.extend_from_slice(&b[j..]);
-    out
-}
-
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
     use crate::domain::Domain;
     use crate::mesh::check_mesh;
-
-    #[test]
-    fn merged_candidates_come_in_id_order_as_a_sort_gives_them() {
-        let mut rng = crate::testing::Rng::new(7);
-        for case in 0..300 {
-            let mut ids: Vec<u32> = (0..(case % 40) as u32 * 3).collect();
-            for k in (1..ids.len()).rev() {
-                ids.swap(k, rng.below(k + 1));
-            }
-            let split = rng.below(ids.len() + 1);
-            let (mut a, mut b) = (ids[..split].to_vec(), ids[split..].to_vec());
-            // Pending lists come sorted; every fifth is left unsorted, for the fallback.
-            if case % 5 != 0 {
-                a.sort_unstable();
-            }
-            b.sort_unstable();
-            let mut want = ids.clone();
-            want.sort_unstable();
-            assert_eq!(merge_sorted(a, b), want, "case {case}");
-        }
-    }
 
     /// A mesh from explicit points: `boundary` is the outer loop (counter-clockwise), then
     /// the `interior` points; quads index boundary points first, then interior ones.
@@ -1003,6 +949,60 @@ pub(crate) mod tests {
         if let Err(e) = check_mesh(&qm.points, &qm.quads, Some(domain)) {
             panic!("invalid mesh: {e}");
         }
+    }
+
+    #[test]
+    fn a_later_run_lists_every_candidate_that_must_be_tried() {
+        // The clean-up passes of a paved domain with many operations, and before each later
+        // run of the swap and the split, their lists: every candidate left out (any live quad
+        // for the swap, any node of five or more quads for the split) must be one that
+        // `must_try` refuses (tried before, nothing changed near it since), or the shorter
+        // lists would change the meshes.
+        let mut mesh = paved("transition");
+        let mut ctx = Ctx::new(&mesh, &CleanupOptions::default());
+        crate::smooth::untangle(&mut mesh);
+        let swap_wanted = |m: &Mesh, q: u32| m.quad_alive(QuadId(q));
+        let split_wanted = |m: &Mesh, n: u32| {
+            let n = NodeId(n);
+            m.node_alive(n) && !m.is_fixed(n) && m.quads_of(n).len() >= 5
+        };
+        let (mut listed, mut left_out) = ([0usize; 2], [0usize; 2]);
+        for pass in 0..4 {
+            if pass > 0 {
+                let swaps = ctx.work(&mesh, Op::Swap, true, swap_wanted);
+                let splits = ctx.work(&mesh, Op::Split, false, split_wanted);
+                assert!(swaps.is_sorted() && splits.is_sorted());
+                for q in (0..mesh.quad_slots() as u32).filter(|&q| swap_wanted(&mesh, q)) {
+                    if swaps.binary_search(&q).is_err() {
+                        left_out[0] += 1;
+                        assert!(!ctx.changed_since_try(&mesh, Op::Swap, true, q), "quad {q}");
+                    }
+                }
+                for n in (0..mesh.node_slots() as u32).filter(|&n| split_wanted(&mesh, n)) {
+                    if splits.binary_search(&n).is_err() {
+                        left_out[1] += 1;
+                        assert!(
+                            !ctx.changed_since_try(&mesh, Op::Split, false, n),
+                            "node {n}"
+                        );
+                    }
+                }
+                listed[0] += swaps.len();
+                listed[1] += splits.len();
+                // Rewound, so that the operations' own runs get the same lists.
+                ctx.lists[Op::Swap as usize].consumed = 0;
+                ctx.lists[Op::Split as usize].consumed = 0;
+            }
+            doublet::run(&mut mesh, &mut ctx);
+            collapse::run(&mut mesh, &mut ctx);
+            split::run(&mut mesh, &mut ctx);
+            swap::run(&mut mesh, &mut ctx);
+            moves::run(&mut mesh, &mut ctx);
+        }
+        // Both lists saw changes and left out candidates that could not gain.
+        assert!(ctx.stats.operations() > 20, "{:?}", ctx.stats);
+        assert!(listed.iter().all(|&l| l > 0), "{listed:?}");
+        assert!(left_out.iter().all(|&l| l > 0), "{listed:?} {left_out:?}");
     }
 
     #[test]

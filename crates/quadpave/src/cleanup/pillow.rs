@@ -26,8 +26,6 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
         }
         if ctx.must_try(mesh, Op::Pillow, true, q) && try_quad(mesh, ctx, QuadId(q)) {
             done += 1;
-        } else {
-            ctx.keep(Op::Pillow, q);
         }
     }
     ctx.stats.pillows += done;

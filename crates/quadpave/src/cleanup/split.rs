@@ -25,8 +25,6 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
         }
         if ctx.must_try(mesh, Op::Split, false, n) && try_at(mesh, ctx, NodeId(n)) {
             done += 1;
-        } else {
-            ctx.keep(Op::Split, n);
         }
     }
     ctx.stats.splits += done;

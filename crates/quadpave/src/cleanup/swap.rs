@@ -28,10 +28,8 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
         }
         let q = QuadId(q);
         if !ctx.must_try(mesh, Op::Swap, true, q.0) {
-            ctx.keep(Op::Swap, q.0);
             continue;
         }
-        let mut swapped = false;
         for k in 0..4 {
             if !quad_live(mesh, q.0) {
                 break;
@@ -44,16 +42,12 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
                 && try_edge(mesh, ctx, u, w)
             {
                 done += 1;
-                swapped = true;
                 floor = floor
                     .min(ctx.dev_change(mesh, u, 1))
                     .min(ctx.dev_change(mesh, w, 1));
                 debug_assert!(floor <= lowest_gain(mesh, ctx));
                 break;
             }
-        }
-        if !swapped {
-            ctx.keep(Op::Swap, q.0);
         }
     }
     ctx.stats.swaps += done;

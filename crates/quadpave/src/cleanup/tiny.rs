@@ -34,8 +34,6 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
         }
         if ctx.must_try(mesh, Op::Tiny, true, q) && try_quad(mesh, ctx, QuadId(q)) {
             done += 1;
-        } else {
-            ctx.keep(Op::Tiny, q);
         }
     }
     ctx.stats.tiny += done;
