@@ -16,7 +16,7 @@ use crate::front::{EntryId, Front, LoopId};
 use crate::geom::{is_strictly_convex, orient, Point};
 use crate::intersect::{front_node_inside, front_node_near_segment, segment_hits_front};
 use crate::mesh::{Mesh, NodeId, QuadId};
-use crate::quality::quad_quality;
+use crate::quality::{quad_angles, quad_quality};
 
 /// Worst QEAS accepted for a template closure when not forced.
 const TEMPLATE_MAX_QEAS: f64 = 0.75;
@@ -53,7 +53,7 @@ fn score_quads(
         if front_node_inside(front, mesh, p, q) {
             return None;
         }
-        worst = worst.max(quad_quality(*p).qeas);
+        worst = worst.max(quad_angles(*p).qeas);
     }
     Some(worst)
 }
@@ -808,7 +808,7 @@ fn ladder_place(p: &[Point], t: usize) -> Option<(f64, Point, Point)> {
                 worst = f64::INFINITY;
                 break;
             }
-            worst = worst.max(quad_quality(qp).qeas);
+            worst = worst.max(quad_angles(qp).qeas);
             if !wanted(worst) {
                 break;
             }

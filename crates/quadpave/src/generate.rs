@@ -19,7 +19,7 @@ use crate::front::{EntryId, Front};
 use crate::geom::{interior_angle, is_strictly_convex, Point};
 use crate::intersect::{any_edge_near, edges_near, front_node_near_segment, quad_hits_front};
 use crate::mesh::{Mesh, NodeId};
-use crate::quality::quad_quality;
+use crate::quality::quad_angles;
 use crate::size;
 
 /// One corner of a candidate element opposite the paving edge.
@@ -394,7 +394,7 @@ fn evaluate(
     if !is_strictly_convex(&quad) {
         return None;
     }
-    let q = quad_quality(quad);
+    let q = quad_angles(quad);
     if q.min_angle < MIN_ANGLE_DEG || cannot_win(q.qeas) {
         return None;
     }

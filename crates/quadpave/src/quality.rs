@@ -23,6 +23,38 @@ pub struct QuadQuality {
     pub aspect_ratio: f64,
 }
 
+/// The angle measures of [`QuadQuality`] alone (`qeas`, `min_angle`, `max_angle`), bit for
+/// bit as [`quad_quality`] gives them, without the edge lengths, the scaled Jacobian and the
+/// aspect ratio: for the paver, which scores every element it places by its angles.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct QuadAngles {
+    pub qeas: f64,
+    pub min_angle: f64,
+    pub max_angle: f64,
+}
+
+/// The [`QuadAngles`] of a quad given by its four corners, counter-clockwise.
+#[inline]
+pub fn quad_angles(p: [Point; 4]) -> QuadAngles {
+    let (mut cross, mut dot) = ([0.0; 4], [0.0; 4]);
+    for i in 0..4 {
+        // The edges from corner i to the next corner and to the previous one (not the
+        // reverse of the previous edge: that differs in the sign of a zero).
+        let u = p[(i + 1) % 4] - p[i];
+        let v = p[(i + 3) % 4] - p[i];
+        (cross[i], dot[i]) = (u.cross(v), u.dot(v));
+    }
+    let (min_angle, max_angle) = angle_extremes(&cross, &dot);
+    let qeas = ((max_angle - 90.0) / 90.0)
+        .max((90.0 - min_angle) / 90.0)
+        .clamp(0.0, 1.0);
+    QuadAngles {
+        qeas,
+        min_angle,
+        max_angle,
+    }
+}
+
 /// Quality of a quad given by its four corners, counter-clockwise.
 pub fn quad_quality(p: [Point; 4]) -> QuadQuality {
     // Edge k runs from corner k to corner k + 1. The edge to the previous corner at corner
@@ -32,30 +64,27 @@ pub fn quad_quality(p: [Point; 4]) -> QuadQuality {
     let mut sj = f64::INFINITY;
     let mut lmin = f64::INFINITY;
     let mut lmax: f64 = 0.0;
-    let (mut cross, mut dot) = ([0.0; 4], [0.0; 4]);
     for i in 0..4 {
-        let u = d[i];
-        // Not −d[i − 1]: that differs from `prev − cur` in the sign of a zero.
         let v = p[(i + 3) % 4] - p[i];
         let (lu, lv) = (len[i], len[(i + 3) % 4]);
         lmin = lmin.min(lu);
         lmax = lmax.max(lu);
-        (cross[i], dot[i]) = (u.cross(v), u.dot(v));
         let j = if lu > 0.0 && lv > 0.0 {
-            cross[i] / (lu * lv)
+            d[i].cross(v) / (lu * lv)
         } else {
             -1.0
         };
         sj = sj.min(j);
     }
-    let (min_a, max_a) = angle_extremes(&cross, &dot);
-    let qeas = ((max_a - 90.0) / 90.0)
-        .max((90.0 - min_a) / 90.0)
-        .clamp(0.0, 1.0);
+    let QuadAngles {
+        qeas,
+        min_angle,
+        max_angle,
+    } = quad_angles(p);
     QuadQuality {
         qeas,
-        min_angle: min_a,
-        max_angle: max_a,
+        min_angle,
+        max_angle,
         scaled_jacobian: sj,
         aspect_ratio: if lmin > 0.0 {
             lmax / lmin

@@ -32,7 +32,7 @@ use crate::front::{EntryId, Front};
 use crate::geom::{is_strictly_convex, Point};
 use crate::intersect::{front_node_inside, segment_hits_front};
 use crate::mesh::Mesh;
-use crate::quality::quad_quality;
+use crate::quality::quad_angles;
 
 /// The size field must allow elements this many times longer than a fine front edge for a
 /// transition element there.
@@ -160,7 +160,7 @@ pub fn try_transition(front: &mut Front, mesh: &mut Mesh, mid: EntryId) -> Optio
     let ((t0, nt0), (t1, nt1)) = (corner(lay.t0), corner(lay.t1));
     let quads = template([p0, p1, p2, p3], [m1, m2], [t0, t1]);
     for q in &quads {
-        if !is_strictly_convex(q) || quad_quality(*q).min_angle < MIN_CORNER_DEG {
+        if !is_strictly_convex(q) || quad_angles(*q).min_angle < MIN_CORNER_DEG {
             return None;
         }
     }
