@@ -165,6 +165,8 @@ pub(crate) struct Ctx {
     quad_marks: Marks,
     /// For each quad judged by [`Txn::smooth_and_judge`]: when it is final.
     quad_when: Vec<u32>,
+    /// The lowest gain bound the last swap run ended with (see `swap::run`).
+    pub(crate) swap_floor: Option<i64>,
 }
 
 /// How many quads away from its candidate (node, or any node of its quad) a single operation
@@ -234,6 +236,7 @@ impl Ctx {
             marks: Marks::default(),
             quad_marks: Marks::default(),
             quad_when: Vec::new(),
+            swap_floor: None,
         }
     }
 
@@ -285,6 +288,17 @@ impl Ctx {
         };
         list.consumed = log_len;
         out
+    }
+
+    /// The lowest change of deviation on gaining a quad over the live nodes changed since
+    /// `op`'s last run listed its candidates (`i64::MAX` for none).
+    pub(crate) fn lowest_logged_gain(&self, mesh: &Mesh, op: Op) -> i64 {
+        self.near_change_log[self.lists[op as usize].consumed..]
+            .iter()
+            .filter(|&&n| node_live(mesh, n.0) && !mesh.quads_of(n).is_empty())
+            .map(|&n| self.dev_change(mesh, n, 1))
+            .min()
+            .unwrap_or(i64::MAX)
     }
 
     /// Whether candidate `x` of `op` (from [`Ctx::work`]) has to be tried: on the first run

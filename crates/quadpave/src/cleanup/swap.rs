@@ -14,14 +14,26 @@ pub fn swap_edges(mesh: &mut Mesh) -> usize {
 
 pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
     let mut done = 0;
-    let cands = ctx.work(mesh, Op::Swap, true, |mesh, q| mesh.quad_alive(QuadId(q)));
-    // No new diagonal end lowers the deviation by more than this: an edge whose ends'
+    // No new diagonal end lowers the deviation by more than the floor: an edge whose ends'
     // losses are not outweighed by two such gains has no swap worth looking at (most edges
     // between two regular nodes, unless a doublet or a boundary node far under its ideal
     // count is somewhere). A swap lowers only the gains of its edge's ends, which lose a
     // quad: the floor is lowered to theirs after each. It may then lie below the lowest
     // gain, which only lets edges without a lowering swap be looked at.
-    let mut floor = lowest_gain(mesh, ctx);
+    //
+    // A later run starts from the last run's floor, lowered to the gains of the nodes
+    // changed since (a node not changed since still has its gain from then): a bound, not
+    // a scan of every node, unless it is under −1, where it would let every edge at a
+    // regular node be looked at and the scan finds the lowest gain itself.
+    let bound = ctx
+        .swap_floor
+        .map(|f| f.min(ctx.lowest_logged_gain(mesh, Op::Swap)));
+    let cands = ctx.work(mesh, Op::Swap, true, |mesh, q| mesh.quad_alive(QuadId(q)));
+    let mut floor = match bound {
+        Some(b) if b >= -1 => b,
+        _ => lowest_gain(mesh, ctx),
+    };
+    debug_assert!(floor <= lowest_gain(mesh, ctx));
     for q in cands {
         if !quad_live(mesh, q) {
             continue;
@@ -50,6 +62,7 @@ pub(crate) fn run(mesh: &mut Mesh, ctx: &mut Ctx) -> usize {
             }
         }
     }
+    ctx.swap_floor = Some(floor);
     ctx.stats.swaps += done;
     done
 }
