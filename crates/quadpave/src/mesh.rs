@@ -418,7 +418,7 @@ impl EdgeLists {
             }
         }
         for a in 0..n_points {
-            to[start[a]..start[a + 1]].sort_unstable();
+            sort_short(&mut to[start[a]..start[a + 1]]);
         }
         EdgeLists { start, to }
     }
@@ -455,6 +455,25 @@ impl EdgeLists {
                 i = j;
             }
         }
+    }
+}
+
+/// Sort a node's edge list: an insertion sort in place for the few entries a node files
+/// (two to five), the library's sort beyond (a call per node was a third of the lists' cost).
+#[inline]
+fn sort_short(l: &mut [u32]) {
+    if l.len() > 8 {
+        l.sort_unstable();
+        return;
+    }
+    for i in 1..l.len() {
+        let x = l[i];
+        let mut j = i;
+        while j > 0 && l[j - 1] > x {
+            l[j] = l[j - 1];
+            j -= 1;
+        }
+        l[j] = x;
     }
 }
 
@@ -605,6 +624,20 @@ mod tests {
                 Point::new(0.0, 1.0),
             ]],
         )
+    }
+
+    #[test]
+    fn short_edge_lists_sort_as_the_library_sorts() {
+        let mut rng = crate::testing::Rng::new(5);
+        for len in 0..14 {
+            for _ in 0..200 {
+                let mut l: Vec<u32> = (0..len).map(|_| rng.below(6) as u32).collect();
+                let mut want = l.clone();
+                want.sort_unstable();
+                sort_short(&mut l);
+                assert_eq!(l, want);
+            }
+        }
     }
 
     #[test]
