@@ -2285,6 +2285,7 @@ pub(crate) mod test_meshes {
     use crate::domain::Domain;
     use crate::geom::Point;
     use crate::mesh::{Mesh, NodeId};
+    use crate::testing::Rng;
 
     /// Structured `nx × ny` grid of unit squares: boundary nodes first (counter-clockwise
     /// from the origin), then interior nodes row by row. Returns the mesh, the domain and
@@ -2326,27 +2327,18 @@ pub(crate) mod test_meshes {
         (mesh, domain, id)
     }
 
-    /// Deterministic pseudo-random numbers in [-1, 1) (no dev-dependency needed).
-    pub struct Lcg(pub u64);
-    impl Lcg {
-        pub fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-    }
-
     /// Move every interior node by up to `amp` in x and in y (two draws per node, in node
     /// order).
-    pub fn jiggle(mesh: &mut Mesh, rng: &mut Lcg, amp: f64) {
+    pub fn jiggle(mesh: &mut Mesh, rng: &mut Rng, amp: f64) {
         let interior: Vec<NodeId> = mesh.live_nodes().filter(|&n| !mesh.is_fixed(n)).collect();
         for n in interior {
             let p = mesh.pos(n);
             mesh.set_pos(
                 n,
-                Point::new(p.x + amp * rng.next(), p.y + amp * rng.next()),
+                Point::new(
+                    p.x + amp * rng.range(-1.0, 1.0),
+                    p.y + amp * rng.range(-1.0, 1.0),
+                ),
             );
         }
     }
@@ -2374,6 +2366,7 @@ mod tests {
     use super::test_meshes::*;
     use super::*;
     use crate::mesh::check_mesh;
+    use crate::testing::Rng;
 
     #[test]
     fn badness_orders_corners_like_qeas() {
@@ -2430,17 +2423,17 @@ mod tests {
 
     #[test]
     fn the_stretch_shortcut_gives_the_same_bits() {
-        let mut rng = Lcg(31);
+        let mut rng = Rng::new(31);
         let mut short = 0;
         for i in 0..200_000 {
             // Ratios from just above the threshold to far beyond the knee, angles from right
             // to flat, with the cases where the two terms nearly tie.
-            let r = STRETCH_FROM * (1.0 + 4.0 * (0.5 + 0.5 * rng.next()).powi(3 + i % 3));
+            let r = STRETCH_FROM * (1.0 + 4.0 * (0.5 + 0.5 * rng.range(-1.0, 1.0)).powi(3 + i % 3));
             let sb = stretch_badness(r * r);
             let angle = match i % 4 {
-                0 => sb * (1.0 + 1e-15 * rng.next()),
+                0 => sb * (1.0 + 1e-15 * rng.range(-1.0, 1.0)),
                 1 => f64::from_bits(sb.to_bits() + (i as u64 % 5)),
-                _ => (0.5 + 0.5 * rng.next()).powi(4),
+                _ => (0.5 + 0.5 * rng.range(-1.0, 1.0)).powi(4),
             };
             let want = angle.max(sb);
             assert_eq!(
@@ -2533,9 +2526,9 @@ mod tests {
 
     /// Random rings around a node, from near-regular to folded and degenerate (repeated
     /// points, collinear corners on a coarse lattice, where the exact predicate decides).
-    fn random_ring(rng: &mut Lcg, len: usize, spread: f64, lattice: bool) -> (Ring, Point) {
-        let pt = |rng: &mut Lcg, x: f64, y: f64| {
-            let (dx, dy) = (spread * rng.next(), spread * rng.next());
+    fn random_ring(rng: &mut Rng, len: usize, spread: f64, lattice: bool) -> (Ring, Point) {
+        let pt = |rng: &mut Rng, x: f64, y: f64| {
+            let (dx, dy) = (spread * rng.range(-1.0, 1.0), spread * rng.range(-1.0, 1.0));
             if lattice {
                 Point::new((x + dx).round(), (y + dy).round())
             } else {
@@ -2560,7 +2553,7 @@ mod tests {
 
     #[test]
     fn ring_score_matches_the_corner_by_corner_reference_bit_for_bit() {
-        let mut rng = Lcg(2024);
+        let mut rng = Rng::new(2024);
         let mut invalid_seen = 0;
         for i in 0..20_000 {
             let len = 3 + i % 6;
@@ -2681,7 +2674,7 @@ mod tests {
 
     #[test]
     fn quads_scored_in_pairs_are_scored_as_alone() {
-        let mut rng = Lcg(31);
+        let mut rng = Rng::new(31);
         let mut common = [0usize; 2];
         for i in 0..20_000 {
             let (mut ring, mut p) =
@@ -2690,8 +2683,8 @@ mod tests {
                 // A node almost on the line through its first neighbours, where the
                 // floating-point sign of a corner is in doubt and the exact test decides.
                 let [a, _, c] = ring.quad(0);
-                let t = 0.5 + 0.4 * rng.next();
-                p = a + (c - a) * t + (c - a).perp() * (1e-17 * rng.next());
+                let t = 0.5 + 0.4 * rng.range(-1.0, 1.0);
+                p = a + (c - a) * t + (c - a).perp() * (1e-17 * rng.range(-1.0, 1.0));
             }
             if i % 7 == 0 {
                 // Stretched and degenerate quads: a neighbour far away or on the node.
@@ -2738,7 +2731,7 @@ mod tests {
 
     #[test]
     fn a_trial_is_dropped_early_only_when_it_cannot_win() {
-        let mut rng = Lcg(77);
+        let mut rng = Rng::new(77);
         let guards = [
             Guard {
                 cap: badness_of_qeas(0.4),
@@ -2752,7 +2745,10 @@ mod tests {
         let (mut dropped, mut kept) = (0, 0);
         for i in 0..20_000 {
             let (ring, p) = random_ring(&mut rng, 3 + i % 5, [0.1, 0.4][i % 2], false);
-            let q = Point::new(p.x + 0.2 * rng.next(), p.y + 0.2 * rng.next());
+            let q = Point::new(
+                p.x + 0.2 * rng.range(-1.0, 1.0),
+                p.y + 0.2 * rng.range(-1.0, 1.0),
+            );
             let best = ring.score_with::<false>(p);
             let full = ring.score_with::<false>(q);
             let mut check = |obj: &dyn Fn(&Score, &Score) -> bool, early: Option<Score>| match early
@@ -2843,7 +2839,7 @@ mod tests {
 
     #[test]
     fn search_finds_what_the_plain_pattern_search_finds() {
-        let mut rng = Lcg(4242);
+        let mut rng = Rng::new(4242);
         let guard = Guard {
             cap: badness_of_qeas(0.4),
             minmax: false,
@@ -2900,9 +2896,9 @@ mod tests {
     }
 
     /// A movable node of `w`, at random.
-    fn random_movable(w: &Work, rng: &mut Lcg) -> usize {
+    fn random_movable(w: &Work, rng: &mut Rng) -> usize {
         loop {
-            let v = (rng.next().abs() * w.pos.len() as f64) as usize % w.pos.len();
+            let v = (rng.range(-1.0, 1.0).abs() * w.pos.len() as f64) as usize % w.pos.len();
             if w.movable[v] {
                 return v;
             }
@@ -2912,7 +2908,7 @@ mod tests {
     #[test]
     fn the_corner_cache_scores_every_ring_as_the_ring_itself_does() {
         let (mut mesh, _, _) = grid(8, 8);
-        let mut rng = Lcg(5);
+        let mut rng = Rng::new(5);
         jiggle(&mut mesh, &mut rng, 0.3);
         let mut w = Work::new(&mesh);
         let mut ring = Ring::new();
@@ -2921,7 +2917,10 @@ mod tests {
             // Moves of both kinds, some of them folding quads: the cache must follow each.
             let v = random_movable(&w, &mut rng);
             let p = w.pos[v];
-            let q = Point::new(p.x + 0.6 * rng.next(), p.y + 0.6 * rng.next());
+            let q = Point::new(
+                p.x + 0.6 * rng.range(-1.0, 1.0),
+                p.y + 0.6 * rng.range(-1.0, 1.0),
+            );
             if round % 2 == 0 {
                 assert!(w.gather::<true, true>(v, &mut ring).is_some());
                 ring.score_until::<true, true, true>(q, None, |_| false);
@@ -2963,7 +2962,7 @@ mod tests {
     #[test]
     fn the_cached_exact_check_accepts_what_accept_exact_accepts() {
         let (mut mesh, _, _) = grid(10, 10);
-        let mut rng = Lcg(17);
+        let mut rng = Rng::new(17);
         jiggle(&mut mesh, &mut rng, 0.45);
         let mut w = Work::new(&mesh);
         let mut ring = Ring::new();
@@ -2974,7 +2973,10 @@ mod tests {
             let invalid = w.invalid_around(v);
             assert!(w.gather::<false, true>(v, &mut ring).is_some());
             assert_eq!(invalid, ring.invalid_at(p), "{round}");
-            let x = Point::new(p.x + 0.5 * rng.next(), p.y + 0.5 * rng.next());
+            let x = Point::new(
+                p.x + 0.5 * rng.range(-1.0, 1.0),
+                p.y + 0.5 * rng.range(-1.0, 1.0),
+            );
             let got = ring.accept_scored(p, x, invalid);
             assert_eq!(got, accept_exact(&ring, p, x), "{round}");
             match got {
@@ -2998,7 +3000,7 @@ mod tests {
     #[test]
     fn the_quad_cache_tells_which_rings_the_guarded_search_leaves_alone() {
         let (mut mesh, _, _) = grid(12, 12);
-        let mut rng = Lcg(99);
+        let mut rng = Rng::new(99);
         let (mut alone, mut searched) = (0, 0);
         for amp in [0.02, 0.08, 0.2, 0.6] {
             jiggle(&mut mesh, &mut rng, amp);
@@ -3026,7 +3028,7 @@ mod tests {
     #[test]
     fn perturbed_grid_smooths_back_to_squares() {
         let (mut mesh, domain, _) = grid(10, 10);
-        let mut rng = Lcg(7);
+        let mut rng = Rng::new(7);
         jiggle(&mut mesh, &mut rng, 0.3);
         let before = report(&mesh);
         assert_eq!(before.invalid_elements, 0);
@@ -3064,7 +3066,7 @@ mod tests {
             LaplaceKind::Blend,
         ] {
             let (mut mesh, domain, _) = grid(8, 8);
-            let mut rng = Lcg(11);
+            let mut rng = Rng::new(11);
             jiggle(&mut mesh, &mut rng, 0.25);
             let opts = SmoothOptions {
                 laplace: kind,
@@ -3099,13 +3101,16 @@ mod tests {
     /// A crumpled 3x3 block of nodes (grid points 4..7 both ways): each moved by up to 1.2
     /// cells.
     fn crumple(mesh: &mut Mesh, id: &[Vec<NodeId>]) {
-        let mut rng = Lcg(99);
+        let mut rng = Rng::new(99);
         for i in 4..7 {
             for j in 4..7 {
                 let p = mesh.pos(id[i][j]);
                 mesh.set_pos(
                     id[i][j],
-                    Point::new(p.x + 1.2 * rng.next(), p.y + 1.2 * rng.next()),
+                    Point::new(
+                        p.x + 1.2 * rng.range(-1.0, 1.0),
+                        p.y + 1.2 * rng.range(-1.0, 1.0),
+                    ),
                 );
             }
         }
