@@ -36,15 +36,28 @@ pub struct QuadAngles {
 /// The [`QuadAngles`] of a quad given by its four corners, counter-clockwise.
 #[inline]
 pub fn quad_angles(p: [Point; 4]) -> QuadAngles {
+    let (cross, dot) = corner_products(&p);
+    angles_of(&cross, &dot)
+}
+
+/// The cross and dot products at each corner of `p` of the edges to the next corner and to
+/// the previous one (not the reverse of the previous edge: that differs in the sign of a
+/// zero).
+#[inline]
+fn corner_products(p: &[Point; 4]) -> ([f64; 4], [f64; 4]) {
     let (mut cross, mut dot) = ([0.0; 4], [0.0; 4]);
     for i in 0..4 {
-        // The edges from corner i to the next corner and to the previous one (not the
-        // reverse of the previous edge: that differs in the sign of a zero).
         let u = p[(i + 1) % 4] - p[i];
         let v = p[(i + 3) % 4] - p[i];
         (cross[i], dot[i]) = (u.cross(v), u.dot(v));
     }
-    let (min_angle, max_angle) = angle_extremes(&cross, &dot);
+    (cross, dot)
+}
+
+/// The [`QuadAngles`] of the corners whose products are `cross` and `dot`.
+#[inline]
+fn angles_of(cross: &[f64; 4], dot: &[f64; 4]) -> QuadAngles {
+    let (min_angle, max_angle) = angle_extremes(cross, dot);
     let qeas = ((max_angle - 90.0) / 90.0)
         .max((90.0 - min_angle) / 90.0)
         .clamp(0.0, 1.0);
@@ -57,20 +70,19 @@ pub fn quad_angles(p: [Point; 4]) -> QuadAngles {
 
 /// Quality of a quad given by its four corners, counter-clockwise.
 pub fn quad_quality(p: [Point; 4]) -> QuadQuality {
-    // Edge k runs from corner k to corner k + 1. The edge to the previous corner at corner
-    // i is edge i − 1 reversed: its length (hypot ignores signs) is computed once.
-    let d = [p[1] - p[0], p[2] - p[1], p[3] - p[2], p[0] - p[3]];
-    let len = d.map(|v| v.norm());
+    // Edge k runs from corner k to corner k + 1, and its length (hypot ignores signs) is also
+    // that of the edge to the previous corner at corner k + 1: computed once.
+    let len = [0, 1, 2, 3].map(|k| (p[(k + 1) % 4] - p[k]).norm());
+    let (cross, dot) = corner_products(&p);
     let mut sj = f64::INFINITY;
     let mut lmin = f64::INFINITY;
     let mut lmax: f64 = 0.0;
     for i in 0..4 {
-        let v = p[(i + 3) % 4] - p[i];
         let (lu, lv) = (len[i], len[(i + 3) % 4]);
         lmin = lmin.min(lu);
         lmax = lmax.max(lu);
         let j = if lu > 0.0 && lv > 0.0 {
-            d[i].cross(v) / (lu * lv)
+            cross[i] / (lu * lv)
         } else {
             -1.0
         };
@@ -80,7 +92,7 @@ pub fn quad_quality(p: [Point; 4]) -> QuadQuality {
         qeas,
         min_angle,
         max_angle,
-    } = quad_angles(p);
+    } = angles_of(&cross, &dot);
     QuadQuality {
         qeas,
         min_angle,

@@ -252,13 +252,13 @@ impl Ctx {
     ) -> Vec<u32> {
         let log_len = self.near_change_log.len();
         let list = &mut self.lists[op as usize];
-        let slots = if quads {
-            mesh.quad_slots()
-        } else {
-            mesh.node_slots()
-        };
         let out = if !list.started {
             list.started = true;
+            let slots = if quads {
+                mesh.quad_slots()
+            } else {
+                mesh.node_slots()
+            };
             (0..slots as u32).filter(|&x| wanted(mesh, x)).collect()
         } else {
             // Each candidate once (the log repeats nodes), then in id order.
